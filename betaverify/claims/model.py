@@ -1,0 +1,270 @@
+"""The claim model: a claim, its check, and the outcome of the check.
+
+A *claim* is one checkable statement of a paper: an equation, a program output,
+a procedure, an operation count or a prose property. Its *check* compares what
+the paper prints (read from ``papers/*.toml`` through the context) with an
+independent derivation or proof and returns an :class:`Outcome`:
+
+* ``holds``: proved exactly, or a numeric claim reproduced to every printed digit;
+* ``erratum``: the printed form is wrong and a corrected form holds
+  (needs the correction and a witness where printed and corrected differ);
+* ``refuted``: the statement is false (needs a witness);
+* ``open``: not decided by the toolkit (needs the reason).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import re
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import TYPE_CHECKING, Any
+
+import sympy
+
+if TYPE_CHECKING:
+    from .engine import ClaimContext
+
+__all__ = [
+    "Claim",
+    "Outcome",
+    "Verdict",
+    "claim",
+    "erratum",
+    "holds",
+    "refuted",
+    "undecided",
+]
+
+_ID = re.compile(r"^(BB83|BD85|BEYOND):[A-Za-z0-9][A-Za-z0-9_.\-]*$")
+
+
+class Verdict(str, Enum):
+    HOLDS = "holds"
+    ERRATUM = "erratum"
+    REFUTED = "refuted"
+    OPEN = "open"
+
+    def __str__(self) -> str:
+        return self.value
+
+
+Items = tuple[tuple[str, str], ...]
+
+
+def _items(values: Mapping[str, Any] | None) -> Items:
+    """Labelled items as (label, text); SymPy objects become LaTeX."""
+    if not values:
+        return ()
+    out = []
+    for label, value in values.items():
+        if isinstance(value, (sympy.Basic, sympy.MatrixBase)):
+            text = sympy.latex(value)
+        else:
+            text = str(value)
+        out.append((str(label), text))
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What a check found.
+
+    Attributes:
+        verdict: holds, erratum, refuted or open.
+        method: how it was decided, e.g. ``"exact identity in Q(beta1, beta2)[u]"``.
+        summary: one line of evidence, for tables.
+        printed: the printed forms checked, as LaTeX, labelled.
+        derived: the independently derived forms, as LaTeX, labelled.
+        correction: for an erratum, the corrected forms, as LaTeX.
+        witness: for an erratum or refutation, exact values where the printed
+            statement fails (LaTeX), labelled by variable.
+        evidence: further labelled items (residuals, certificates, digits), as
+            Markdown text that may contain ``$...$`` math.
+        reason: for ``open``, why the toolkit does not decide the claim.
+    """
+
+    verdict: Verdict
+    method: str
+    summary: str
+    printed: Items = ()
+    derived: Items = ()
+    correction: Items = ()
+    witness: Items = ()
+    evidence: Items = ()
+    reason: str = ""
+
+    def __post_init__(self) -> None:
+        if not self.summary.strip():
+            raise ValueError("an outcome needs a one-line summary")
+        if "\n" in self.summary:
+            raise ValueError(f"the summary must be one line: {self.summary!r}")
+        if self.verdict is Verdict.OPEN:
+            if not self.reason.strip():
+                raise ValueError("an open claim needs the reason it is not decided")
+        elif not self.method.strip():
+            raise ValueError(f"a {self.verdict} verdict needs the method that decided it")
+        if self.verdict is Verdict.ERRATUM and not (self.correction and self.witness):
+            raise ValueError("an erratum needs the correction and a witness")
+        if self.verdict is Verdict.REFUTED and not self.witness:
+            raise ValueError("a refutation needs a witness")
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "verdict": self.verdict.value,
+            "method": self.method,
+            "summary": self.summary,
+            "printed": [list(i) for i in self.printed],
+            "derived": [list(i) for i in self.derived],
+            "correction": [list(i) for i in self.correction],
+            "witness": [list(i) for i in self.witness],
+            "evidence": [list(i) for i in self.evidence],
+            "reason": self.reason,
+        }
+
+    @property
+    def digest(self) -> str:
+        """SHA-256 of the canonical JSON of everything but timing (there is none here)."""
+        blob = json.dumps(self.to_json(), sort_keys=True, ensure_ascii=True, separators=(",", ":"))
+        return hashlib.sha256(blob.encode()).hexdigest()
+
+
+def holds(
+    method: str,
+    summary: str,
+    *,
+    printed: Mapping[str, Any] | None = None,
+    derived: Mapping[str, Any] | None = None,
+    evidence: Mapping[str, Any] | None = None,
+) -> Outcome:
+    """The printed statement was proved (or reproduced to every printed digit)."""
+    return Outcome(Verdict.HOLDS, method, summary, _items(printed), _items(derived), evidence=_items(evidence))
+
+
+def erratum(
+    method: str,
+    summary: str,
+    *,
+    correction: Mapping[str, Any],
+    witness: Mapping[str, Any],
+    printed: Mapping[str, Any] | None = None,
+    derived: Mapping[str, Any] | None = None,
+    evidence: Mapping[str, Any] | None = None,
+) -> Outcome:
+    """The printed form is wrong; ``correction`` holds; ``witness`` shows the difference."""
+    return Outcome(
+        Verdict.ERRATUM,
+        method,
+        summary,
+        _items(printed),
+        _items(derived),
+        _items(correction),
+        _items(witness),
+        _items(evidence),
+    )
+
+
+def refuted(
+    method: str,
+    summary: str,
+    *,
+    witness: Mapping[str, Any],
+    printed: Mapping[str, Any] | None = None,
+    derived: Mapping[str, Any] | None = None,
+    evidence: Mapping[str, Any] | None = None,
+) -> Outcome:
+    """The printed statement is false; ``witness`` is an exact counter-example."""
+    return Outcome(
+        Verdict.REFUTED,
+        method,
+        summary,
+        _items(printed),
+        _items(derived),
+        witness=_items(witness),
+        evidence=_items(evidence),
+    )
+
+
+def undecided(
+    reason: str,
+    summary: str | None = None,
+    *,
+    printed: Mapping[str, Any] | None = None,
+    evidence: Mapping[str, Any] | None = None,
+) -> Outcome:
+    """The toolkit does not decide the claim, for ``reason``."""
+    return Outcome(
+        Verdict.OPEN,
+        "",
+        summary or reason.splitlines()[0],
+        _items(printed),
+        evidence=_items(evidence),
+        reason=reason,
+    )
+
+
+Check = Callable[["ClaimContext"], Outcome]
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One checkable statement of a paper.
+
+    Attributes:
+        id: stable identifier, ``<PAPER>:<label>``, e.g. ``"BB83:E17"``.
+        paper: the paper's short id (``"BB83"``, ``"BD85"``, or ``"BEYOND"``
+            for results beyond the papers).
+        section: the section of the paper, e.g. ``"5.4"``.
+        label: the equation, program or procedure, e.g. ``"E17"``, ``"P5"``.
+        title: one line saying what is claimed.
+        uses: the transcription entries (keys in ``papers/<paper>.toml``) the
+            check reads; a check can read no others.
+        check: the function deciding the claim.
+        module: the file that registered the claim.
+    """
+
+    id: str
+    section: str
+    label: str
+    title: str
+    uses: tuple[str, ...]
+    check: Check = field(repr=False, compare=False)
+    module: str = ""
+
+    def __post_init__(self) -> None:
+        if not _ID.match(self.id):
+            raise ValueError(
+                f"claim id {self.id!r} must look like 'BB83:E17' (paper BB83, BD85 or BEYOND, then a label)"
+            )
+
+    @property
+    def paper(self) -> str:
+        return self.id.split(":", 1)[0]
+
+    @property
+    def source(self) -> str:
+        return f"{self.paper} §{self.section} {self.label}"
+
+
+def claim(
+    id: str, *, section: str, label: str, title: str, uses: tuple[str, ...] | list[str] = ()
+) -> Callable[[Check], Claim]:
+    """Register a check as a claim. Use in ``derivations/`` and ``proofs/``::
+
+        @claim("BB83:E17", section="4", label="E17", uses=["E17"],
+               title="the Beta-spline basis segments solve the G2 system E16")
+        def e17(ctx):
+            ...
+            return holds(...)
+
+    The decorated name becomes a :class:`Claim`; the collector finds every
+    module-level :class:`Claim` (and every :class:`Claim` in a module-level
+    list named ``CLAIMS``, for claims made in a loop).
+    """
+
+    def wrap(check: Check) -> Claim:
+        return Claim(id, section, label, title, tuple(uses), check, getattr(check, "__module__", ""))
+
+    return wrap

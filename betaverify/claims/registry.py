@@ -1,0 +1,109 @@
+"""Collecting claims by path, the way pytest collects tests.
+
+Every ``*.py`` file under the claim folders (``derivations/`` and ``proofs/``
+of the project, plus any folder given) whose name does not start with ``_`` is
+imported, and every module-level :class:`~betaverify.claims.model.Claim` in it,
+or in a module-level list ``CLAIMS``, is registered. Two claims with one id is
+an error naming both files.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+
+from .model import Claim
+
+__all__ = ["CLAIM_FOLDERS", "RegistryError", "collect", "find_project_root"]
+
+CLAIM_FOLDERS = ("derivations", "proofs")
+
+
+class RegistryError(ValueError):
+    """A claim module cannot be collected, or two claims share an id."""
+
+
+def find_project_root(start: Path | None = None) -> Path:
+    """The betaverify project folder: the first of ``start`` (default: the working
+    directory) and its parents holding ``papers/`` and ``derivations/``, else the
+    checkout the package was installed from.
+
+    Raises:
+        RegistryError: if no such folder exists.
+    """
+    here = (start or Path.cwd()).resolve()
+    candidates = [here, *here.parents, Path(__file__).resolve().parents[2]]
+    for folder in candidates:
+        if (folder / "papers").is_dir() and (folder / "derivations").is_dir():
+            return folder
+    raise RegistryError(
+        f"no betaverify project (a folder with papers/ and derivations/) at or above {here}; use --root"
+    )
+
+
+def _module_name(path: Path, root: Path) -> str:
+    try:
+        rel = path.resolve().relative_to(root.resolve())
+    except ValueError:
+        rel = Path(path.name)
+    parts = [p.replace("-", "_") for p in rel.with_suffix("").parts]
+    return "betaverify_claims." + ".".join(parts)
+
+
+def _import(path: Path, root: Path):
+    name = _module_name(path, root)
+    if name in sys.modules and getattr(sys.modules[name], "__file__", None) == str(path):
+        return sys.modules[name]
+    spec = importlib.util.spec_from_file_location(name, path)
+    if spec is None or spec.loader is None:
+        raise RegistryError(f"{path}: cannot be imported")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    try:
+        spec.loader.exec_module(module)
+    except Exception as exc:  # a broken claim module must name itself, not crash the CLI
+        del sys.modules[name]
+        raise RegistryError(f"{path}: failed to import ({type(exc).__name__}: {exc})") from exc
+    return module
+
+
+def _claims_in(module) -> Iterable[Claim]:
+    seen: set[int] = set()
+    for value in vars(module).values():
+        if isinstance(value, Claim) and id(value) not in seen:
+            seen.add(id(value))
+            yield value
+    for value in getattr(module, "CLAIMS", ()):
+        if not isinstance(value, Claim):
+            raise RegistryError(f"{module.__file__}: CLAIMS holds {value!r}, not a Claim")
+        if id(value) not in seen:
+            seen.add(id(value))
+            yield value
+
+
+def collect(root: Path, folders: Sequence[str | Path] = CLAIM_FOLDERS) -> list[Claim]:
+    """Import the claim modules under ``root/<folder>`` and return their claims by id.
+
+    Raises:
+        RegistryError: on an import failure or a duplicate claim id.
+    """
+    root = Path(root)
+    by_id: dict[str, Claim] = {}
+    for folder in folders:
+        base = root / folder
+        if not base.is_dir():
+            continue
+        for path in sorted(base.rglob("*.py")):
+            if any(part.startswith(("_", ".")) for part in path.relative_to(base).parts):
+                continue
+            module = _import(path, root)
+            for item in _claims_in(module):
+                item = Claim(item.id, item.section, item.label, item.title, item.uses, item.check, str(path))
+                if item.id in by_id:
+                    raise RegistryError(
+                        f"claim {item.id} is registered twice: in {by_id[item.id].module} and in {path}"
+                    )
+                by_id[item.id] = item
+    return [by_id[k] for k in sorted(by_id)]

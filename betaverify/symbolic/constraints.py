@@ -1,0 +1,183 @@
+"""Joint-constraint systems for a basis function of four cubic segments, and their
+exact solution, as the papers' programs P1-P3 (and P6) set them up.
+
+A basis function ``B`` centred at knot ``u_i`` is made of four cubic *basis
+segments*, numbered right to left as in the papers: on ``[u_{i-2}, u_{i-1}]`` it
+is ``b_1``, then ``b_0``, ``b_{-1}``, and ``b_{-2}`` on ``[u_{i+1}, u_{i+2}]``;
+each segment is parametrised by ``u`` in ``[0, 1]``. Left to right the pieces
+are ``0, b_1, b_0, b_{-1}, b_{-2}, 0``, meeting at five joints
+``u_{i-2}, ..., u_{i+2}``. At each joint a :class:`JointRule` says how the right
+piece's derivatives at ``u = 0`` follow from the left piece's at ``u = 1``:
+
+    R(0)   = L(1)                                  (E13)
+    R'(0)  = beta1 L'(1)                           (E14)
+    R''(0) = beta1^2 L''(1) + beta2 L'(1)          (E15)
+
+(``beta1 = 1, beta2 = 0`` is parametric C2, E3-E5). That gives 15 linear
+equations in the 16 coefficients; the normalisation ``b_0(0) + b_{-1}(0) +
+b_{-2}(0) = 1`` (with ``b_1(0) = 0``) is the 16th. The system is solved over the
+field of rational functions in the shape parameters with SymPy's
+``DomainMatrix`` (fraction-field LU), never by generic simplification.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from functools import lru_cache
+
+import sympy
+from sympy.polys.matrices import DomainMatrix
+
+__all__ = [
+    "SEGMENTS",
+    "SEGMENT_NAMES",
+    "coefficient_matrix",
+    "BasisSystem",
+    "JointRule",
+    "basis_system",
+    "beta2_basis",
+    "beta_spline_basis",
+    "solve_basis",
+    "uniform_bspline_basis",
+]
+
+#: Basis segment indices, in the order they weight V_{i-2}, V_{i-1}, V_i, V_{i+1}.
+SEGMENTS = (-2, -1, 0, 1)
+#: Left-to-right order of the nonzero pieces of a basis function.
+LEFT_TO_RIGHT = (1, 0, -1, -2)
+
+u, beta1, beta2 = sympy.symbols("u beta1 beta2")
+
+
+@dataclass(frozen=True)
+class JointRule:
+    """Geometric continuity G2 across one joint with shape parameters ``beta1``, ``beta2``.
+
+    The right piece ``R`` and left piece ``L`` satisfy ``R(0) = L(1)``,
+    ``R'(0) = beta1 L'(1)``, ``R''(0) = beta1^2 L''(1) + beta2 L'(1)``
+    (BB83 E13-E15). ``JointRule(1, 0)`` is parametric C2 (BB83 E3-E5).
+    """
+
+    beta1: sympy.Expr = sympy.Integer(1)
+    beta2: sympy.Expr = sympy.Integer(0)
+
+    def right_from_left(self, left: Sequence[sympy.Expr]) -> tuple[sympy.Expr, sympy.Expr, sympy.Expr]:
+        """``(R(0), R'(0), R''(0))`` required by the left derivatives ``(L(1), L'(1), L''(1))``."""
+        l0, l1, l2 = left
+        return l0, self.beta1 * l1, self.beta1**2 * l2 + self.beta2 * l1
+
+
+@dataclass(frozen=True)
+class BasisSystem:
+    """The 16 linear equations ``A k = rhs`` in the coefficients ``k``.
+
+    Attributes:
+        unknowns: ``k[(r, g)]`` is the coefficient of ``u^g`` in ``b_r``.
+        equations: the 15 joint equations, then the normalisation, each as an
+            expression equal to zero.
+        parameters: the shape-parameter symbols the coefficients may depend on.
+    """
+
+    unknowns: dict[tuple[int, int], sympy.Symbol]
+    equations: tuple[sympy.Expr, ...]
+    parameters: tuple[sympy.Symbol, ...]
+
+    def matrix(self) -> tuple[sympy.Matrix, sympy.Matrix]:
+        """``(A, rhs)`` of the system, unknowns ordered as in :attr:`unknowns`."""
+        return sympy.linear_eq_to_matrix(list(self.equations), list(self.unknowns.values()))
+
+    def domain_matrix(self) -> tuple[DomainMatrix, DomainMatrix]:
+        """``(A, rhs)`` over QQ(parameters), ready for exact elimination."""
+        a, rhs = self.matrix()
+        domain = sympy.QQ.frac_field(*self.parameters) if self.parameters else sympy.QQ
+        return DomainMatrix.from_Matrix(a).convert_to(domain), DomainMatrix.from_Matrix(rhs).convert_to(domain)
+
+
+def _segment(unknowns, r: int) -> sympy.Expr:
+    return sum(unknowns[(r, g)] * u**g for g in range(4))
+
+
+def basis_system(rules: Sequence[JointRule], *, normalise: bool = True) -> BasisSystem:
+    """The constraint system for joints ``u_{i-2}, ..., u_{i+2}`` with the given rules.
+
+    Args:
+        rules: five joint rules, left to right (``rules[2]`` is the joint at the
+            peak ``u_i``). Use one rule five times for uniform shape parameters
+            (BB83 E16, program P2), distinct rules for distinct α's per joint
+            (BB83 E34, program P6).
+        normalise: append ``b_1(0) + b_0(0) + b_{-1}(0) + b_{-2}(0) = 1``.
+
+    Returns:
+        The system; solve it with :func:`solve_basis`.
+    """
+    if len(rules) != 5:
+        raise ValueError(f"a basis function of four segments has five joints; got {len(rules)} rules")
+    unknowns = {(r, g): sympy.Symbol(f"c_{r}_{g}".replace("-", "m")) for r in SEGMENTS for g in range(4)}
+    zero = (sympy.Integer(0),) * 3
+    pieces = [None, *LEFT_TO_RIGHT, None]
+
+    def derivs(r, at):
+        if r is None:
+            return zero
+        b = _segment(unknowns, r)
+        return tuple(sympy.diff(b, u, k).subs(u, at) for k in range(3))
+
+    equations = []
+    for joint, rule in enumerate(rules):
+        left, right = pieces[joint], pieces[joint + 1]
+        wanted = rule.right_from_left(derivs(left, 1))
+        have = derivs(right, 0)
+        equations.extend(sympy.expand(h - w) for h, w in zip(have, wanted))
+    if normalise:
+        equations.append(sum(_segment(unknowns, r).subs(u, 0) for r in SEGMENTS) - 1)
+    parameters = sorted(
+        set().union(*(sympy.sympify(e).free_symbols for e in equations)) - set(unknowns.values()),
+        key=lambda s: s.name,
+    )
+    return BasisSystem(unknowns, tuple(equations), tuple(parameters))
+
+
+def solve_basis(system: BasisSystem) -> dict[int, sympy.Expr]:
+    """Solve the system exactly; return the basis segments ``b_r(u)`` by ``r``.
+
+    Raises:
+        ValueError: if the system does not determine the coefficients uniquely.
+    """
+    a, rhs = system.domain_matrix()
+    if a.shape != (16, 16) or a.rank() != 16:
+        raise ValueError(f"the constraint system has rank {a.rank()} in 16 unknowns: not uniquely solvable")
+    solution = a.lu_solve(rhs).to_Matrix()
+    names = list(system.unknowns)
+    coefficient = {names[k]: sympy.factor(solution[k]) for k in range(16)}
+    return {r: sum(coefficient[(r, g)] * u**g for g in range(4)) for r in SEGMENTS}
+
+
+@lru_cache(maxsize=None)
+def beta_spline_basis() -> dict[int, sympy.Expr]:
+    """Beta-spline basis segments for symbolic ``beta1``, ``beta2`` (solution of BB83 E16)."""
+    return solve_basis(basis_system([JointRule(beta1, beta2)] * 5))
+
+
+@lru_cache(maxsize=None)
+def uniform_bspline_basis() -> dict[int, sympy.Expr]:
+    """Uniform cubic B-spline basis segments (solution of BB83 E6)."""
+    return solve_basis(basis_system([JointRule()] * 5))
+
+
+@lru_cache(maxsize=None)
+def beta2_basis() -> dict[int, sympy.Expr]:
+    """Beta2-spline basis segments, ``beta1 = 1`` (BD85 E6-E10)."""
+    return solve_basis(basis_system([JointRule(sympy.Integer(1), beta2)] * 5))
+
+
+#: Names of the basis segments in the transcriptions (``bm2`` is ``b_{-2}``).
+SEGMENT_NAMES = {1: "b1", 0: "b0", -1: "bm1", -2: "bm2"}
+
+
+def coefficient_matrix(segments: dict[int, sympy.Expr]) -> sympy.Matrix:
+    """The 4x4 matrix whose row ``g`` holds the ``u^g`` coefficients of
+    ``b_{-2}, b_{-1}, b_0, b_1`` (the layout of BD85 E11)."""
+    return sympy.Matrix(
+        [[sympy.factor(sympy.Poly(segments[r], u).coeff_monomial(u**g)) for r in SEGMENTS] for g in range(4)]
+    )

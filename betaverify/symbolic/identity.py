@@ -1,0 +1,152 @@
+"""Exact comparison of printed and derived formulas, with witnesses.
+
+Two rational functions are equal when the numerator of their difference,
+brought over a common denominator, expands to the zero polynomial. When they
+differ, a *witness* is a point with small exact rational coordinates (chosen
+from each variable's domain) where both are defined and their values differ.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Iterable, Mapping, Sequence
+
+import sympy
+
+from ..claims.model import Outcome, erratum, holds
+
+__all__ = [
+    "CANDIDATES",
+    "compare_forms",
+    "find_witness",
+    "format_point",
+    "is_zero",
+]
+
+#: Witness candidates per domain, simplest first.
+CANDIDATES: Mapping[str, tuple[sympy.Rational, ...]] = {
+    "real": tuple(sympy.Rational(x) for x in ("0", "1", "-1", "2", "1/2", "-2", "3", "1/3", "-1/2", "5")),
+    "positive": tuple(sympy.Rational(x) for x in ("1", "2", "1/2", "3", "1/3", "5", "3/2", "7")),
+    "nonnegative": tuple(sympy.Rational(x) for x in ("0", "1", "2", "1/2", "3", "1/3", "5")),
+    "integer": tuple(sympy.Integer(x) for x in (0, 1, -1, 2, -2, 3, 5)),
+    "natural": tuple(sympy.Integer(x) for x in (1, 2, 3, 4, 5, 7)),
+}
+
+
+def is_zero(expr: sympy.Expr) -> bool:
+    """Whether ``expr`` is identically zero as a rational function of its symbols."""
+    expr = sympy.sympify(expr)
+    if expr == 0:
+        return True
+    numerator, _ = sympy.fraction(sympy.together(expr))
+    return sympy.expand(numerator) == 0
+
+
+def _value(expr: sympy.Expr, point: Mapping[sympy.Symbol, sympy.Rational]):
+    try:
+        value = sympy.sympify(expr).subs(point)
+    except ZeroDivisionError:
+        return None
+    if value.has(sympy.zoo, sympy.nan, sympy.oo, -sympy.oo) or value.free_symbols:
+        return None
+    return sympy.nsimplify(value) if value.is_Float else value
+
+
+def find_witness(
+    printed: sympy.Expr,
+    derived: sympy.Expr,
+    domains: Mapping[str, str],
+    *,
+    avoid: Iterable[sympy.Expr] = (),
+    limit: int = 20000,
+) -> dict[sympy.Symbol, sympy.Rational] | None:
+    """A point where ``printed`` and ``derived`` are both defined and differ.
+
+    Args:
+        printed, derived: the two expressions.
+        domains: domain name per symbol name (``"positive"``, ``"real"``, ...);
+            undeclared symbols are taken as real.
+        avoid: expressions that must not vanish at the witness (e.g. ``delta``).
+        limit: how many candidate points to try at most.
+
+    Returns:
+        The point, or ``None`` if none was found among the candidates.
+    """
+    symbols = sorted(
+        sympy.sympify(printed).free_symbols | sympy.sympify(derived).free_symbols, key=lambda s: s.name
+    )
+    avoid = [sympy.sympify(a) for a in avoid]
+    choices = [CANDIDATES[domains.get(s.name, "real")] for s in symbols]
+    for k, values in enumerate(itertools.product(*choices)):
+        if k >= limit:
+            break
+        point = dict(zip(symbols, values))
+        if any(_value(a, point) in (None, 0) for a in avoid):
+            continue
+        p, d = _value(printed, point), _value(derived, point)
+        if p is not None and d is not None and p != d:
+            return point
+    return None
+
+
+def format_point(point: Mapping[sympy.Symbol, sympy.Expr]) -> str:
+    """LaTeX of a point, ``\\beta_{1} = 2,\\ u = \\frac{1}{2}``."""
+    return r",\ ".join(f"{sympy.latex(s)} = {sympy.latex(v)}" for s, v in sorted(point.items(), key=lambda i: i[0].name))
+
+
+def compare_forms(
+    printed: Mapping[str, sympy.Expr],
+    derived: Mapping[str, sympy.Expr],
+    *,
+    domains: Mapping[str, str],
+    method: str,
+    what: str,
+    printed_latex: Mapping[str, str] | None = None,
+    avoid: Sequence[sympy.Expr] = (),
+) -> Outcome:
+    """Decide "printed = derived" part by part.
+
+    Args:
+        printed: the printed parts, by name (e.g. ``b1``, ``b0``, ...).
+        derived: the derived parts, with the same names.
+        domains: symbol domains, for witnesses.
+        method: how the derived forms were obtained and compared.
+        what: a few words naming the formulas, for the summary.
+        printed_latex: LaTeX of the printed parts as printed (defaults to the
+            LaTeX of ``printed``).
+        avoid: expressions that must not vanish at a witness.
+
+    Returns:
+        ``holds`` when every part agrees identically; otherwise ``erratum``
+        with the derived forms of the wrong parts as the correction and one
+        exact witness per wrong part.
+    """
+    if set(printed) != set(derived):
+        raise ValueError(f"parts differ: printed {sorted(printed)} vs derived {sorted(derived)}")
+    shown = {n: (printed_latex or {}).get(n) or sympy.latex(printed[n]) for n in printed}
+    wrong = [n for n in printed if not is_zero(sympy.sympify(printed[n]) - derived[n])]
+    derived_items = {n: derived[n] for n in printed}
+    if not wrong:
+        return holds(
+            method,
+            f"{what}: all {len(printed)} parts agree exactly with the derivation",
+            printed=shown,
+            derived=derived_items,
+        )
+    witness = {}
+    for n in wrong:
+        point = find_witness(printed[n], derived[n], domains, avoid=avoid)
+        if point is None:
+            witness[n] = r"\text{no small rational witness found; the difference is a nonzero rational function}"
+            continue
+        p = _value(printed[n], point)
+        d = _value(derived[n], point)
+        witness[n] = rf"{format_point(point)}:\ \text{{printed}} = {sympy.latex(p)},\ \text{{derived}} = {sympy.latex(d)}"
+    return erratum(
+        method,
+        f"{what}: printed {', '.join(wrong)} {'differs' if len(wrong) == 1 else 'differ'} from the derivation",
+        printed=shown,
+        derived=derived_items,
+        correction={n: derived[n] for n in wrong},
+        witness=witness,
+    )
