@@ -198,7 +198,7 @@ def undecided(
     return Outcome(
         Verdict.OPEN,
         "",
-        summary or reason.splitlines()[0],
+        summary or (reason.splitlines() or [""])[0] or "open",
         _items(printed),
         evidence=_items(evidence),
         reason=reason,

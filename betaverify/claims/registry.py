@@ -10,13 +10,14 @@ an error naming both files.
 from __future__ import annotations
 
 import importlib.util
+import re
 import sys
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 
 from .model import Claim
 
-__all__ = ["CLAIM_FOLDERS", "RegistryError", "collect", "find_project_root"]
+__all__ = ["CLAIM_FOLDERS", "RegistryError", "collect", "find_project_root", "natural_key"]
 
 CLAIM_FOLDERS = ("derivations", "proofs")
 
@@ -106,4 +107,9 @@ def collect(root: Path, folders: Sequence[str | Path] = CLAIM_FOLDERS) -> list[C
                         f"claim {item.id} is registered twice: in {by_id[item.id].module} and in {path}"
                     )
                 by_id[item.id] = item
-    return [by_id[k] for k in sorted(by_id)]
+    return [by_id[k] for k in sorted(by_id, key=natural_key)]
+
+
+def natural_key(claim_id: str) -> tuple:
+    """Sort ids as people read them: ``BB83:E7`` before ``BB83:E17``."""
+    return tuple(int(part) if part.isdigit() else part.lower() for part in re.split(r"(\d+)", claim_id))

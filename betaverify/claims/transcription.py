@@ -7,6 +7,8 @@ that add entries and symbols. Layout of a file::
     [paper]                      # main file only
     id = "BB83"
     title = "..."
+    citation = "..."             # optional, shown in the report
+    sections = ["3", "4"]        # optional: section order for the report
 
     [symbols]                    # name = domain, used to pick witnesses
     u = "real"
@@ -214,6 +216,8 @@ class Transcription:
 
     paper: str
     title: str
+    citation: str
+    sections: tuple[str, ...]
     files: tuple[str, ...]
     symbols: Mapping[str, sympy.Symbol]
     domains: Mapping[str, str]
@@ -226,6 +230,11 @@ class Transcription:
 
     def __iter__(self) -> Iterator[Entry]:
         return iter(self.entries.values())
+
+    @property
+    def relative_files(self) -> tuple[str, ...]:
+        """The files as ``papers/<name>``, independent of where they were loaded from."""
+        return tuple(f"papers/{Path(f).name}" for f in self.files)
 
 
 def _read_toml(path: Path) -> dict:
@@ -418,7 +427,8 @@ def load_paper(papers_dir: Path | str, paper: str) -> Transcription:
     symbols: dict[str, sympy.Symbol] = {}
     domains: dict[str, str] = {}
     raw_entries: list[tuple[str, str, object]] = []
-    title = ""
+    title = citation = ""
+    sections: tuple[str, ...] = ()
     for path in [main, *parts]:
         data = _read_toml(path)
         file = str(path)
@@ -430,6 +440,11 @@ def load_paper(papers_dir: Path | str, paper: str) -> Transcription:
             if not isinstance(meta, dict) or meta.get("id") != paper:
                 raise TranscriptionError(f"{file}: needs a [paper] table with id = {paper!r}")
             title = str(meta.get("title", ""))
+            citation = str(meta.get("citation", ""))
+            sections = meta.get("sections", [])
+            if not isinstance(sections, list) or not all(isinstance(x, str) for x in sections):
+                raise TranscriptionError(f"{file}: [paper] sections must be a list of section names in paper order")
+            sections = tuple(sections)
         elif "paper" in data:
             raise TranscriptionError(f"{file}: only the main file {main.name} has a [paper] table")
         _declare_symbols(file, data.get("symbols", {}), symbols, domains)
@@ -446,6 +461,8 @@ def load_paper(papers_dir: Path | str, paper: str) -> Transcription:
     return Transcription(
         paper=paper,
         title=title,
+        citation=citation,
+        sections=sections,
         files=tuple(str(p) for p in [main, *parts]),
         symbols=symbols,
         domains=domains,

@@ -18,6 +18,7 @@ from ..claims.model import Outcome, erratum, holds
 __all__ = [
     "CANDIDATES",
     "compare_forms",
+    "display_form",
     "find_witness",
     "format_point",
     "is_zero",
@@ -40,6 +41,19 @@ def is_zero(expr: sympy.Expr) -> bool:
         return True
     numerator, _ = sympy.fraction(sympy.together(expr))
     return sympy.expand(numerator) == 0
+
+
+def display_form(expr: sympy.Expr, variables: Sequence[str] = ("u", "v")) -> sympy.Expr:
+    """A readable form of a rational function: the numerator collected in the
+    curve parameters (coefficients factored) over the factored denominator."""
+    expr = sympy.cancel(sympy.together(sympy.sympify(expr)))
+    numerator, denominator = sympy.fraction(expr)
+    params = sorted((s for s in numerator.free_symbols if s.name in variables), key=lambda s: s.name)
+    numerator = sympy.collect(sympy.expand(numerator), params, sympy.factor) if params else sympy.factor(numerator)
+    denominator = sympy.factor(denominator)
+    if denominator == 1:
+        return numerator
+    return sympy.Mul(numerator, sympy.Pow(denominator, -1, evaluate=False), evaluate=False)
 
 
 def _value(expr: sympy.Expr, point: Mapping[sympy.Symbol, sympy.Rational]):
@@ -125,7 +139,7 @@ def compare_forms(
         raise ValueError(f"parts differ: printed {sorted(printed)} vs derived {sorted(derived)}")
     shown = {n: (printed_latex or {}).get(n) or sympy.latex(printed[n]) for n in printed}
     wrong = [n for n in printed if not is_zero(sympy.sympify(printed[n]) - derived[n])]
-    derived_items = {n: derived[n] for n in printed}
+    derived_items = {n: display_form(derived[n]) for n in printed}
     if not wrong:
         return holds(
             method,
@@ -147,6 +161,6 @@ def compare_forms(
         f"{what}: printed {', '.join(wrong)} {'differs' if len(wrong) == 1 else 'differ'} from the derivation",
         printed=shown,
         derived=derived_items,
-        correction={n: derived[n] for n in wrong},
+        correction={n: display_form(derived[n]) for n in wrong},
         witness=witness,
     )

@@ -1,0 +1,227 @@
+"""The ``betaverify`` command line.
+
+    betaverify list [--only PATTERN]     claims with source and locked verdict
+    betaverify show ID                   printed vs derived, verdict, evidence
+    betaverify check [--only PATTERN]    recompute, compare with reports/claims.json
+    betaverify report                    regenerate reports/ and the lock
+
+Exit codes: 0 success (``check``: every verdict agrees with the lock), 1 a
+verdict drifted or a check failed, 2 usage or input errors (one line on
+stderr, never a traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import fnmatch
+import os
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+from .claims.engine import Context, Result, run_claims, tty_progress
+from .claims.expr import ExprError
+from .claims.lock import LockError, compare, read_lock
+from .claims.model import Claim
+from .claims.registry import RegistryError, collect, find_project_root
+from .claims.transcription import TranscriptionError
+
+__all__ = ["main"]
+
+
+class UsageError(Exception):
+    """Bad command-line usage or input: exit code 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # one line, exit 2, as for every input error
+        raise UsageError(f"{message} (see '{self.prog} --help')")
+
+
+def _project(args) -> tuple[Path, Context, Path]:
+    root = Path(args.root).resolve() if args.root else find_project_root()
+    if not (root / "papers").is_dir() and not args.papers:
+        raise UsageError(f"{root} has no papers/ folder; use --root")
+    papers = Path(args.papers).resolve() if args.papers else root / "papers"
+    if not papers.is_dir():
+        raise UsageError(f"--papers {args.papers}: not a folder")
+    return root, Context(papers), root / "reports"
+
+
+def _select(claims: Sequence[Claim], only: str | None) -> list[Claim]:
+    if not only:
+        return list(claims)
+    patterns = [p.strip() for p in only.split(",") if p.strip()]
+    chosen = [c for c in claims if any(fnmatch.fnmatchcase(c.id, p) for p in patterns)]
+    if not chosen:
+        raise UsageError(f"--only {only!r} matches no claim id (try 'betaverify list')")
+    return chosen
+
+
+def _claims(root: Path, only: str | None = None) -> list[Claim]:
+    return _select(collect(root), only)
+
+
+def _run(claims: Sequence[Claim], context: Context) -> list[Result]:
+    results = run_claims(claims, context, tty_progress())
+    if sys.stderr.isatty():
+        sys.stderr.write("\r\x1b[K")
+    return results
+
+
+def cmd_list(args) -> int:
+    root, _, reports = _project(args)
+    claims = _claims(root, args.only)
+    try:
+        locked = read_lock(reports / "claims.json")
+    except LockError:
+        locked = {}
+    width = max(len(c.id) for c in claims)
+    for c in claims:
+        verdict = locked.get(c.id, {}).get("verdict", "unchecked")
+        print(f"{c.id:<{width}}  {verdict:<9}  {c.source}  {c.title}")
+    return 0
+
+
+def cmd_show(args) -> int:
+    root, context, reports = _project(args)
+    claims = collect(root)
+    match = [c for c in claims if c.id == args.id]
+    if not match:
+        near = [c.id for c in claims if c.id.lower().startswith(args.id.lower().split(":")[0])][:5]
+        hint = f"; known ids include {', '.join(near)}" if near else "; see 'betaverify list'"
+        raise UsageError(f"unknown claim id {args.id!r}{hint}")
+    (result,) = _run(match, context)
+    c = result.claim
+    print(f"{c.id} — {c.title}")
+    print(f"source:   {c.source}   (checked by {Path(c.module).relative_to(root) if c.module.startswith(str(root)) else c.module})")
+    if result.outcome is None:
+        print(f"verdict:  ERROR  {result.error}")
+        return 1
+    o = result.outcome
+    print(f"verdict:  {o.verdict.value}   ({result.seconds:.3f} s)")
+    if o.method:
+        print(f"method:   {o.method}")
+    print(f"summary:  {o.summary}")
+    if o.reason:
+        print(f"open because: {o.reason}")
+    for title, items in (("printed", o.printed), ("derived", o.derived), ("correction", o.correction),
+                         ("witness", o.witness), ("evidence", o.evidence)):
+        if items:
+            print(f"{title}:")
+            for name, text in items:
+                print(f"  {name}: {text}")
+    try:
+        locked = read_lock(reports / "claims.json").get(c.id)
+    except LockError:
+        locked = None
+    if locked is None:
+        print("lock:     not in reports/claims.json")
+    elif locked.get("verdict") != o.verdict.value or locked.get("digest") != o.digest:
+        print(f"lock:     DRIFT (locked verdict {locked.get('verdict')})")
+        return 1
+    else:
+        print("lock:     agrees with reports/claims.json")
+    return 0
+
+
+def cmd_check(args) -> int:
+    root, context, reports = _project(args)
+    claims = _claims(root, args.only)
+    locked = read_lock(reports / "claims.json")
+    start = time.perf_counter()
+    results = _run(claims, context)
+    elapsed = time.perf_counter() - start
+    if args.verbose:
+        for r in results:
+            print(f"{r.seconds:8.3f} s  {r.verdict:<8} {r.claim.id}")
+    drifts = compare(results, locked, partial=bool(args.only))
+    if drifts:
+        print(f"{len(drifts)} of {len(results)} claims drifted from {reports / 'claims.json'}:")
+        for d in drifts:
+            print(f"  {d}")
+        return 1
+    print(f"{len(results)} claims checked in {elapsed:.1f} s: all agree with {reports / 'claims.json'}")
+    return 0
+
+
+def cmd_report(args) -> int:
+    from .report import render_reports, write_reports
+
+    root, context, reports = _project(args)
+    out = Path(args.out).resolve() if args.out else reports
+    claims = collect(root)
+    results = _run(claims, context)
+    failed = [r for r in results if r.outcome is None]
+    if failed:
+        for r in failed:
+            print(f"betaverify: check of {r.claim.id} failed: {r.error}", file=sys.stderr)
+        print(f"betaverify: {len(failed)} checks failed; {out} left as it was", file=sys.stderr)
+        return 1
+    files = render_reports(results, context)
+    try:
+        write_reports(out, files)
+    except OSError as exc:
+        raise UsageError(f"cannot write the reports to {out}: {exc.strerror or exc}") from None
+    counts = {}
+    for r in results:
+        counts[r.verdict] = counts.get(r.verdict, 0) + 1
+    summary = ", ".join(f"{n} {v}" for v, n in sorted(counts.items()))
+    print(f"wrote {len(files)} files to {out}: {len(results)} claims ({summary})")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="betaverify", description="Machine-check the claims of the Beta-spline papers.")
+    parser.add_argument("--root", help="project folder (default: found from the working directory)")
+    parser.add_argument("--papers", help="transcription folder (default: ROOT/papers)")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+
+    p = sub.add_parser("list", help="claims with their source and locked verdict")
+    p.add_argument("--only", metavar="PATTERN", help="glob(s) on claim ids, comma-separated, e.g. 'BB83:P*'")
+    p.set_defaults(run=cmd_list)
+
+    p = sub.add_parser("show", help="one claim: printed vs derived, verdict, evidence")
+    p.add_argument("id", metavar="ID", help="claim id, e.g. BB83:E17")
+    p.set_defaults(run=cmd_show)
+
+    p = sub.add_parser("check", help="recompute verdicts and compare with reports/claims.json")
+    p.add_argument("--only", metavar="PATTERN", help="glob(s) on claim ids, comma-separated")
+    p.add_argument("-v", "--verbose", action="store_true", help="print each claim's verdict and time")
+    p.set_defaults(run=cmd_check)
+
+    p = sub.add_parser("report", help="regenerate reports/ (Markdown, figures, claims.json)")
+    p.add_argument("--out", help="output folder (default: ROOT/reports)")
+    p.set_defaults(run=cmd_report)
+
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    try:
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        return int(args.run(args) or 0)
+    except (UsageError, TranscriptionError, RegistryError, LockError, ExprError) as exc:
+        print(f"betaverify: error: {exc}", file=sys.stderr)
+        return 2
+    except ValueError as exc:  # validation errors of the numeric API reached from a command
+        print(f"betaverify: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("betaverify: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:  # output piped into e.g. head: stop quietly
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
+    except Exception as exc:  # a bug: still one line for the user; BETAVERIFY_DEBUG=1 shows the traceback
+        if os.environ.get("BETAVERIFY_DEBUG"):
+            raise
+        print(f"betaverify: internal error: {type(exc).__name__}: {exc} (set BETAVERIFY_DEBUG=1 for details)", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

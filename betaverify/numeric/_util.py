@@ -1,0 +1,132 @@
+"""Float64 policy and input validation shared by the numeric modules.
+
+Float64 policy: :mod:`betaverify.numeric` never flips JAX's global
+``jax_enable_x64`` flag. Every public constructor and method runs its body
+inside ``jax.enable_x64(True)`` (the context manager of JAX 0.10), so results
+are float64 whatever the caller's global setting, and the caller's state is
+restored on return. Arrays returned are float64 ``jax.Array``s; arithmetic on
+them *outside* an x64 context follows the caller's setting (float32 by default).
+
+To transform the API yourself (``jax.jit``, ``jax.grad``, optimistix solves), enter
+the context around the transformation::
+
+    with jax.enable_x64(True):
+        value = jax.jit(lambda c, t: c(t))(curve, t)
+
+Calling a method on traced values while x64 is disabled would silently give
+float32, so it raises ``RuntimeError`` instead.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable
+from typing import Any, TypeVar
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+def _has_tracer(tree: Any) -> bool:
+    return any(isinstance(leaf, jax.core.Tracer) for leaf in jax.tree_util.tree_leaves(tree))
+
+
+def x64(fn: F) -> F:
+    """Run ``fn`` with float64 enabled locally (see the module docstring).
+
+    Raises:
+        RuntimeError: if x64 is globally disabled and ``fn`` is called on traced
+            values (inside the caller's own ``jit``/``grad``), where a local switch
+            cannot take effect.
+    """
+
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        if jax.config.jax_enable_x64:
+            return fn(*args, **kwargs)
+        if _has_tracer((args, kwargs)):
+            raise RuntimeError(
+                f"betaverify.numeric.{fn.__qualname__} was called on traced values with float64 disabled; "
+                "wrap the transformation in `with jax.enable_x64(True):` so it traces in float64"
+            )
+        with jax.enable_x64(True):
+            return fn(*args, **kwargs)
+
+    return wrapper  # type: ignore[return-value]
+
+
+def is_concrete(x: Any) -> bool:
+    """True when ``x`` holds values (not a tracer), so value checks can run eagerly."""
+    return not _has_tracer(x)
+
+
+def as_float(name: str, value: Any, *, ndim: int | None = None) -> jax.Array:
+    """``value`` as a float64 array, checked for rank and (when concrete) finiteness.
+
+    Raises:
+        ValueError: wrong rank, or NaN/inf entries.
+    """
+    if not isinstance(value, jax.core.Tracer):
+        arr = np.asarray(value)
+        if arr.dtype == object or not (np.issubdtype(arr.dtype, np.number) or arr.dtype == bool):
+            raise ValueError(f"{name} must be numeric; got dtype {arr.dtype}")
+        if np.iscomplexobj(arr):
+            raise ValueError(f"{name} must be real; got complex values")
+    x = jnp.asarray(value, dtype=jnp.float64)
+    if ndim is not None and x.ndim != ndim:
+        raise ValueError(f"{name} must have {ndim} dimension(s); got shape {tuple(x.shape)}")
+    if is_concrete(x):
+        bad = ~np.isfinite(np.asarray(x))
+        if bad.any():
+            where = tuple(int(i) for i in np.argwhere(bad)[0])
+            raise ValueError(f"{name} must be finite (no NaN/inf); entry {where} is {np.asarray(x)[where]}")
+    return x
+
+
+def check_vertices(name: str, vertices: Any, *, min_count: int = 4) -> jax.Array:
+    """Control vertices ``(n, d)`` with ``n >= min_count`` and ``d >= 2``.
+
+    Raises:
+        ValueError: wrong shape, too few vertices, NaN/inf.
+    """
+    v = as_float(name, vertices)
+    if v.ndim != 2:
+        raise ValueError(f"{name} must have shape (n, d); got shape {tuple(v.shape)}")
+    if v.shape[1] < 2:
+        raise ValueError(f"{name} must have dimension d >= 2; got d = {v.shape[1]}")
+    if v.shape[0] < min_count:
+        raise ValueError(f"{name}: a curve needs at least {min_count} control vertices; got {v.shape[0]}")
+    return v
+
+
+def check_positive(name: str, x: jax.Array) -> None:
+    """``beta1 > 0`` (the basis needs it); skipped for traced values.
+
+    Raises:
+        ValueError: naming the first offending entry.
+    """
+    if is_concrete(x):
+        arr = np.asarray(x)
+        bad = ~(arr > 0)
+        if bad.any():
+            where = tuple(int(i) for i in np.argwhere(np.atleast_1d(bad))[0]) if arr.ndim else ()
+            value = arr[where] if arr.ndim else arr
+            raise ValueError(f"{name} must be > 0 (beta1 > 0 rule); got {value}" + (f" at index {where}" if where else ""))
+
+
+def check_domain(name: str, t: jax.Array, upper: float) -> None:
+    """``0 <= t <= upper`` for every concrete entry (NaN fails too).
+
+    Raises:
+        ValueError: with the first offending value.
+    """
+    if is_concrete(t):
+        arr = np.asarray(t)
+        lo, hi = (float(arr.min()), float(arr.max())) if arr.size else (0.0, 0.0)
+        if not (lo >= 0.0 and hi <= upper):  # NaN compares false
+            bad = ~((arr >= 0.0) & (arr <= upper))
+            first = np.asarray(arr[bad]).ravel()[0]
+            raise ValueError(f"{name} must lie in the parameter domain [0, {upper}]; got {first}")

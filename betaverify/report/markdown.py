@@ -1,0 +1,201 @@
+"""Markdown reports of the verdicts: ``reports/index.md`` and one file per paper.
+
+Everything here is a pure function of the results and transcriptions (no
+timings, no dates), so regenerating the reports gives byte-identical files.
+Math is written as ``$...$`` / ``$$...$$`` so that GitHub renders it.
+"""
+
+from __future__ import annotations
+
+import re
+from collections import Counter, defaultdict
+from collections.abc import Mapping, Sequence
+
+from ..claims.engine import Result
+from ..claims.model import Verdict
+from ..claims.registry import natural_key
+from ..claims.transcription import Transcription
+
+__all__ = ["PAPER_REPORTS", "anchor", "render_index", "render_paper", "section_key"]
+
+#: Report file per paper id.
+PAPER_REPORTS = {"BB83": "BB83.md", "BD85": "BD85.md", "BEYOND": "beyond.md"}
+
+VERDICT_ORDER = (Verdict.HOLDS, Verdict.ERRATUM, Verdict.REFUTED, Verdict.OPEN)
+_MARK = {Verdict.HOLDS: "✅ holds", Verdict.ERRATUM: "✏️ erratum", Verdict.REFUTED: "❌ refuted", Verdict.OPEN: "❔ open"}
+
+
+def anchor(claim_id: str) -> str:
+    """The HTML anchor of a claim: ``BB83:E17`` -> ``bb83-e17``."""
+    return re.sub(r"[^a-z0-9]+", "-", claim_id.lower()).strip("-")
+
+
+def section_key(section: str, order: Sequence[str] = ()) -> tuple:
+    """Sort sections as the paper orders them: by ``order`` if listed, else numerically."""
+    if section in order:
+        return (0, order.index(section), ())
+    numbers = re.findall(r"\d+", section)
+    if numbers and re.fullmatch(r"[\d.]+", section):
+        return (1, 0, tuple(int(n) for n in numbers))
+    return (2, 0, (section,))
+
+
+def _cell(text: str) -> str:
+    """Make LaTeX or text safe inside a Markdown table cell."""
+    return text.replace("|", r"\vert ").replace("\n", " ")
+
+
+def _math(latex: str) -> str:
+    return f"${latex}$" if latex else ""
+
+
+def _verdict_counts(results: Sequence[Result]) -> Counter:
+    return Counter(r.outcome.verdict for r in results if r.outcome)
+
+
+def _counts_line(results: Sequence[Result]) -> str:
+    counts = _verdict_counts(results)
+    return ", ".join(f"{counts.get(v, 0)} {v.value}" for v in VERDICT_ORDER)
+
+
+def _claim_block(result: Result, transcription: Transcription | None) -> list[str]:
+    claim, outcome = result.claim, result.outcome
+    assert outcome is not None
+    lines = [f'<a id="{anchor(claim.id)}"></a>', "", f"### {claim.id} — {claim.title}", ""]
+    lines.append(f"**{_MARK[outcome.verdict]}** · {claim.label} · §{claim.section}  ")
+    if outcome.method:
+        lines.append(f"*Method:* {outcome.method}  ")
+    lines.append(f"*Evidence:* {outcome.summary}")
+    lines.append("")
+    entries = []
+    for use in claim.uses:
+        paper, _, key = use.rpartition(":")
+        if transcription is not None and not paper and key in transcription.entries:
+            entry = transcription.entries[key]
+            entries.append(f"`{key}` ({entry.label}, §{entry.section}: {entry.what})")
+        else:
+            entries.append(f"`{use}`")
+    if entries:
+        lines.append("*Transcribed entries:* " + "; ".join(entries))
+        lines.append("")
+    if outcome.reason:
+        lines += ["*Why open:* " + outcome.reason, ""]
+
+    printed, derived = dict(outcome.printed), dict(outcome.derived)
+    correction = dict(outcome.correction)
+    if printed and derived and list(printed) == list(derived):
+        header = "| part | printed | derived |" + (" correction |" if correction else "")
+        lines += [header, "|---|---|---|" + ("---|" if correction else "")]
+        for name in printed:
+            row = f"| `{name}` | {_cell(_math(printed[name]))} | {_cell(_math(derived[name]))} |"
+            if correction:
+                row += f" {_cell(_math(correction.get(name, '')))} |"
+            lines.append(row)
+        lines.append("")
+    else:
+        for title, items in (("Printed", printed), ("Derived", derived), ("Correction", correction)):
+            if items:
+                lines.append(f"**{title}:**")
+                lines.append("")
+                lines += [f"- `{name}`: {_math(text)}" for name, text in items.items()]
+                lines.append("")
+    if outcome.witness:
+        lines.append("**Witness:**")
+        lines.append("")
+        lines += [f"- `{name}`: {_math(text)}" for name, text in outcome.witness]
+        lines.append("")
+    if outcome.evidence:
+        lines.append("**Evidence:**")
+        lines.append("")
+        lines += [f"- {name}: {text}" for name, text in outcome.evidence]
+        lines.append("")
+    return lines
+
+
+def render_paper(paper: str, results: Sequence[Result], transcription: Transcription | None) -> str:
+    """The report of one paper: contents by section, then every claim."""
+    results = [r for r in results if r.claim.paper == paper and r.outcome]
+    order = transcription.sections if transcription is not None else ()
+    by_section: dict[str, list[Result]] = defaultdict(list)
+    for r in results:
+        by_section[r.claim.section].append(r)
+    sections = sorted(by_section, key=lambda s: section_key(s, order))
+
+    title = transcription.title if transcription is not None else paper
+    lines = [f"# {paper} — {title}", ""]
+    if transcription is not None and transcription.citation:
+        lines += [transcription.citation, ""]
+    lines += [
+        "Generated by `betaverify report` from the transcription in "
+        + (", ".join(f"`{f}`" for f in transcription.relative_files) if transcription is not None else "code")
+        + " and the checks in `derivations/` and `proofs/`. Do not edit by hand.",
+        "",
+        f"**{len(results)} claims:** {_counts_line(results)}.",
+        "",
+        "## Contents",
+        "",
+    ]
+    for section in sections:
+        items = by_section[section]
+        links = ", ".join(f"[{r.claim.label}](#{anchor(r.claim.id)})" for r in items)
+        lines.append(f"- [§{section}](#{anchor('sec-' + section)}) — {links}")
+    lines.append("")
+    errata = [r for r in results if r.outcome.verdict in (Verdict.ERRATUM, Verdict.REFUTED)]
+    if errata:
+        lines += ["## Errata and refuted statements", ""]
+        lines += [f"- [{r.claim.id}](#{anchor(r.claim.id)}): {r.outcome.summary}" for r in errata]
+        lines.append("")
+    for section in sections:
+        lines += [f'<a id="{anchor("sec-" + section)}"></a>', "", f"## §{section}", ""]
+        for r in by_section[section]:
+            lines += _claim_block(r, transcription)
+    return "\n".join(lines).rstrip() + "\n"
+
+
+def render_index(results: Sequence[Result], titles: Mapping[str, str]) -> str:
+    """``reports/index.md``: verdict counts per paper, errata, and the table of claims."""
+    papers = [p for p in PAPER_REPORTS if any(r.claim.paper == p for r in results)]
+    lines = [
+        "# betaverify — verified claims of the Beta-spline papers",
+        "",
+        "Generated by `betaverify report`; `betaverify check` recomputes every verdict and compares it "
+        "with `claims.json`. Do not edit by hand.",
+        "",
+        "| paper | claims | " + " | ".join(v.value for v in VERDICT_ORDER) + " |",
+        "|---|---|" + "---|" * len(VERDICT_ORDER),
+    ]
+    for paper in papers:
+        mine = [r for r in results if r.claim.paper == paper and r.outcome]
+        counts = _verdict_counts(mine)
+        lines.append(
+            f"| [{paper}]({PAPER_REPORTS[paper]}) {titles.get(paper, '')} | {len(mine)} | "
+            + " | ".join(str(counts.get(v, 0)) for v in VERDICT_ORDER)
+            + " |"
+        )
+    lines.append("")
+    errata = [r for r in results if r.outcome and r.outcome.verdict in (Verdict.ERRATUM, Verdict.REFUTED)]
+    lines += ["## Errata and refuted statements", ""]
+    if errata:
+        lines += [
+            f"- [{r.claim.id}]({PAPER_REPORTS[r.claim.paper]}#{anchor(r.claim.id)}) ({r.outcome.verdict.value}): "
+            f"{r.outcome.summary}"
+            for r in errata
+        ]
+    else:
+        lines.append("None found.")
+    lines.append("")
+    open_claims = [r for r in results if r.outcome and r.outcome.verdict is Verdict.OPEN]
+    if open_claims:
+        lines += ["## Open claims", ""]
+        lines += [
+            f"- [{r.claim.id}]({PAPER_REPORTS[r.claim.paper]}#{anchor(r.claim.id)}): {r.outcome.reason.splitlines()[0]}"
+            for r in open_claims
+        ]
+        lines.append("")
+    lines += ["## All claims", "", "| id | source | verdict | evidence |", "|---|---|---|---|"]
+    for r in sorted(results, key=lambda r: natural_key(r.claim.id)):
+        if r.outcome is None:
+            continue
+        link = f"[{r.claim.id}]({PAPER_REPORTS[r.claim.paper]}#{anchor(r.claim.id)})"
+        lines.append(f"| {link} | {_cell(r.claim.source)} | {r.outcome.verdict.value} | {_cell(r.outcome.summary)} |")
+    return "\n".join(lines).rstrip() + "\n"

@@ -1,0 +1,114 @@
+"""Claim model, registry, lock: the engine's own rules."""
+
+import json
+
+import pytest
+import sympy
+
+from betaverify.claims import Context, RegistryError, collect, run_claims
+from betaverify.claims.lock import compare, lock_json
+from betaverify.claims.model import Outcome, Verdict, claim, erratum, holds, refuted, undecided
+from betaverify.symbolic import compare_forms, find_witness
+
+from .conftest import ROOT
+
+
+def test_outcomes_require_their_evidence():
+    with pytest.raises(ValueError, match="correction and a witness"):
+        erratum("m", "s", correction={}, witness={"x": "1"})
+    with pytest.raises(ValueError, match="witness"):
+        refuted("m", "s", witness={})
+    with pytest.raises(ValueError, match="reason"):
+        undecided("")
+    with pytest.raises(ValueError, match="method"):
+        holds("", "s")
+    with pytest.raises(ValueError, match="one line"):
+        holds("m", "two\nlines")
+    with pytest.raises(ValueError, match="must look like"):
+        claim("E17", section="4", label="E17", title="t")(lambda ctx: None)
+
+
+def test_digest_is_stable_and_sensitive():
+    a = holds("m", "s", evidence={"residual": "0"})
+    assert a.digest == holds("m", "s", evidence={"residual": "0"}).digest
+    assert a.digest != holds("m", "s", evidence={"residual": "1"}).digest
+
+
+def test_compare_forms_decides_and_finds_exact_witness():
+    u, b = sympy.symbols("u beta1")
+    same = compare_forms({"f": (u + b) ** 2}, {"f": u**2 + 2 * u * b + b**2}, domains={}, method="m", what="F")
+    assert same.verdict is Verdict.HOLDS
+    wrong = compare_forms({"f": u**2 + b}, {"f": u**2 + 2 * b}, domains={"beta1": "positive"}, method="m", what="F")
+    assert wrong.verdict is Verdict.ERRATUM
+    assert dict(wrong.correction)["f"]
+    point = find_witness(u**2 + b, u**2 + 2 * b, {"beta1": "positive"})
+    assert point is not None and point[b] > 0
+    assert (u**2 + b).subs(point) != (u**2 + 2 * b).subs(point)
+
+
+def _project(tmp_path, modules):
+    (tmp_path / "papers").mkdir()
+    (tmp_path / "papers" / "bb83.toml").write_text('[paper]\nid = "BB83"\ntitle = "t"\n')
+    (tmp_path / "derivations").mkdir()
+    for name, text in modules.items():
+        (tmp_path / "derivations" / name).write_text(text)
+    return tmp_path
+
+
+CLAIM_MODULE = '''
+from betaverify.claims import claim, holds
+@claim("BB83:X{n}", section="1", label="X", title="t")
+def x(ctx):
+    return holds("by construction in a test", "ok")
+'''
+
+
+def test_collects_by_path_and_rejects_duplicates(tmp_path):
+    root = _project(tmp_path, {"a.py": CLAIM_MODULE.format(n=1), "b.py": CLAIM_MODULE.format(n=2),
+                               "_private.py": "raise SystemExit"})
+    assert [c.id for c in collect(root)] == ["BB83:X1", "BB83:X2"]
+    (root / "derivations" / "c.py").write_text(CLAIM_MODULE.format(n=1))
+    with pytest.raises(RegistryError, match="registered twice"):
+        collect(root)
+
+
+def test_broken_module_is_named(tmp_path):
+    root = _project(tmp_path, {"bad.py": "import nonexistent_module_xyz\n"})
+    with pytest.raises(RegistryError, match="bad.py: failed to import"):
+        collect(root)
+
+
+def test_a_claim_reads_only_the_entries_it_declares(tmp_path):
+    root = _project(tmp_path, {"a.py": '''
+from betaverify.claims import claim, holds
+@claim("BB83:X", section="1", label="X", title="t", uses=[])
+def x(ctx):
+    ctx.entry("E17")
+    return holds("m", "s")
+'''})
+    (result,) = run_claims(collect(root), Context(root / "papers"))
+    assert result.outcome is None and "without listing it in uses" in result.error
+
+
+def test_lock_is_deterministic_and_detects_drift():
+    claims = [c for c in collect(ROOT) if c.id in ("BB83:E7", "BD85:E13")]
+    first = run_claims(claims, Context(ROOT / "papers"))
+    second = run_claims(list(reversed(claims)), Context(ROOT / "papers"))
+    assert lock_json(first) == lock_json(second)
+    locked = json.loads(lock_json(first))["claims"]
+    assert compare(first, locked) == []
+    locked["BB83:E7"]["verdict"] = "erratum"
+    locked["BB83:GONE"] = {"verdict": "holds"}
+    drifts = {d.claim_id: d for d in compare(first, locked)}
+    assert drifts["BB83:E7"].locked == "erratum" and drifts["BB83:E7"].now == "holds"
+    assert drifts["BB83:GONE"].now == "absent"
+    assert "BB83:GONE" not in {d.claim_id for d in compare(first, locked, partial=True)}
+
+
+def test_every_registered_claim_has_source_title_and_existing_entries():
+    context = Context(ROOT / "papers")
+    for c in collect(ROOT):
+        assert c.title and c.section and c.label, c.id
+        for use in c.uses:
+            paper, _, key = use.rpartition(":")
+            assert key in context.paper(paper or c.paper).entries, (c.id, use)
