@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import fnmatch
 import os
+import random
 import sys
 import time
 from collections.abc import Sequence
@@ -63,8 +64,10 @@ def _claims(root: Path, only: str | None = None) -> list[Claim]:
     return _select(collect(root), only)
 
 
-def _run(claims: Sequence[Claim], context: Context) -> list[Result]:
-    results = run_claims(claims, context, tty_progress())
+def _run(claims: Sequence[Claim], context: Context, jobs: int = 1, root: Path | None = None) -> list[Result]:
+    if jobs < 1:
+        raise UsageError(f"--jobs must be at least 1, got {jobs}")
+    results = run_claims(claims, context, tty_progress(), jobs=jobs, root=root)
     if sys.stderr.isatty():
         sys.stderr.write("\r\x1b[K")
     return results
@@ -130,8 +133,10 @@ def cmd_check(args) -> int:
     root, context, reports = _project(args)
     claims = _claims(root, args.only)
     locked = read_lock(reports / "claims.json")
+    if args.shuffle is not None:
+        random.Random(args.shuffle).shuffle(claims)
     start = time.perf_counter()
-    results = _run(claims, context)
+    results = _run(claims, context, args.jobs, root)
     elapsed = time.perf_counter() - start
     if args.verbose:
         for r in results:
@@ -152,7 +157,7 @@ def cmd_report(args) -> int:
     root, context, reports = _project(args)
     out = Path(args.out).resolve() if args.out else reports
     claims = collect(root)
-    results = _run(claims, context)
+    results = _run(claims, context, args.jobs, root)
     failed = [r for r in results if r.outcome is None]
     if failed:
         for r in failed:
@@ -170,6 +175,41 @@ def cmd_report(args) -> int:
     summary = ", ".join(f"{n} {v}" for v, n in sorted(counts.items()))
     print(f"wrote {len(files)} files to {out}: {len(results)} claims ({summary})")
     return 0
+
+
+def cmd_mutate(args) -> int:
+    from .claims.mutate import generate_mutants, run_mutants, sample
+    from .report import write_reports
+    from .report.mutation import render_mutation_report
+
+    root, context, _ = _project(args)
+    claims = _claims(root, args.only)
+    mutants = generate_mutants(context.papers_dir)
+    if args.sample is not None:
+        if args.sample < 1:
+            raise UsageError(f"--sample must be at least 1, got {args.sample}")
+        mutants = sample(mutants, args.sample, args.seed)
+    show = None
+    if sys.stderr.isatty():
+        def show(k, n, mutant):
+            sys.stderr.write(f"\r\x1b[K[{k + 1}/{n}] {mutant.paper}:{mutant.entry} {mutant.location}")
+            sys.stderr.flush()
+    results = run_mutants(mutants, claims, context.papers_dir, show)
+    if sys.stderr.isatty():
+        sys.stderr.write("\r\x1b[K")
+    survivors = [r for r in results if r.status == "survived"]
+    counts = {s: sum(r.status == s for r in results) for s in ("killed", "equivalent", "survived", "invalid")}
+    print(", ".join(f"{n} {s}" for s, n in counts.items()) + f" of {len(results)} mutants")
+    for r in survivors:
+        print(f"  survived: {r.mutant.label} ({r.detail})")
+    if args.out:
+        command = "betaverify mutate" + (f" --sample {args.sample} --seed {args.seed}" if args.sample else "")
+        out = Path(args.out)
+        try:
+            write_reports(out.parent, {out.name: render_mutation_report(results, command)})
+        except OSError as exc:
+            raise UsageError(f"cannot write {out}: {exc.strerror or exc}") from None
+    return 1 if survivors else 0
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -190,12 +230,21 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("check", help="recompute verdicts and compare with reports/claims.json")
     p.add_argument("--only", metavar="PATTERN", help="glob(s) on claim ids, comma-separated")
     p.add_argument("-v", "--verbose", action="store_true", help="print each claim's verdict and time")
+    p.add_argument("--jobs", type=int, default=1, metavar="N", help="check in N worker processes")
+    p.add_argument("--shuffle", type=int, metavar="SEED", help="check in a random order (for soundness tests)")
     p.set_defaults(run=cmd_check)
 
     p = sub.add_parser("report", help="regenerate reports/ (Markdown, figures, claims.json)")
     p.add_argument("--out", help="output folder (default: ROOT/reports)")
+    p.add_argument("--jobs", type=int, default=1, metavar="N", help="check in N worker processes")
     p.set_defaults(run=cmd_report)
 
+    p = sub.add_parser("mutate", help="mutation testing: does every wrong transcription change a verdict?")
+    p.add_argument("--sample", type=int, metavar="N", help="run a fixed pseudo-random sample of N mutants")
+    p.add_argument("--seed", type=int, default=1983, help="seed of the sample (default 1983)")
+    p.add_argument("--only", metavar="PATTERN", help="only the claims matching these globs")
+    p.add_argument("--out", metavar="FILE", help="write the Markdown table, e.g. reports/mutation.md")
+    p.set_defaults(run=cmd_mutate)
     return parser
 
 

@@ -111,19 +111,67 @@ def run_claims(
     claims: Sequence[Claim],
     context: Context,
     progress: Callable[[int, int, Claim], None] | None = None,
+    *,
+    jobs: int = 1,
+    root: Path | None = None,
 ) -> list[Result]:
-    """Check each claim in turn.
+    """Check each claim; with ``jobs > 1``, in that many worker processes.
+
+    Checks are independent (each reads only its transcription entries and
+    derives everything else), so the results do not depend on order or on
+    ``jobs``. Workers are started with ``spawn`` and collect the claims again
+    from ``root``, which is then required.
 
     Raises:
         TranscriptionError: when the transcription is missing or malformed.
     """
     validate_uses(claims, context)
+    if jobs > 1 and len(claims) > 1:
+        if root is None:
+            raise ValueError("running claims in parallel needs the project root to collect them in the workers")
+        return _run_parallel(claims, context, progress, jobs, root)
     results = []
     for k, item in enumerate(claims):
         if progress:
             progress(k, len(claims), item)
         results.append(run_one(item, context))
     return results
+
+
+_WORKER: dict = {}
+
+
+def _worker_init(root: str, papers_dir: str) -> None:
+    from .registry import collect
+
+    _WORKER["claims"] = {c.id: c for c in collect(Path(root))}
+    _WORKER["context"] = Context(papers_dir)
+
+
+def _worker_run(claim_id: str):
+    result = run_one(_WORKER["claims"][claim_id], _WORKER["context"])
+    return claim_id, result.outcome, result.seconds, result.error
+
+
+def _run_parallel(claims, context, progress, jobs, root) -> list[Result]:
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    by_id = {c.id: c for c in claims}
+    done: dict[str, Result] = {}
+    with ProcessPoolExecutor(
+        max_workers=jobs,
+        mp_context=multiprocessing.get_context("spawn"),
+        initializer=_worker_init,
+        initargs=(str(root), str(context.papers_dir)),
+    ) as pool:
+        futures = [pool.submit(_worker_run, c.id) for c in claims]
+        for k, future in enumerate(as_completed(futures)):
+            claim_id, outcome, seconds, error = future.result()
+            done[claim_id] = Result(by_id[claim_id], outcome, seconds, error)
+            if progress:
+                progress(k, len(claims), by_id[claim_id])
+    return [done[c.id] for c in claims]
 
 
 def tty_progress(stream=sys.stderr) -> Callable[[int, int, Claim], None] | None:

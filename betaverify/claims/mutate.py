@@ -1,0 +1,251 @@
+"""Mutation testing of the transcriptions: does every wrong transcription change a verdict?
+
+A *mutant* is a copy of ``papers/`` with one printed item changed the way a
+transcription (or the paper) could be wrong:
+
+* ``coefficient``: an integer literal ``n`` becomes ``n + 1``;
+* ``exponent``: the exponent after ``^`` becomes ``n + 1``;
+* ``sign``: a binary ``+`` becomes ``-`` or vice versa;
+* ``index``: a subscript changes: a symbol ``beta1`` becomes ``beta2`` (any
+  declared or local name of the same stem), or two entries of an index
+  ``[a,b]`` are swapped;
+* ``drop-term``: one top-level term of a sum is removed;
+* ``digit``: one digit of a printed decimal number is changed.
+
+Each mutant is run against the claims that use the mutated entry, in a
+temporary copy (the real files are never touched). It is *killed* when a
+verdict changes (or a check fails loudly). A survivor is either *equivalent*
+(the mutated formula has exactly the original value, proved by exact
+cancellation) or a weak check to fix. Mutants that no longer parse are
+*invalid* and not counted: the loader's own error catches them.
+"""
+
+from __future__ import annotations
+
+import random
+import re
+import shutil
+import tempfile
+import tomllib
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import sympy
+
+from .engine import Context, run_one
+from .model import Claim
+from .transcription import TranscriptionError, load_paper
+
+__all__ = ["Mutant", "MutantResult", "generate_mutants", "run_mutants"]
+
+_TOKEN = re.compile(r"(?P<num>\d+\.\d*|\.\d+|\d+)|(?P<name>[A-Za-z_][A-Za-z_0-9]*)|(?P<op>\*\*|[-+*/^(),\[\]])|\s+")
+_FORMULA_TABLES = ("where", "exprs", "given", "counts", "equations")
+
+
+@dataclass(frozen=True)
+class Mutant:
+    """One change to one formula string of one transcription file."""
+
+    paper: str
+    file: str  # file name inside papers/
+    entry: str
+    location: str  # e.g. "exprs.b0"
+    operator: str
+    original: str
+    mutated: str
+
+    @property
+    def label(self) -> str:
+        return f"{self.paper}:{self.entry} {self.location} [{self.operator}] {self.original!r} -> {self.mutated!r}"
+
+
+@dataclass(frozen=True)
+class MutantResult:
+    mutant: Mutant
+    status: str  # "killed" | "survived" | "equivalent" | "invalid"
+    detail: str
+    claims: tuple[str, ...]
+
+
+def _tokens(text: str) -> list[tuple[str, str, int]]:
+    out = []
+    for m in _TOKEN.finditer(text):
+        if m.lastgroup:
+            out.append((m.lastgroup, m.group(), m.start()))
+    return out
+
+
+def _splice(text: str, start: int, end: int, new: str) -> str:
+    return text[:start] + new + text[end:]
+
+
+def _mutations(text: str, names: Sequence[str], is_number: bool) -> Iterator[tuple[str, str]]:
+    """(operator, mutated text) pairs for one formula string."""
+    if is_number:
+        digits = [i for i, c in enumerate(text) if c.isdigit()]
+        for i in (digits[-1], digits[len(digits) // 2]) if digits else ():
+            d = int(text[i])
+            yield "digit", _splice(text, i, i + 1, str((d + 1) % 10 if d != 9 else 8))
+        return
+    toks = _tokens(text)
+    for k, (kind, tok, pos) in enumerate(toks):
+        prev = toks[k - 1] if k else None
+        if kind == "num" and tok.isdigit():
+            op = "exponent" if prev and prev[1] in ("^", "**") else "coefficient"
+            if prev and prev[1] == "[" or (prev and prev[1] == "," and "[" in text[:pos]):
+                continue  # index digits are mutated by the index operator
+            yield op, _splice(text, pos, pos + len(tok), str(int(tok) + 1))
+        elif kind == "op" and tok in "+-" and prev is not None and (prev[0] in ("num", "name") or prev[1] in (")", "]")):
+            yield "sign", _splice(text, pos, pos + 1, "-" if tok == "+" else "+")
+        elif kind == "name":
+            stem = re.match(r"(.*?)(\d+)$", tok)
+            if stem:
+                for other in names:
+                    o = re.match(r"(.*?)(\d+)$", other)
+                    if o and o.group(1) == stem.group(1) and other != tok:
+                        yield "index", _splice(text, pos, pos + len(tok), other)
+                        break
+    for m in re.finditer(r"\[(-?\d+),\s*(-?\d+)\]", text):
+        if m.group(1) != m.group(2):
+            yield "index", _splice(text, m.start(), m.end(), f"[{m.group(2)},{m.group(1)}]")
+    # drop one term of a sum (not its first), at any depth of parentheses
+    depth_at = []
+    depth = 0
+    for kind, tok, pos in toks:
+        if tok in "([":
+            depth += 1
+        elif tok in ")]":
+            depth -= 1
+        depth_at.append(depth)
+    for k, (kind, tok, pos) in enumerate(toks):
+        prev = toks[k - 1] if k else None
+        binary = prev is not None and (prev[0] in ("num", "name") or prev[1] in (")", "]"))
+        if tok not in ("+", "-") or not binary:
+            continue
+        end = len(text)
+        for j in range(k + 1, len(toks)):
+            if depth_at[j] < depth_at[k] or (toks[j][1] in "+-" and depth_at[j] == depth_at[k]
+                                             and toks[j - 1][1] not in ("^", "**", "*", "/", "(", "[", ",")):
+                end = toks[j][2]
+                break
+        yield "drop-term", (text[:pos] + text[end:]).strip()
+
+
+def _strings(entry: dict) -> Iterator[tuple[str, str, bool]]:
+    """(location, formula text, is a printed number) for each formula of an entry."""
+    for table in _FORMULA_TABLES:
+        for name, text in (entry.get(table) or {}).items():
+            if isinstance(text, str):
+                yield f"{table}.{name}", text, False
+    for name, text in (entry.get("numbers") or {}).items():
+        if isinstance(text, str):
+            yield f"numbers.{name}", text, True
+    for name, rows in (entry.get("matrices") or {}).items():
+        for i, row in enumerate(rows if isinstance(rows, list) else []):
+            for j, text in enumerate(row if isinstance(row, list) else []):
+                if isinstance(text, str):
+                    yield f"matrices.{name}[{i}][{j}]", text, False
+    for name, spec in (entry.get("procedures") or {}).items():
+        for k, statement in enumerate((spec or {}).get("body", []) if isinstance(spec, dict) else []):
+            if isinstance(statement, str) and ":=" in statement:
+                head, _, body = statement.partition(":=")
+                yield f"procedures.{name}.body[{k}]", statement, False
+
+
+def generate_mutants(papers_dir: Path, papers: Sequence[str] = ("BB83", "BD85")) -> list[Mutant]:
+    """Every mutant of every formula whose quoted text occurs once in its file."""
+    mutants = []
+    for paper in papers:
+        transcription = load_paper(papers_dir, paper)
+        names = sorted(transcription.symbols)
+        for path in map(Path, transcription.files):
+            text = path.read_text(encoding="utf-8")
+            data = tomllib.loads(text)
+            for key, entry in (data.get("entry") or {}).items():
+                local = names + sorted((entry.get("where") or {}).keys())
+                for location, formula, is_number in _strings(entry):
+                    if text.count(f'"{formula}"') != 1:
+                        continue  # cannot be located unambiguously in the file
+                    seen = set()
+                    target = formula.partition(":=")[2] if location.startswith("procedures.") else formula
+                    prefix = formula[: len(formula) - len(target)]
+                    for operator, changed in _mutations(target, local, is_number):
+                        changed = prefix + changed
+                        if changed == formula or changed in seen or '"' in changed:
+                            continue
+                        seen.add(changed)
+                        mutants.append(Mutant(paper, path.name, key, location, operator, formula, changed))
+    return mutants
+
+
+def _value_of(transcription, entry_key: str, location: str):
+    entry = transcription.entry(entry_key)
+    table, _, rest = location.partition(".")
+    if table == "matrices":
+        name, i, j = re.match(r"(.*)\[(\d+)\]\[(\d+)\]$", rest).groups()
+        return entry.matrix(name)[int(i), int(j)]
+    if table == "procedures":
+        return None
+    if table == "numbers":
+        return entry.number(rest).value
+    if table == "where":
+        return entry.where[rest]
+    return getattr(entry, table)[rest]
+
+
+def run_mutants(
+    mutants: Sequence[Mutant], claims: Sequence[Claim], papers_dir: Path, progress=None
+) -> list[MutantResult]:
+    """Run each mutant against the claims that use its entry; classify it."""
+    baseline_context = Context(papers_dir)
+    baseline = {c.id: run_one(c, baseline_context) for c in claims}
+    results = []
+    with tempfile.TemporaryDirectory(prefix="betaverify-mutant-") as tmp:
+        work = Path(tmp) / "papers"
+        shutil.copytree(papers_dir, work)
+        for k, mutant in enumerate(mutants):
+            if progress:
+                progress(k, len(mutants), mutant)
+            users = [c for c in claims if f"{mutant.entry}" in c.uses and c.paper in (mutant.paper, "BEYOND")
+                     or f"{mutant.paper}:{mutant.entry}" in c.uses]
+            target = work / mutant.file
+            original_text = (papers_dir / mutant.file).read_text(encoding="utf-8")
+            target.write_text(original_text.replace(f'"{mutant.original}"', f'"{mutant.mutated}"'), encoding="utf-8")
+            try:
+                context = Context(work)
+                try:
+                    transcription = context.paper(mutant.paper)
+                except TranscriptionError as exc:
+                    results.append(MutantResult(mutant, "invalid", str(exc).split(": ", 1)[-1], ()))
+                    continue
+                if not users:
+                    results.append(MutantResult(mutant, "survived", "no claim uses this entry", ()))
+                    continue
+                changed = []
+                for c in users:
+                    r = run_one(c, context)
+                    if r.outcome is None:
+                        changed.append(f"{c.id}: check failed ({r.error})")
+                    elif baseline[c.id].outcome is None or r.verdict != baseline[c.id].verdict:
+                        changed.append(f"{c.id}: {baseline[c.id].verdict} -> {r.verdict}")
+                ids = tuple(c.id for c in users)
+                if changed:
+                    results.append(MutantResult(mutant, "killed", "; ".join(changed), ids))
+                    continue
+                before = _value_of(load_paper(papers_dir, mutant.paper), mutant.entry, mutant.location)
+                after = _value_of(transcription, mutant.entry, mutant.location)
+                if before is not None and after is not None and sympy.expand(sympy.together(before - after)) == 0:
+                    results.append(MutantResult(mutant, "equivalent", "mutated formula has exactly the original value", ids))
+                else:
+                    results.append(MutantResult(mutant, "survived", "no verdict changed", ids))
+            finally:
+                target.write_text(original_text, encoding="utf-8")
+    return results
+
+
+def sample(mutants: Sequence[Mutant], n: int, seed: int = 1983) -> list[Mutant]:
+    """A fixed pseudo-random sample of ``n`` mutants (the same on every machine)."""
+    chosen = list(mutants)
+    random.Random(seed).shuffle(chosen)
+    return sorted(chosen[:n], key=lambda m: (m.paper, m.file, m.entry, m.location, m.operator, m.mutated))
