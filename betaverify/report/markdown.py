@@ -15,6 +15,7 @@ from ..claims.engine import Result
 from ..claims.model import Verdict
 from ..claims.registry import natural_key
 from ..claims.transcription import Transcription
+from .figures import Figure
 
 __all__ = ["PAPER_REPORTS", "anchor", "render_index", "render_paper", "section_key"]
 
@@ -112,14 +113,30 @@ def _claim_block(result: Result, transcription: Transcription | None) -> list[st
     return lines
 
 
-def render_paper(paper: str, results: Sequence[Result], transcription: Transcription | None) -> str:
-    """The report of one paper: contents by section, then every claim."""
+def _figure_block(fig: Figure) -> list[str]:
+    return [f'<a id="fig-{anchor(fig.name)}"></a>', "", f"![{fig.name}](figures/{fig.name}.png)", "",
+            f"*Figure {fig.name}.* {fig.caption}", ""]
+
+
+def render_paper(
+    paper: str, results: Sequence[Result], transcription: Transcription | None, figures: Sequence[Figure] = ()
+) -> str:
+    """The report of one paper: contents by section, then every claim, each with its figures."""
     results = [r for r in results if r.claim.paper == paper and r.outcome]
+    figures = [f for f in figures if f.paper == paper]
+    claim_ids = {r.claim.id for r in results}
+    figures_of_claim: dict[str, list[Figure]] = defaultdict(list)
+    loose_figures: dict[str, list[Figure]] = defaultdict(list)
+    for fig in figures:
+        if fig.claim in claim_ids:
+            figures_of_claim[fig.claim].append(fig)
+        else:
+            loose_figures[fig.section].append(fig)
     order = transcription.sections if transcription is not None else ()
     by_section: dict[str, list[Result]] = defaultdict(list)
     for r in results:
         by_section[r.claim.section].append(r)
-    sections = sorted(by_section, key=lambda s: section_key(s, order))
+    sections = sorted(set(by_section) | set(loose_figures), key=lambda s: section_key(s, order))
 
     title = transcription.title if transcription is not None else paper
     lines = [f"# {paper} — {title}", ""]
@@ -136,8 +153,8 @@ def render_paper(paper: str, results: Sequence[Result], transcription: Transcrip
         "",
     ]
     for section in sections:
-        items = by_section[section]
-        links = ", ".join(f"[{r.claim.label}](#{anchor(r.claim.id)})" for r in items)
+        items = by_section.get(section, [])
+        links = ", ".join(f"[{r.claim.label}](#{anchor(r.claim.id)})" for r in items) or "figures"
         lines.append(f"- [§{section}](#{anchor('sec-' + section)}) — {links}")
     lines.append("")
     errata = [r for r in results if r.outcome.verdict in (Verdict.ERRATUM, Verdict.REFUTED)]
@@ -147,12 +164,16 @@ def render_paper(paper: str, results: Sequence[Result], transcription: Transcrip
         lines.append("")
     for section in sections:
         lines += [f'<a id="{anchor("sec-" + section)}"></a>', "", f"## §{section}", ""]
-        for r in by_section[section]:
+        for r in by_section.get(section, []):
             lines += _claim_block(r, transcription)
+            for fig in figures_of_claim.get(r.claim.id, []):
+                lines += _figure_block(fig)
+        for fig in loose_figures.get(section, []):
+            lines += _figure_block(fig)
     return "\n".join(lines).rstrip() + "\n"
 
 
-def render_index(results: Sequence[Result], titles: Mapping[str, str]) -> str:
+def render_index(results: Sequence[Result], titles: Mapping[str, str], figures: Sequence[Figure] = ()) -> str:
     """``reports/index.md``: verdict counts per paper, errata, and the table of claims."""
     papers = [p for p in PAPER_REPORTS if any(r.claim.paper == p for r in results)]
     lines = [
@@ -191,6 +212,12 @@ def render_index(results: Sequence[Result], titles: Mapping[str, str]) -> str:
             f"- [{r.claim.id}]({PAPER_REPORTS[r.claim.paper]}#{anchor(r.claim.id)}): {r.outcome.reason.splitlines()[0]}"
             for r in open_claims
         ]
+        lines.append("")
+    if figures:
+        lines += ["## Figures", ""]
+        for fig in figures:
+            target = f"{PAPER_REPORTS[fig.paper]}#fig-{anchor(fig.name)}"
+            lines.append(f'<a href="{target}"><img src="figures/{fig.name}.png" alt="{fig.name}" width="260"></a>')
         lines.append("")
     lines += ["## All claims", "", "| id | source | verdict | evidence |", "|---|---|---|---|"]
     for r in sorted(results, key=lambda r: natural_key(r.claim.id)):
