@@ -4,6 +4,8 @@
     betaverify show ID                   printed vs derived, verdict, evidence
     betaverify check [--only PATTERN]    recompute, compare with reports/claims.json
     betaverify report                    regenerate reports/ and the lock
+    betaverify render VERTICES ...       adaptive subdivision of a Beta2-spline (BD85)
+    betaverify mutate                    mutation testing of the transcription checks
 
 Exit codes: 0 success (``check``: every verdict agrees with the lock), 1 a
 verdict drifted or a check failed, 2 usage or input errors (one line on
@@ -27,6 +29,7 @@ from .claims.lock import LockError, compare, read_lock
 from .claims.model import Claim
 from .claims.registry import RegistryError, collect, find_project_root
 from .claims.transcription import TranscriptionError
+from .render import command as render_command
 
 __all__ = ["main"]
 
@@ -51,9 +54,11 @@ def _project(args) -> tuple[Path, Context, Path]:
 
 
 def _select(claims: Sequence[Claim], only: str | None) -> list[Claim]:
-    if not only:
+    if only is None:
         return list(claims)
     patterns = [p.strip() for p in only.split(",") if p.strip()]
+    if not patterns:  # e.g. an empty shell variable: do not silently check everything
+        raise UsageError(f"--only {only!r} names no claim id pattern (e.g. 'BB83:E7' or 'BB83:P*')")
     chosen = [c for c in claims if any(fnmatch.fnmatchcase(c.id, p) for p in patterns)]
     if not chosen:
         raise UsageError(f"--only {only!r} matches no claim id (try 'betaverify list')")
@@ -152,7 +157,7 @@ def cmd_check(args) -> int:
 
 
 def cmd_report(args) -> int:
-    from .report import render_reports, write_reports
+    from .report import collect_figures, render_reports, write_reports
 
     root, context, reports = _project(args)
     out = Path(args.out).resolve() if args.out else reports
@@ -164,9 +169,13 @@ def cmd_report(args) -> int:
             print(f"betaverify: check of {r.claim.id} failed: {r.error}", file=sys.stderr)
         print(f"betaverify: {len(failed)} checks failed; {out} left as it was", file=sys.stderr)
         return 1
-    files = render_reports(results, context)
     try:
-        write_reports(out, files)
+        figures = collect_figures(root)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    files = render_reports(results, context, figures)
+    try:
+        write_reports(out, files, prune=("figures",))
     except OSError as exc:
         raise UsageError(f"cannot write the reports to {out}: {exc.strerror or exc}") from None
     counts = {}
@@ -238,6 +247,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", help="output folder (default: ROOT/reports)")
     p.add_argument("--jobs", type=int, default=1, metavar="N", help="check in N worker processes")
     p.set_defaults(run=cmd_report)
+
+    render_command.add_parser(sub)
 
     p = sub.add_parser("mutate", help="mutation testing: does every wrong transcription change a verdict?")
     p.add_argument("--sample", type=int, metavar="N", help="run a fixed pseudo-random sample of N mutants")

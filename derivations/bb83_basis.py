@@ -54,7 +54,7 @@ def e17(ctx):
         named(beta_spline_basis()),
         domains=ctx.domains(),
         method="E16 generated from the G2 rule E13-E15 at five joints plus normalisation, "
-        "solved by fraction-free LU over QQ(beta1, beta2); printed minus derived cancelled exactly",
+        "solved by sparse Gauss-Jordan elimination over QQ(beta1, beta2); printed minus derived cancelled exactly",
         what="E17",
         printed_latex=printed_latex(entry),
         avoid=[entry.where["delta"]],

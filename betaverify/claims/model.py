@@ -245,6 +245,8 @@ class Claim:
 
     @property
     def source(self) -> str:
+        if self.label.startswith("§"):  # the label already names the section
+            return f"{self.paper} {self.label}"
         return f"{self.paper} §{self.section} {self.label}"
 
 

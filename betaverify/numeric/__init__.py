@@ -1,0 +1,51 @@
+"""Numeric Beta-splines in JAX, float64: curves, surfaces, end conditions, G2 residuals.
+
+Public API:
+
+- curves: :class:`UniformBetaSpline` (BB83 §4, E9/E17), :class:`ContinuousBetaSpline`
+  (BB83 §5, E26 shape interpolation, pluggable :class:`Interpolant`),
+  :class:`NaiveBetaSpline` (BB83 §6, the P6 system per basis function);
+- surfaces: :class:`UniformBetaSplineSurface` (E18-E20),
+  :class:`ContinuousBetaSplineSurface` (E28 corner alphas);
+- end conditions (BB83 §5.5): :func:`double_end`, :func:`triple_end`,
+  :func:`phantom_end`, :func:`closed_curve`;
+- continuity: :func:`joint_continuity`, :func:`surface_joint_continuity`.
+
+Every basis formula is generated from :mod:`betaverify.symbolic` (lambdified exact
+coefficients); nothing is typed in from the papers.
+
+Float64: the package does not touch JAX's global ``jax_enable_x64``. Public
+constructors and methods run inside ``jax.enable_x64(True)`` and return float64
+arrays; to ``jit``/``grad`` through them yourself, do it inside
+``with jax.enable_x64(True):`` (calling them on traced values with x64 off raises
+``RuntimeError`` rather than silently computing in float32).
+"""
+
+from .basis import Interpolant, delta, naive_basis_coefficients, uniform_basis, uniform_coefficients
+from .continuity import JointResiduals, joint_continuity, surface_joint_continuity
+from .curves import AbstractBetaSpline, ContinuousBetaSpline, NaiveBetaSpline, UniformBetaSpline, taylor
+from .end_conditions import closed_curve, double_end, phantom_end, triple_end
+from .surfaces import AbstractBetaSplineSurface, ContinuousBetaSplineSurface, UniformBetaSplineSurface
+
+__all__ = [
+    "AbstractBetaSpline",
+    "AbstractBetaSplineSurface",
+    "ContinuousBetaSpline",
+    "ContinuousBetaSplineSurface",
+    "Interpolant",
+    "JointResiduals",
+    "NaiveBetaSpline",
+    "UniformBetaSpline",
+    "UniformBetaSplineSurface",
+    "closed_curve",
+    "delta",
+    "double_end",
+    "joint_continuity",
+    "naive_basis_coefficients",
+    "phantom_end",
+    "surface_joint_continuity",
+    "taylor",
+    "triple_end",
+    "uniform_basis",
+    "uniform_coefficients",
+]

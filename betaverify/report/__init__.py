@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import os
+import shutil
+import sys
 import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -15,6 +17,8 @@ from .markdown import PAPER_REPORTS, render_index, render_paper
 
 __all__ = ["collect_figures", "render_reports", "write_reports"]
 
+BEYOND_TITLE = "Beyond the papers: new results proved with the same exact machinery"
+
 
 def render_reports(
     results: Sequence[Result], context: Context, figures: Sequence[Figure] = ()
@@ -22,11 +26,14 @@ def render_reports(
     """Every report file's content, by name relative to the reports folder."""
     papers = sorted({r.claim.paper for r in results} | {f.paper for f in figures}, key=list(PAPER_REPORTS).index)
     transcriptions = {p: context.paper(p) for p in papers if p in ("BB83", "BD85")}
-    files: dict[str, str | bytes] = {
-        "index.md": render_index(results, {p: t.title for p, t in transcriptions.items()}, figures)
-    }
+    titles = {p: t.title for p, t in transcriptions.items()}
+    titles["BEYOND"] = BEYOND_TITLE
+    files: dict[str, str | bytes] = {"index.md": render_index(results, titles, figures)}
     for paper in papers:
-        files[PAPER_REPORTS[paper]] = render_paper(paper, results, transcriptions.get(paper), figures)
+        files[PAPER_REPORTS[paper]] = render_paper(
+            paper, results, transcriptions.get(paper), figures, title=titles.get(paper, ""),
+            preamble=_summaries(results, paper),
+        )
     files["claims.json"] = lock_json(results)
     for fig in figures:
         files[f"figures/{fig.name}.png"] = render_png(fig.draw())
@@ -36,10 +43,21 @@ def render_reports(
     return files
 
 
+def _summaries(results: Sequence[Result], paper: str) -> str:
+    """The ``SUMMARY`` strings of the modules that registered the paper's claims
+    (used for the theorem summary at the top of ``beyond.md``)."""
+    files = sorted({r.claim.module for r in results if r.claim.paper == paper})
+    modules = {getattr(m, "__file__", None): m for m in list(sys.modules.values())}
+    texts = [getattr(modules.get(f), "SUMMARY", "") for f in files]
+    return "\n\n".join(t.strip() for t in texts if isinstance(t, str) and t.strip())
+
+
 def write_reports(out_dir: Path, files: Mapping[str, str | bytes], prune: Sequence[str] = ()) -> None:
     """Write ``files`` into ``out_dir`` so that an interruption leaves each file
     either as it was or complete: all are first written to temporary files in
-    their folders and flushed, then renamed over the old ones. Files in the
+    their folders and flushed, then renamed over the old ones. Should a rename
+    fail after others succeeded, the replaced files are restored from hard-link
+    backups, so the folder keeps the previous set rather than a mix. Files in the
     ``prune`` subfolders that ``files`` no longer contains are removed last.
 
     Raises:
@@ -48,19 +66,38 @@ def write_reports(out_dir: Path, files: Mapping[str, str | bytes], prune: Sequen
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     staged: list[tuple[str, Path]] = []
+    backups: list[tuple[Path, Path | None]] = []  # (target, its previous content or None: it is new)
     try:
         for name, content in files.items():
             target = out_dir / name
             target.parent.mkdir(parents=True, exist_ok=True)
             fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=target.parent)
+            staged.append((name, Path(tmp)))  # before writing: a failed write must not leave it behind
             os.chmod(tmp, 0o644)  # mkstemp makes 0600; reports are for everyone to read
             with os.fdopen(fd, "wb") as handle:
                 handle.write(content.encode("utf-8") if isinstance(content, str) else content)
                 handle.flush()
                 os.fsync(handle.fileno())
-            staged.append((name, Path(tmp)))
-        for name, tmp in staged:
-            os.replace(tmp, out_dir / name)
+        try:
+            for name, tmp in staged:
+                target = out_dir / name
+                backup = None
+                if target.is_file():
+                    backup = target.with_name(f".{target.name}.{os.getpid()}.previous")
+                    backup.unlink(missing_ok=True)
+                    try:
+                        os.link(target, backup)
+                    except OSError:  # a file system without hard links
+                        shutil.copy2(target, backup)
+                backups.append((target, backup))
+                os.replace(tmp, target)
+        except BaseException:
+            for target, backup in reversed(backups):  # put the previous set back
+                if backup is not None:
+                    os.replace(backup, target)
+                else:
+                    target.unlink(missing_ok=True)
+            raise
         staged.clear()
         for folder in prune:  # files a previous run wrote that this run no longer produces
             for old in sorted((out_dir / folder).glob("*")):
@@ -69,3 +106,6 @@ def write_reports(out_dir: Path, files: Mapping[str, str | bytes], prune: Sequen
     finally:
         for _, tmp in staged:
             tmp.unlink(missing_ok=True)
+        for _, backup in backups:  # also after a rollback: renaming a hard link onto its twin is a no-op
+            if backup is not None:
+                backup.unlink(missing_ok=True)

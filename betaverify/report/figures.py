@@ -84,6 +84,7 @@ def collect_figures(root: Path) -> list[Figure]:
         ValueError: if a module fails to import or two figures share a name.
     """
     found: dict[str, Figure] = {}
+    originals: dict[str, int] = {}
     for path in sorted((Path(root) / "experiments").glob(FIGURE_GLOB)):
         name = "betaverify_figures." + path.stem
         spec = importlib.util.spec_from_file_location(name, path)
@@ -97,8 +98,11 @@ def collect_figures(root: Path) -> list[Figure]:
             raise ValueError(f"{path}: failed to import ({type(exc).__name__}: {exc})") from exc
         for value in list(vars(module).values()) + list(getattr(module, "FIGURES", ())):
             if isinstance(value, Figure):
-                if value.name in found and found[value.name] is not value:
+                if value.name in found:
+                    if originals[value.name] == id(value):
+                        continue  # the same figure, listed again in FIGURES
                     raise ValueError(f"figure {value.name!r} is registered twice ({found[value.name].module}, {path})")
+                originals[value.name] = id(value)
                 found[value.name] = Figure(
                     value.name, value.paper, value.section, value.claim, value.caption, value.draw, str(path)
                 )

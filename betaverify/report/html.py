@@ -27,6 +27,7 @@ td, th { border: 1px solid #ccc; padding: 0.25rem 0.5rem; vertical-align: top; }
 img { max-width: 100%; }
 section.report { border-top: 3px solid #444; margin-top: 3rem; }
 code { background: #f4f4f4; padding: 0 0.2rem; }
+math { font-size: 1.15em; }
 """
 
 

@@ -23,7 +23,7 @@ __all__ = ["PAPER_REPORTS", "anchor", "render_index", "render_paper", "section_k
 PAPER_REPORTS = {"BB83": "BB83.md", "BD85": "BD85.md", "BEYOND": "beyond.md"}
 
 VERDICT_ORDER = (Verdict.HOLDS, Verdict.ERRATUM, Verdict.REFUTED, Verdict.OPEN)
-_MARK = {Verdict.HOLDS: "✅ holds", Verdict.ERRATUM: "✏️ erratum", Verdict.REFUTED: "❌ refuted", Verdict.OPEN: "❔ open"}
+_MARK = {Verdict.HOLDS: "holds", Verdict.ERRATUM: "erratum", Verdict.REFUTED: "refuted", Verdict.OPEN: "open"}
 
 
 def anchor(claim_id: str) -> str:
@@ -63,7 +63,7 @@ def _claim_block(result: Result, transcription: Transcription | None) -> list[st
     claim, outcome = result.claim, result.outcome
     assert outcome is not None
     lines = [f'<a id="{anchor(claim.id)}"></a>', "", f"### {claim.id} — {claim.title}", ""]
-    lines.append(f"**{_MARK[outcome.verdict]}** · {claim.label} · §{claim.section}  ")
+    lines.append(f"**Verdict: {_MARK[outcome.verdict]}** · {claim.source}  ")
     if outcome.method:
         lines.append(f"*Method:* {outcome.method}  ")
     lines.append(f"*Evidence:* {outcome.summary}")
@@ -119,7 +119,13 @@ def _figure_block(fig: Figure) -> list[str]:
 
 
 def render_paper(
-    paper: str, results: Sequence[Result], transcription: Transcription | None, figures: Sequence[Figure] = ()
+    paper: str,
+    results: Sequence[Result],
+    transcription: Transcription | None,
+    figures: Sequence[Figure] = (),
+    *,
+    title: str = "",
+    preamble: str = "",
 ) -> str:
     """The report of one paper: contents by section, then every claim, each with its figures."""
     results = [r for r in results if r.claim.paper == paper and r.outcome]
@@ -138,8 +144,10 @@ def render_paper(
         by_section[r.claim.section].append(r)
     sections = sorted(set(by_section) | set(loose_figures), key=lambda s: section_key(s, order))
 
-    title = transcription.title if transcription is not None else paper
+    title = transcription.title if transcription is not None else (title or paper)
     lines = [f"# {paper} — {title}", ""]
+    if preamble:
+        lines += [preamble.strip(), ""]
     if transcription is not None and transcription.citation:
         lines += [transcription.citation, ""]
     lines += [

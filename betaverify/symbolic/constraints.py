@@ -17,7 +17,8 @@ piece's derivatives at ``u = 0`` follow from the left piece's at ``u = 1``:
 equations in the 16 coefficients; the normalisation ``b_0(0) + b_{-1}(0) +
 b_{-2}(0) = 1`` (with ``b_1(0) = 0``) is the 16th. The system is solved over the
 field of rational functions in the shape parameters with SymPy's
-``DomainMatrix`` (fraction-field LU), never by generic simplification.
+``DomainMatrix`` (sparse Gauss-Jordan elimination), never by generic
+simplification.
 """
 
 from __future__ import annotations
@@ -118,10 +119,13 @@ def basis_system(rules: Sequence[JointRule], *, normalise: bool = True) -> Basis
     pieces = [None, *LEFT_TO_RIGHT, None]
 
     def derivs(r, at):
+        """(b, b', b'') of segment r at u = at, read off the coefficients (no symbolic diff)."""
         if r is None:
             return zero
-        b = _segment(unknowns, r)
-        return tuple(sympy.diff(b, u, k).subs(u, at) for k in range(3))
+        c = [unknowns[(r, g)] for g in range(4)]
+        if at == 0:
+            return c[0], c[1], 2 * c[2]
+        return c[0] + c[1] + c[2] + c[3], c[1] + 2 * c[2] + 3 * c[3], 2 * c[2] + 6 * c[3]
 
     equations = []
     for joint, rule in enumerate(rules):
@@ -141,15 +145,21 @@ def basis_system(rules: Sequence[JointRule], *, normalise: bool = True) -> Basis
 def solve_basis(system: BasisSystem) -> dict[int, sympy.Expr]:
     """Solve the system exactly; return the basis segments ``b_r(u)`` by ``r``.
 
+    Gauss-Jordan elimination of the augmented matrix in sparse form over the
+    field QQ(parameters): every entry stays a reduced fraction of polynomials.
+
     Raises:
         ValueError: if the system does not determine the coefficients uniquely.
     """
     a, rhs = system.domain_matrix()
-    if a.shape != (16, 16) or a.rank() != 16:
-        raise ValueError(f"the constraint system has rank {a.rank()} in 16 unknowns: not uniquely solvable")
-    solution = a.lu_solve(rhs).to_Matrix()
+    reduced, pivots = a.hstack(rhs).to_sparse().rref()
+    if a.shape != (16, 16) or tuple(pivots) != tuple(range(16)):
+        rank = len([p for p in pivots if p < 16])
+        raise ValueError(f"the constraint system has rank {rank} in 16 unknowns: not uniquely solvable")
+    domain = reduced.domain
+    solution = reduced.to_dense().to_list()
     names = list(system.unknowns)
-    coefficient = {names[k]: sympy.factor(solution[k]) for k in range(16)}
+    coefficient = {names[k]: domain.to_sympy(solution[k][16]) for k in range(16)}
     return {r: sum(coefficient[(r, g)] * u**g for g in range(4)) for r in SEGMENTS}
 
 

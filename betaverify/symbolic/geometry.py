@@ -25,16 +25,28 @@ Three pieces, all exact (SymPy):
   rational form, and the E12 check proves it equals ``dT/ds`` by symbolic
   differentiation). Equality of unit tangents is decided without square roots:
   ``T_a = T_b`` iff ``a x b = 0`` and ``a.b > 0``.
+* **segments at a joint** (programs P4/P5): ``Curve(V0..V3, als, alf, a2s, a2f, u)
+  = sum_k V_k b_{k-2}(H(als, alf; u), H(a2s, a2f; u), u)`` with any interpolant
+  ``H``, its 2-jet at an end, and a joint rule's residuals between two segments.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
+from functools import lru_cache
 
 import sympy
 
+from .constraints import beta_spline_basis
+
 __all__ = [
+    "Interpolant",
     "Jet",
+    "Rule",
+    "curve_jet",
+    "interpolant_from",
+    "joint_residuals",
+    "nonzero_witness",
     "composite_jet",
     "cross",
     "curvature_vector",
@@ -81,11 +93,12 @@ def composite_jet(
     point = {p1: beta1_jet[0], p2: beta2_jet[0], var: at}
     g1, g2 = beta1_jet[1], beta2_jet[1]
     h1, h2 = beta1_jet[2], beta2_jet[2]
+    partial = _partials(b, var, p1, p2)
 
     def d(*wrt):
-        return sympy.diff(b, *wrt).subs(point, simultaneous=True)
+        return partial[wrt].subs(point, simultaneous=True)
 
-    value = b.subs(point, simultaneous=True)
+    value = d()
     first = d(var) + d(p1) * g1 + d(p2) * g2
     second = (
         d(var, var)
@@ -100,7 +113,17 @@ def composite_jet(
     return tuple(sympy.cancel(sympy.together(x)) for x in (value, first, second))  # type: ignore[return-value]
 
 
-Rule = Callable[[sympy.Expr, sympy.Expr, Jet, Jet], tuple[sympy.Expr, sympy.Expr, sympy.Expr]]
+#: A joint rule: (beta1 at the joint, beta2 at the joint, left jet, right jet) -> residuals.
+@lru_cache(maxsize=256)
+def _partials(b: sympy.Expr, var: sympy.Symbol, p1: sympy.Symbol, p2: sympy.Symbol) -> dict[tuple, sympy.Expr]:
+    """The partial derivatives of ``b`` up to order 2 in ``(var, p1, p2)`` (cached: the basis is reused)."""
+    orders = [(), (var,), (p1,), (p2,), (var, var), (var, p1), (var, p2), (p1, p1), (p1, p2), (p2, p2)]
+    return {wrt: sympy.diff(b, *wrt) if wrt else b for wrt in orders}
+
+
+Rule = Callable[[sympy.Expr, sympy.Expr, Jet, Jet], Sequence[sympy.Expr]]
+#: An interpolant H(start, end; u).
+Interpolant = Callable[[sympy.Expr, sympy.Expr], sympy.Expr]
 
 
 def g2_rule(b1: sympy.Expr, b2: sympy.Expr, left: Jet, right: Jet) -> tuple[sympy.Expr, sympy.Expr, sympy.Expr]:
@@ -161,3 +184,76 @@ def same_direction(a: Sequence[sympy.Expr], b: Sequence[sympy.Expr]) -> bool:
 def substitute(values: Mapping[sympy.Symbol, sympy.Expr], exprs: Sequence[sympy.Expr]) -> tuple[sympy.Expr, ...]:
     """Substitute exactly and cancel."""
     return tuple(sympy.cancel(sympy.sympify(e).subs(values, simultaneous=True)) for e in exprs)
+
+
+# --------------------------------------------------------------------------- segments at a joint
+
+#: Basis segment weighted by the k-th vertex argument of P4/P5's Curve(...) (P1: Seg_k = b_{k-2}).
+SEG_OF_VERTEX = (-2, -1, 0, 1)
+
+#: Generic exact points for witnesses (rationals unlikely to sit on a special locus).
+_WITNESS_VALUES = [
+    sympy.Rational(x) for x in ("3", "-2", "5", "1/2", "7", "2", "3/2", "4", "1/3", "5/2", "6", "-1", "2/3", "9", "1/5")
+]
+
+
+def interpolant_from(printed: sympy.Expr, start: sympy.Symbol, end: sympy.Symbol) -> Interpolant:
+    """An interpolant ``H(a, b; u)`` from a formula in ``start``, ``end`` and ``u``."""
+    return lambda a, b: printed.subs({start: a, end: b}, simultaneous=True)
+
+
+def curve_jet(args: Sequence[sympy.Expr], at: sympy.Expr, interpolant: Interpolant) -> tuple[Jet, Jet, Jet]:
+    """2-jet at ``u = at`` of ``Curve(V0, V1, V2, V3, als, alf, a2s, a2f, u)``.
+
+    Returns:
+        ``(curve jet, beta1 jet, beta2 jet)``.
+    """
+    v, (als, alf, a2s, a2f) = args[:4], args[4:8]
+    b1_jet = jet(interpolant(als, alf), at)
+    b2_jet = jet(interpolant(a2s, a2f), at)
+    basis = beta_spline_basis()
+    total = [sympy.Integer(0)] * 3
+    for vertex, r in zip(v, SEG_OF_VERTEX):
+        seg = composite_jet(basis[r], b1_jet, b2_jet, at)
+        total = [t + vertex * s for t, s in zip(total, seg)]
+    return tuple(sympy.cancel(sympy.together(t)) for t in total), b1_jet, b2_jet  # type: ignore[return-value]
+
+
+def joint_residuals(
+    interpolant: Interpolant,
+    rule: Rule,
+    left_args: Sequence[sympy.Expr],
+    right_args: Sequence[sympy.Expr],
+    left_at: sympy.Expr = sympy.Integer(1),
+    right_at: sympy.Expr = sympy.Integer(0),
+) -> dict[str, object]:
+    """Residuals of ``rule`` between the left segment at ``left_at`` and the right at ``right_at``.
+
+    The joint's ``beta1, beta2`` are the left interpolants' values at the joint.
+
+    Returns:
+        ``{"residuals": [...], "left": jet, "right": jet, "betas": (b1_left, b2_left, b1_right, b2_right)}``.
+    """
+    left, b1l, b2l = curve_jet(left_args, left_at, interpolant)
+    right, b1r, b2r = curve_jet(right_args, right_at, interpolant)
+    # A residual that is nonzero at an exact rational point is proved nonzero there; only
+    # the others need the (expensive) cancellation that proves them identically zero.
+    residuals = [
+        r if nonzero_witness(r) is not None else sympy.cancel(sympy.together(r))
+        for r in rule(b1l[0], b2l[0], left, right)
+    ]
+    return {"residuals": residuals, "left": left, "right": right, "betas": (b1l[0], b2l[0], b1r[0], b2r[0])}
+
+
+def nonzero_witness(expr: sympy.Expr) -> dict[sympy.Symbol, sympy.Rational] | None:
+    """Exact rational point where the nonzero rational function ``expr`` is defined and nonzero."""
+    expr = sympy.sympify(expr)
+    symbols = sorted(expr.free_symbols, key=lambda s: s.name)
+    for shift in range(len(_WITNESS_VALUES)):
+        point = {s: _WITNESS_VALUES[(k + shift) % len(_WITNESS_VALUES)] for k, s in enumerate(symbols)}
+        # Exact evaluation of the expression tree: a finite nonzero value at a point where
+        # every intermediate denominator is nonzero proves the function nonzero there.
+        value = expr.xreplace(point)
+        if value.is_Rational and value != 0:
+            return point
+    return None

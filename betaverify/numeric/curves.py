@@ -1,0 +1,615 @@
+"""Beta-spline curves in JAX (float64): uniformly-shaped (BB83 §4), continuously-shaped
+(BB83 §5) and the naive per-joint scheme (BB83 §6).
+
+Conventions (DESIGN.md): ``n`` control vertices ``V_0 .. V_{n-1}`` (shape ``(n, d)``,
+``d >= 2``), ``n - 3`` segments and ``n - 2`` joints. Segment ``s`` is
+
+    Q_s(u) = V_s b_{-2}(u) + V_{s+1} b_{-1}(u) + V_{s+2} b_0(u) + V_{s+3} b_1(u)   (E9/E10)
+
+for ``u`` in ``[0, 1]``; it runs from joint ``s`` to joint ``s + 1``. A global
+parameter ``t`` in ``[0, n - 3]`` selects segment ``floor(t)`` (the last segment owns
+``t = n - 3``) with local ``u = t - floor(t)``, so derivatives in ``t`` and ``u`` agree.
+
+Derivatives of any order are taken by forward-mode autodiff along ``u``
+(nested ``jax.jvp``); no derivative formula is written out.
+
+Geometry (BB83 E11, E12):
+
+    T = Q' / |Q'|,      K = (Q' x Q'') x Q' / |Q'|^4 = (|Q'|^2 Q'' - (Q'.Q'') Q') / |Q'|^4,
+
+the second form being the same vector in any dimension ``d``; ``kappa = |K|`` and,
+for ``d = 3``, torsion ``tau = (Q' x Q'') . Q''' / |Q' x Q''|^2``.
+
+See :mod:`betaverify.numeric._util` for the float64 policy.
+"""
+
+from __future__ import annotations
+
+import abc
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+from jaxtyping import Array, Float, Int
+
+from . import basis as _basis
+from ._util import as_float, check_domain, check_positive, check_vertices, is_concrete, x64
+
+__all__ = [
+    "AbstractBetaSpline",
+    "ContinuousBetaSpline",
+    "NaiveBetaSpline",
+    "UniformBetaSpline",
+    "taylor",
+]
+
+
+def taylor(f, u: Float[Array, "*b"], order: int) -> list[Array]:
+    """``[f(u), f'(u), ..., f^(order)(u)]`` for a function acting pointwise on ``u``.
+
+    Each derivative is one more ``jax.jvp`` with unit tangent; because ``f`` maps
+    each entry of ``u`` to its own output, the tangent is the derivative at every
+    point at once. Under ``jit`` the shared lower-order work is deduplicated.
+    """
+    if order < 0:
+        raise ValueError(f"derivative order must be >= 0; got {order}")
+    fs = [f]
+    for _ in range(order):
+        prev = fs[-1]
+        fs.append(lambda x, prev=prev: jax.jvp(prev, (x,), (jnp.ones_like(x),))[1])
+    if order == 0:
+        return [f(u)]
+    # One jvp chain yields the top two orders together; lower ones are CSE'd by XLA.
+    return [g(u) for g in fs]
+
+
+def _delta_rule() -> str:
+    return f"delta(beta1, beta2) = {_basis.delta_expr()} must not vanish"
+
+
+def _check_delta(name: str, beta1, beta2) -> None:
+    if is_concrete((beta1, beta2)):
+        d = np.asarray(_basis.delta(beta1, beta2))
+        scale = 1.0 + np.abs(np.asarray(beta2)) + np.abs(np.asarray(beta1)) ** 3
+        bad = np.abs(d) <= 1e-12 * scale
+        if np.any(bad):
+            where = tuple(int(i) for i in np.argwhere(np.atleast_1d(bad))[0]) if d.ndim else ()
+            b1 = np.asarray(beta1)[where] if np.ndim(beta1) else np.asarray(beta1)
+            b2 = np.asarray(beta2)[where] if np.ndim(beta2) else np.asarray(beta2)
+            raise ValueError(
+                f"{name}: {_delta_rule()}; it is {d[where] if d.ndim else d} at beta1={b1}, beta2={b2}"
+                + (f" (index {where})" if where else "")
+            )
+
+
+class AbstractBetaSpline(eqx.Module):
+    """Common interface: evaluation, autodiff derivatives, geometry, arc length.
+
+    Subclasses provide :meth:`basis` (weights of ``V_s .. V_{s+3}``), the segment
+    kernel and :meth:`joint_shape` (the ``beta1, beta2`` each joint's G2 rule uses).
+    """
+
+    vertices: eqx.AbstractVar[Float[Array, "n d"]]
+    closed: eqx.AbstractVar[bool]
+
+    # -- structure
+    @property
+    def num_segments(self) -> int:
+        """``n - 3``."""
+        return self.vertices.shape[0] - 3
+
+    @property
+    def num_joints(self) -> int:
+        """``n - 2``."""
+        return self.vertices.shape[0] - 2
+
+    @property
+    def dim(self) -> int:
+        return self.vertices.shape[1]
+
+    @abc.abstractmethod
+    def basis(self, segment: Int[Array, "*b"], u: Float[Array, "*b"]) -> Float[Array, "*b 4"]:
+        """Weights ``(b_{-2}, b_{-1}, b_0, b_1)`` of ``V_s .. V_{s+3}`` on segment ``s`` at ``u``."""
+
+    @abc.abstractmethod
+    def joint_shape(self) -> tuple[Float[Array, " j"], Float[Array, " j"]]:
+        """``(beta1, beta2)`` at each of the ``n - 2`` joints."""
+
+    @abc.abstractmethod
+    def _extended(self, vertices, n_start: int, n_end: int) -> AbstractBetaSpline:
+        """Same kind of curve on new vertices with ``n_start``/``n_end`` joints added at the
+        ends, their shape parameters replicated from the end joints (BB83 §5.5)."""
+
+    def _kernel(self, segment, u):
+        """Position of segment ``segment`` at ``u`` (pointwise in ``u``)."""
+        w = self.basis(segment, u)
+        idx = segment[..., None] + jnp.arange(4)
+        v = self.vertices[idx]
+        return jnp.sum(w[..., None] * v, axis=-2)
+
+    # -- locating
+    @x64
+    def locate(self, t: Float[Array, "*b"]) -> tuple[Int[Array, "*b"], Float[Array, "*b"]]:
+        """``(segment, u)`` with ``segment = floor(t)`` clipped to ``[0, n - 4]``, ``u = t - segment``."""
+        seg = jnp.clip(jnp.floor(t), 0, self.num_segments - 1).astype(jnp.int32)
+        return seg, t - seg
+
+    def _check_t(self, t, check: bool):
+        t = jnp.asarray(t, dtype=jnp.float64)
+        if check:
+            check_domain("t", t, float(self.num_segments))
+        return t
+
+    def _check_su(self, segment, u, check: bool):
+        segment = jnp.asarray(segment)
+        u = jnp.asarray(u, dtype=jnp.float64)
+        if check and is_concrete((segment, u)):
+            s = np.asarray(segment)
+            if not np.issubdtype(s.dtype, np.integer):
+                raise ValueError(f"segment must be integer; got dtype {s.dtype}")
+            if s.size and (s.min() < 0 or s.max() > self.num_segments - 1):
+                raise ValueError(f"segment must lie in [0, {self.num_segments - 1}]; got {s.min()}..{s.max()}")
+            check_domain("u", u, 1.0)
+        return segment.astype(jnp.int32), u
+
+    # -- evaluation
+    @x64
+    def __call__(self, t: Float[Array, "*b"], *, check: bool = True) -> Float[Array, "*b d"]:
+        """``Q(t)``.
+
+        Args:
+            t: global parameters in ``[0, n - 3]``, any shape.
+            check: validate ``t`` eagerly (skipped for traced ``t``).
+
+        Returns:
+            Points, shape ``t.shape + (d,)``.
+
+        Raises:
+            ValueError: ``t`` outside ``[0, n - 3]`` or not finite.
+        """
+        return _eval_t(self, self._check_t(t, check), 0)[0]
+
+    evaluate = __call__
+
+    @x64
+    def derivatives(self, t: Float[Array, "*b"], order: int, *, check: bool = True) -> tuple[Float[Array, "*b d"], ...]:
+        """``(Q(t), Q'(t), ..., Q^(order)(t))`` in one pass (autodiff along ``u``).
+
+        Raises:
+            ValueError: ``t`` outside the domain, negative order.
+        """
+        if order < 0:
+            raise ValueError(f"derivative order must be >= 0; got {order}")
+        return _eval_t(self, self._check_t(t, check), int(order))
+
+    @x64
+    def derivative(self, t: Float[Array, "*b"], order: int = 1, *, check: bool = True) -> Float[Array, "*b d"]:
+        """``Q^(order)(t)`` (one-sided from the right at joints, from the left at ``t = n - 3``)."""
+        return self.derivatives(t, order, check=check)[order]
+
+    @x64
+    def derivatives_at(
+        self, segment: Int[Array, "*b"], u: Float[Array, "*b"], order: int, *, check: bool = True
+    ) -> tuple[Float[Array, "*b d"], ...]:
+        """``(Q_s(u), ..., Q_s^(order)(u))`` at explicit ``(segment, u)`` pairs.
+
+        Raises:
+            ValueError: segment out of range, ``u`` outside ``[0, 1]``.
+        """
+        segment, u = self._check_su(segment, u, check)
+        return _eval_su(self, segment, u, int(order))
+
+    @x64
+    def evaluate_segments(self, segment: Int[Array, "*b"], u: Float[Array, "*b"], *, check: bool = True) -> Float[Array, "*b d"]:
+        """``Q_s(u)`` at explicit ``(segment, u)`` pairs."""
+        return self.derivatives_at(segment, u, 0, check=check)[0]
+
+    # -- geometry
+    @x64
+    def unit_tangent(self, t: Float[Array, "*b"], *, check: bool = True) -> Float[Array, "*b d"]:
+        """``T = Q' / |Q'|`` (E11)."""
+        return _tangent(self.derivatives(t, 1, check=check)[1])
+
+    @x64
+    def curvature_vector(self, t: Float[Array, "*b"], *, check: bool = True) -> Float[Array, "*b d"]:
+        """``K = (Q' x Q'') x Q' / |Q'|^4`` (E12), computed in any dimension."""
+        _, d1, d2 = self.derivatives(t, 2, check=check)
+        return _curvature_vector(d1, d2)
+
+    @x64
+    def curvature(self, t: Float[Array, "*b"], *, check: bool = True) -> Float[Array, "*b"]:
+        """``kappa = |K|``."""
+        return jnp.linalg.norm(self.curvature_vector(t, check=check), axis=-1)
+
+    @x64
+    def torsion(self, t: Float[Array, "*b"], *, check: bool = True) -> Float[Array, "*b"]:
+        """``tau = (Q' x Q'') . Q''' / |Q' x Q''|^2`` for ``d = 3``.
+
+        Raises:
+            ValueError: if ``d != 3``.
+        """
+        if self.dim != 3:
+            raise ValueError(f"torsion needs d = 3; this curve has d = {self.dim}")
+        _, d1, d2, d3 = self.derivatives(t, 3, check=check)
+        c = jnp.cross(d1, d2)
+        return jnp.sum(c * d3, axis=-1) / jnp.sum(c * c, axis=-1)
+
+    @x64
+    def arc_length(self, t0: float = 0.0, t1: float | None = None, *, order: int = 16) -> Float[Array, ""]:
+        """``int_{t0}^{t1} |Q'(t)| dt`` by ``order``-point Gauss-Legendre on every segment piece.
+
+        Raises:
+            ValueError: ``t0``, ``t1`` outside the domain or ``t0 > t1``; ``order < 1``.
+        """
+        upper = float(self.num_segments)
+        t1 = upper if t1 is None else t1
+        check_domain("t0", jnp.asarray(t0, dtype=jnp.float64), upper)
+        check_domain("t1", jnp.asarray(t1, dtype=jnp.float64), upper)
+        if is_concrete((t0, t1)) and float(t0) > float(t1):
+            raise ValueError(f"arc_length needs t0 <= t1; got t0={t0}, t1={t1}")
+        if order < 1:
+            raise ValueError(f"quadrature order must be >= 1; got {order}")
+        x, w = np.polynomial.legendre.leggauss(order)
+        return _arc_length(self, jnp.asarray(t0, jnp.float64), jnp.asarray(t1, jnp.float64), jnp.asarray(x), jnp.asarray(w))
+
+
+def _tangent(d1):
+    return d1 / jnp.linalg.norm(d1, axis=-1, keepdims=True)
+
+
+def _curvature_vector(d1, d2):
+    s2 = jnp.sum(d1 * d1, axis=-1, keepdims=True)
+    return (s2 * d2 - jnp.sum(d1 * d2, axis=-1, keepdims=True) * d1) / (s2 * s2)
+
+
+#: Points per block of the blocked evaluation: intermediates of one block stay in
+#: L2 cache, so throughput does not drop once N outgrows the cache.
+CHUNK = 1 << 16
+
+
+def _blocked(fn, arrays, chunk: int):
+    """Apply pointwise ``fn`` to flat ``arrays`` block by block (``lax.map``), padding the
+    tail block with the first entry; returns ``fn``'s tuple of outputs, unpadded."""
+    n = arrays[0].shape[0]
+    if n <= chunk:
+        return fn(*arrays)
+    blocks = -(-n // chunk)
+    pad = blocks * chunk - n
+    padded = [jnp.concatenate([a, jnp.broadcast_to(a[:1], (pad,) + a.shape[1:])]) if pad else a for a in arrays]
+    out = jax.lax.map(lambda xs: fn(*xs), tuple(a.reshape((blocks, chunk) + a.shape[1:]) for a in padded))
+    return tuple(o.reshape((blocks * chunk,) + o.shape[2:])[:n] for o in out)
+
+
+@eqx.filter_jit
+def _eval_t(curve: AbstractBetaSpline, t, order: int, chunk: int = CHUNK):
+    shape = t.shape
+
+    def fn(tt):
+        seg, u = curve.locate(tt)
+        return tuple(taylor(lambda x: curve._kernel(seg, x), u, order))
+
+    out = _blocked(fn, (t.reshape(-1),), chunk)
+    return tuple(o.reshape(shape + o.shape[1:]) for o in out)
+
+
+@eqx.filter_jit
+def _eval_su(curve: AbstractBetaSpline, seg, u, order: int):
+    return tuple(taylor(lambda x: curve._kernel(seg, x), u, order))
+
+
+@eqx.filter_jit
+def _arc_length(curve: AbstractBetaSpline, t0, t1, x, w):
+    s = jnp.arange(curve.num_segments)
+    a = jnp.clip(t0 - s, 0.0, 1.0)
+    b = jnp.clip(t1 - s, 0.0, 1.0)
+    half = 0.5 * (b - a)
+    u = a[:, None] + half[:, None] * (x[None, :] + 1.0)
+    seg = jnp.broadcast_to(s[:, None], u.shape)
+    d1 = taylor(lambda y: curve._kernel(seg, y), u, 1)[1]
+    speed = jnp.linalg.norm(d1, axis=-1)
+    return jnp.sum(half * jnp.sum(w * speed, axis=-1))
+
+
+def _windows(count: int) -> np.ndarray:
+    return np.arange(count)[:, None] + np.arange(4)[None, :]
+
+
+def _gather_columns(table_t, segment):
+    """Rows of a per-segment table as separate 1-D gathers: ``[table_t[k][segment] for k]``.
+
+    XLA fuses each 1-D gather into its consumer loop; one 2-D row gather would
+    instead be materialised as an ``(N, width)`` array first.
+    """
+    return [table_t[k][segment] for k in range(table_t.shape[0])]
+
+
+def _stack(columns):
+    # The barrier keeps XLA from fusing the per-coordinate loops into the stack,
+    # which would evaluate the whole kernel once per output coordinate *and* interleave.
+    return jnp.stack(jax.lax.optimization_barrier(tuple(columns)), axis=-1)
+
+
+def _power_kernel(power, segment, u):
+    """Horner in ``u`` on per-segment power coefficients ``power[s, g, :]``."""
+    ns, _, d = power.shape
+    cols = _gather_columns(power.reshape(ns, 4 * d).T, segment)
+    out = []
+    for k in range(d):
+        p0, p1, p2, p3 = (cols[g * d + k] for g in range(4))
+        out.append(((p3 * u + p2) * u + p1) * u + p0)
+    return _stack(out)
+
+
+class UniformBetaSpline(AbstractBetaSpline):
+    """Uniformly-shaped Beta-spline (BB83 E9 with the basis segments of E17).
+
+    One ``(beta1, beta2)`` for the whole curve; every segment is the cubic
+    ``Q_s(u) = sum_r V_{s+r+2} b_r(u)`` whose power coefficients are precomputed
+    per segment, so evaluation is a gather of four coefficient vectors and Horner.
+
+    Args:
+        vertices: ``(n, d)`` control vertices, ``n >= 4``, ``d >= 2``.
+        beta1: bias, ``> 0``.
+        beta2: tension, with ``delta(beta1, beta2) != 0``.
+        closed: mark a closed curve (use :func:`betaverify.numeric.closed_curve`).
+
+    Raises:
+        ValueError: bad shapes, fewer than 4 vertices, NaN/inf, ``beta1 <= 0``, ``delta = 0``.
+    """
+
+    vertices: Float[Array, "n d"]
+    beta1: Float[Array, ""]
+    beta2: Float[Array, ""]
+    closed: bool = eqx.field(static=True)
+
+    @x64
+    def __init__(self, vertices, beta1=1.0, beta2=0.0, *, closed: bool = False):
+        self.vertices = check_vertices("vertices", vertices)
+        self.beta1 = as_float("beta1", beta1, ndim=0)
+        self.beta2 = as_float("beta2", beta2, ndim=0)
+        check_positive("beta1", self.beta1)
+        _check_delta("UniformBetaSpline", self.beta1, self.beta2)
+        self.closed = bool(closed)
+        if closed:
+            _check_closed(self.vertices)
+
+    @x64
+    def coefficients(self) -> Float[Array, "4 4"]:
+        """``C[r, g]``: ``b_r(u) = sum_g C[r, g] u^g`` (rows ``r = -2, -1, 0, 1``)."""
+        return _basis.uniform_coefficients(self.beta1, self.beta2)
+
+    @x64
+    def basis(self, segment, u):
+        c = self.coefficients()
+        u = jnp.asarray(u)[..., None]
+        w = ((c[:, 3] * u + c[:, 2]) * u + c[:, 1]) * u + c[:, 0]
+        return jnp.broadcast_to(w, jnp.broadcast_shapes(jnp.shape(segment), w.shape[:-1]) + (4,))
+
+    @x64
+    def power_coefficients(self) -> Float[Array, "s 4 d"]:
+        """``P[s, g, :]`` with ``Q_s(u) = sum_g P[s, g] u^g``."""
+        v = self.vertices[_windows(self.num_segments)]  # (s, 4, d)
+        return jnp.einsum("rg,srd->sgd", self.coefficients(), v)
+
+    def _kernel(self, segment, u):
+        return _power_kernel(self.power_coefficients(), segment, u)
+
+    @x64
+    def joint_shape(self):
+        ones = jnp.ones(self.num_joints)
+        return self.beta1 * ones, self.beta2 * ones
+
+    def _extended(self, vertices, n_start, n_end):
+        return UniformBetaSpline(vertices, self.beta1, self.beta2)
+
+
+def _check_closed(v):
+    if is_concrete(v):
+        a = np.asarray(v)
+        if a.shape[0] < 6 or not np.array_equal(a[:3], a[-3:]):
+            raise ValueError("a closed curve needs its first three control vertices equal to its last three")
+
+
+def _check_alphas(name: str, alpha, count: int):
+    a = as_float(name, alpha)
+    if a.ndim == 0:
+        raise ValueError(f"{name} must be an array with one value per joint (length {count}); got a scalar")
+    if a.shape != (count,):
+        raise ValueError(f"{name} must have length n - 2 = {count} (one value per joint); got shape {tuple(a.shape)}")
+    return a
+
+
+class ContinuousBetaSpline(AbstractBetaSpline):
+    """Continuously-shaped Beta-spline (BB83 §5).
+
+    Joint ``j`` (at ``t = j``) carries ``(alpha1[j], alpha2[j])``. On segment ``s``
+
+        beta_k(u) = H(alpha_k[s], alpha_k[s+1]; u),     k = 1, 2,
+
+    and ``Q_s(u) = sum_r V_{s+r+2} b_r(beta1(u), beta2(u); u)`` with the basis
+    segments of E17. ``H`` defaults to the quintic Hermite interpolant E26, which
+    has zero first and second derivatives at both ends and so keeps G2 (E13-E15
+    with the joint's alphas); any :class:`~betaverify.numeric.basis.Interpolant`
+    can be plugged in.
+
+    Args:
+        vertices: ``(n, d)`` control vertices.
+        alpha1: ``(n - 2,)`` bias values at the joints, ``> 0``.
+        alpha2: ``(n - 2,)`` tension values at the joints.
+        interpolant: the shape interpolant ``H``.
+        closed: mark a closed curve (first three vertices = last three and
+            ``alpha[0] = alpha[-1]``).
+
+    Raises:
+        ValueError: bad shapes/lengths, NaN/inf, ``alpha1 <= 0``, ``beta1(u) <= 0`` or
+            ``delta(beta1(u), beta2(u))`` vanishing or changing sign on a segment
+            (checked on 257 points per segment).
+    """
+
+    vertices: Float[Array, "n d"]
+    alpha1: Float[Array, " j"]
+    alpha2: Float[Array, " j"]
+    interpolant: _basis.Interpolant
+    closed: bool = eqx.field(static=True)
+
+    @x64
+    def __init__(self, vertices, alpha1, alpha2, *, interpolant: _basis.Interpolant | None = None, closed: bool = False):
+        self.vertices = check_vertices("vertices", vertices)
+        n = self.vertices.shape[0]
+        self.alpha1 = _check_alphas("alpha1", alpha1, n - 2)
+        self.alpha2 = _check_alphas("alpha2", alpha2, n - 2)
+        self.interpolant = _basis.E26 if interpolant is None else interpolant
+        if not isinstance(self.interpolant, _basis.Interpolant):
+            raise ValueError(f"interpolant must be a betaverify.numeric.Interpolant; got {type(self.interpolant).__name__}")
+        check_positive("alpha1", self.alpha1)
+        _check_delta("ContinuousBetaSpline joint", self.alpha1, self.alpha2)
+        self.closed = bool(closed)
+        if closed:
+            _check_closed(self.vertices)
+            if is_concrete((self.alpha1, self.alpha2)) and (
+                float(self.alpha1[0]) != float(self.alpha1[-1]) or float(self.alpha2[0]) != float(self.alpha2[-1])
+            ):
+                raise ValueError("a closed curve needs the same alpha1, alpha2 at its first and last joint")
+        if is_concrete((self.alpha1, self.alpha2)):
+            self._check_segments()
+
+    def _check_segments(self):
+        u = jnp.linspace(0.0, 1.0, 257)[None, :]
+        b1, b2 = self.shape_parameters(jnp.arange(self.num_segments)[:, None], u)
+        b1, d = np.asarray(b1), np.asarray(_basis.delta(b1, b2))
+        if not (b1 > 0).all():
+            s, k = np.argwhere(~(b1 > 0))[0]
+            raise ValueError(f"beta1(u) must stay > 0 (beta1 > 0 rule); it is {b1[s, k]} on segment {s} at u={k / 256}")
+        sign = np.sign(d[:, :1])
+        bad = (np.abs(d) <= 1e-12) | (np.sign(d) != sign)
+        if bad.any():
+            s, k = np.argwhere(bad)[0]
+            raise ValueError(f"segment {s}: {_delta_rule()}; it vanishes or changes sign near u={k / 256}")
+
+    @x64
+    def shape_parameters(self, segment, u) -> tuple[Float[Array, "*b"], Float[Array, "*b"]]:
+        """``(beta1(u), beta2(u))`` on segment ``segment``."""
+        h = self.interpolant
+        return (
+            h(self.alpha1[segment], self.alpha1[segment + 1], u),
+            h(self.alpha2[segment], self.alpha2[segment + 1], u),
+        )
+
+    @x64
+    def basis(self, segment, u):
+        segment = jnp.asarray(segment)
+        b1, b2 = self.shape_parameters(segment, u)
+        return _basis.uniform_basis(b1, b2, u)
+
+    @x64
+    def table(self) -> Float[Array, "s 4*d+4"]:
+        """Per-segment row ``[V_s .. V_{s+3} (flattened), alpha1_s, alpha1_{s+1}, alpha2_s, alpha2_{s+1}]``:
+        one contiguous gather per point instead of twelve."""
+        ns = self.num_segments
+        v = self.vertices[_windows(ns)].reshape(ns, -1)
+        a = jnp.stack([self.alpha1[:-1], self.alpha1[1:], self.alpha2[:-1], self.alpha2[1:]], axis=-1)
+        return jnp.concatenate([v, a], axis=-1)
+
+    def _kernel(self, segment, u):
+        d = self.dim
+        col = _gather_columns(self.table().T, segment)
+        h = self.interpolant
+        b1 = h(col[4 * d], col[4 * d + 1], u)
+        b2 = h(col[4 * d + 2], col[4 * d + 3], u)
+        w = _basis.uniform_basis(b1, b2, u)
+        # Per coordinate, so each output is one fused loop over the points.
+        return _stack(sum(w[..., r] * col[r * d + k] for r in range(4)) for k in range(d))
+
+    @x64
+    def joint_shape(self):
+        return self.alpha1, self.alpha2
+
+    def _extended(self, vertices, n_start, n_end):
+        def pad(a):
+            return jnp.concatenate([jnp.repeat(a[:1], n_start), a, jnp.repeat(a[-1:], n_end)])
+
+        return ContinuousBetaSpline(vertices, pad(self.alpha1), pad(self.alpha2), interpolant=self.interpolant)
+
+
+class NaiveBetaSpline(AbstractBetaSpline):
+    """The naive per-joint scheme of BB83 §6 (E34-E37), which is *not* affine invariant.
+
+    Vertex ``V_k`` weights its own basis function ``B_k``, a piecewise cubic with
+    peak at joint ``k - 1`` and five joints ``k - 3 .. k + 1``; its four segments
+    solve the 16 x 16 system of program P6 with those joints' ``(alpha1, alpha2)``
+    and the normalisation E36 (solved numerically, see
+    :func:`betaverify.numeric.basis.naive_basis_coefficients`). Segment ``s`` is
+    ``V_s b^{(s)}_{-2} + V_{s+1} b^{(s+1)}_{-1} + V_{s+2} b^{(s+2)}_0 + V_{s+3} b^{(s+3)}_1``.
+
+    The curve has joints ``0 .. n - 3`` only; the basis functions of the end vertices
+    reach the virtual joints ``-3 .. -1`` and ``n - 2 .. n``, which take the end
+    joints' alphas (replication, as BB83 §5.5 suggests for end conditions).
+
+    Args:
+        vertices: ``(n, d)`` control vertices.
+        alpha1, alpha2: ``(n - 2,)`` joint values, ``alpha1 > 0``.
+
+    Raises:
+        ValueError: bad shapes, NaN/inf, ``alpha1 <= 0``, a singular P6 system.
+    """
+
+    vertices: Float[Array, "n d"]
+    alpha1: Float[Array, " j"]
+    alpha2: Float[Array, " j"]
+    closed: bool = eqx.field(static=True)
+
+    @x64
+    def __init__(self, vertices, alpha1, alpha2):
+        self.vertices = check_vertices("vertices", vertices)
+        n = self.vertices.shape[0]
+        self.alpha1 = _check_alphas("alpha1", alpha1, n - 2)
+        self.alpha2 = _check_alphas("alpha2", alpha2, n - 2)
+        check_positive("alpha1", self.alpha1)
+        _check_delta("NaiveBetaSpline joint", self.alpha1, self.alpha2)
+        self.closed = False
+        if is_concrete((self.alpha1, self.alpha2)):
+            c = np.asarray(self.vertex_coefficients())
+            if not np.isfinite(c).all():
+                k = int(np.argwhere(~np.isfinite(c))[0][0])
+                raise ValueError(f"the P6 system of vertex {k} is singular for these alpha values")
+
+    @x64
+    def vertex_coefficients(self) -> Float[Array, "n 4 4"]:
+        """``C[k, r, g]``: segment ``b_r`` of ``B_k`` is ``sum_g C[k, r, g] u^g``."""
+        n = self.vertices.shape[0]
+        a1 = jnp.pad(self.alpha1, 3, mode="edge")
+        a2 = jnp.pad(self.alpha2, 3, mode="edge")
+        idx = np.arange(n)[:, None] + np.arange(5)[None, :]  # joints k-3..k+1 in padded indexing
+        return _basis.naive_basis_coefficients(a1[idx], a2[idx])
+
+    @x64
+    def segment_coefficients(self) -> Float[Array, "s 4 4"]:
+        """``M[s, i, g]``: weight of ``V_{s+i}`` on segment ``s`` is ``sum_g M[s, i, g] u^g``."""
+        c = self.vertex_coefficients()
+        w = _windows(self.num_segments)
+        return jnp.stack([c[w[:, i], i, :] for i in range(4)], axis=1)
+
+    @x64
+    def basis(self, segment, u):
+        m = self.segment_coefficients()[segment]
+        u = jnp.asarray(u)[..., None]
+        return ((m[..., 3] * u + m[..., 2]) * u + m[..., 1]) * u + m[..., 0]
+
+    @x64
+    def power_coefficients(self) -> Float[Array, "s 4 d"]:
+        v = self.vertices[_windows(self.num_segments)]
+        return jnp.einsum("sig,sid->sgd", self.segment_coefficients(), v)
+
+    def _kernel(self, segment, u):
+        return _power_kernel(self.power_coefficients(), segment, u)
+
+    @x64
+    def joint_shape(self):
+        return self.alpha1, self.alpha2
+
+    def _extended(self, vertices, n_start, n_end):
+        def pad(a):
+            return jnp.concatenate([jnp.repeat(a[:1], n_start), a, jnp.repeat(a[-1:], n_end)])
+
+        return NaiveBetaSpline(vertices, pad(self.alpha1), pad(self.alpha2))

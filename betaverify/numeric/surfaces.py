@@ -1,0 +1,276 @@
+"""Tensor-product Beta-spline surfaces (BB83 §4.1, §5.7) in JAX (float64).
+
+The control mesh is ``V[i, j]``, shape ``(m, n, d)`` with ``m, n >= 4`` and
+``d >= 2`` (``d = 3`` for normals and curvatures). Patch ``(p, q)`` (``0 <= p < m - 3``,
+``0 <= q < n - 3``) is
+
+    Q_{p,q}(u, v) = sum_{a,b=0..3} V[p+a, q+b] b_{a-2}(u) b_{b-2}(v)         (E19/E20)
+
+and a global parameter ``(tu, tv)`` in ``[0, m-3] x [0, n-3]`` selects patch
+``(floor(tu), floor(tv))`` (the last patch owns the upper edge).
+
+Uniformly-shaped: one ``(beta1, beta2)``. Continuously-shaped: alpha values at the
+mesh joints (patch corners), arrays ``(m - 2, n - 2)``; inside patch ``(p, q)``
+
+    beta(u, v) = H(H(alpha[p, q], alpha[p+1, q]; u), H(alpha[p, q+1], alpha[p+1, q+1]; u); v),
+
+which for the (affine) E26 interpolant ``H(a, b; x) = (1 - s(x)) a + s(x) b`` is
+exactly BB83 E28; the same ``beta1(u, v), beta2(u, v)`` enter ``b(u)`` and ``b(v)``.
+
+Partial derivatives of any order come from nested ``jax.jvp`` along ``u`` and ``v``.
+With ``E = Qu.Qu, F = Qu.Qv, G = Qv.Qv`` and ``L, M, N`` the projections of
+``Quu, Quv, Qvv`` on the unit normal ``n = Qu x Qv / |Qu x Qv|``:
+
+    K = (L N - M^2) / (E G - F^2),     H = (E N - 2 F M + G L) / (2 (E G - F^2)).
+"""
+
+from __future__ import annotations
+
+import abc
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+from jaxtyping import Array, Float
+
+from . import basis as _basis
+from ._util import as_float, check_domain, check_positive, is_concrete, x64
+from .curves import _check_delta
+
+__all__ = ["AbstractBetaSplineSurface", "ContinuousBetaSplineSurface", "UniformBetaSplineSurface"]
+
+
+def _check_mesh(vertices):
+    v = as_float("vertices", vertices)
+    if v.ndim != 3:
+        raise ValueError(f"vertices of a surface must have shape (m, n, d); got shape {tuple(v.shape)}")
+    if v.shape[0] < 4 or v.shape[1] < 4:
+        raise ValueError(f"a surface needs a control mesh of at least 4 x 4 vertices; got {v.shape[0]} x {v.shape[1]}")
+    if v.shape[2] < 2:
+        raise ValueError(f"vertices must have dimension d >= 2; got d = {v.shape[2]}")
+    return v
+
+
+class AbstractBetaSplineSurface(eqx.Module):
+    """Evaluation, partial derivatives, normals and curvatures of a Beta-spline surface."""
+
+    vertices: eqx.AbstractVar[Float[Array, "m n d"]]
+
+    @property
+    def num_patches(self) -> tuple[int, int]:
+        """``(m - 3, n - 3)``."""
+        return self.vertices.shape[0] - 3, self.vertices.shape[1] - 3
+
+    @abc.abstractmethod
+    def shape_parameters(self, p, q, u, v) -> tuple[Array, Array]:
+        """``(beta1, beta2)`` at local ``(u, v)`` of patch ``(p, q)``."""
+
+    def _kernel(self, p, q, u, v):
+        b1, b2 = self.shape_parameters(p, q, u, v)
+        wu = _basis.uniform_basis(b1, b2, u)
+        wv = _basis.uniform_basis(b1, b2, v)
+        ia = p[..., None] + jnp.arange(4)
+        ib = q[..., None] + jnp.arange(4)
+        mesh = self.vertices[ia[..., :, None], ib[..., None, :]]  # (..., 4, 4, d)
+        return jnp.einsum("...a,...b,...abd->...d", wu, wv, mesh)
+
+    @x64
+    def locate(self, tu, tv):
+        """``(p, q, u, v)`` for global ``(tu, tv)``."""
+        mu, mv = self.num_patches
+        p = jnp.clip(jnp.floor(tu), 0, mu - 1).astype(jnp.int32)
+        q = jnp.clip(jnp.floor(tv), 0, mv - 1).astype(jnp.int32)
+        return p, q, tu - p, tv - q
+
+    def _prepare(self, tu, tv, check):
+        tu = jnp.asarray(tu, dtype=jnp.float64)
+        tv = jnp.asarray(tv, dtype=jnp.float64)
+        tu, tv = jnp.broadcast_arrays(tu, tv)
+        if check:
+            mu, mv = self.num_patches
+            check_domain("tu", tu, float(mu))
+            check_domain("tv", tv, float(mv))
+        return tu, tv
+
+    @x64
+    def __call__(self, tu, tv, *, check: bool = True) -> Float[Array, "*b d"]:
+        """``Q(tu, tv)``; ``tu``, ``tv`` broadcast together.
+
+        Raises:
+            ValueError: parameters outside the domain or not finite.
+        """
+        return self.partial(tu, tv, 0, 0, check=check)
+
+    evaluate = __call__
+
+    @x64
+    def partial(self, tu, tv, order_u: int = 1, order_v: int = 0, *, check: bool = True) -> Float[Array, "*b d"]:
+        """``d^{order_u + order_v} Q / du^{order_u} dv^{order_v}`` at ``(tu, tv)`` (autodiff).
+
+        Raises:
+            ValueError: negative orders, parameters outside the domain.
+        """
+        if order_u < 0 or order_v < 0:
+            raise ValueError(f"derivative orders must be >= 0; got ({order_u}, {order_v})")
+        tu, tv = self._prepare(tu, tv, check)
+        return _partials(self, tu, tv, ((int(order_u), int(order_v)),))[0]
+
+    @x64
+    def partial_at(self, p, q, u, v, order_u: int = 0, order_v: int = 0) -> Float[Array, "*b d"]:
+        """The partial derivative at explicit patch indices and local parameters."""
+        p, q, u, v = jnp.broadcast_arrays(jnp.asarray(p), jnp.asarray(q), jnp.asarray(u, jnp.float64), jnp.asarray(v, jnp.float64))
+        return _partials_at(self, p.astype(jnp.int32), q.astype(jnp.int32), u, v, ((int(order_u), int(order_v)),))[0]
+
+    def _forms(self, tu, tv, check):
+        tu, tv = self._prepare(tu, tv, check)
+        qu, qv, quu, quv, qvv = _partials(self, tu, tv, ((1, 0), (0, 1), (2, 0), (1, 1), (0, 2)))
+        return qu, qv, quu, quv, qvv
+
+    def _need3(self):
+        if self.vertices.shape[-1] != 3:
+            raise ValueError(f"normals and curvatures need d = 3; this surface has d = {self.vertices.shape[-1]}")
+
+    @x64
+    def normal(self, tu, tv, *, check: bool = True) -> Float[Array, "*b 3"]:
+        """Unit normal ``Qu x Qv / |Qu x Qv|``.
+
+        Raises:
+            ValueError: ``d != 3``; parameters outside the domain.
+        """
+        self._need3()
+        tu, tv = self._prepare(tu, tv, check)
+        qu, qv = _partials(self, tu, tv, ((1, 0), (0, 1)))
+        c = jnp.cross(qu, qv)
+        return c / jnp.linalg.norm(c, axis=-1, keepdims=True)
+
+    @x64
+    def fundamental_forms(self, tu, tv, *, check: bool = True):
+        """``(E, F, G, L, M, N)`` of the first and second fundamental forms."""
+        self._need3()
+        qu, qv, quu, quv, qvv = self._forms(tu, tv, check)
+        c = jnp.cross(qu, qv)
+        nrm = c / jnp.linalg.norm(c, axis=-1, keepdims=True)
+        dot = lambda a, b: jnp.sum(a * b, axis=-1)  # noqa: E731
+        return dot(qu, qu), dot(qu, qv), dot(qv, qv), dot(quu, nrm), dot(quv, nrm), dot(qvv, nrm)
+
+    @x64
+    def gaussian_curvature(self, tu, tv, *, check: bool = True) -> Float[Array, "*b"]:
+        """``K = (L N - M^2) / (E G - F^2)``."""
+        e, f, g, l, m, n = self.fundamental_forms(tu, tv, check=check)
+        return (l * n - m * m) / (e * g - f * f)
+
+    @x64
+    def mean_curvature(self, tu, tv, *, check: bool = True) -> Float[Array, "*b"]:
+        """``H = (E N - 2 F M + G L) / (2 (E G - F^2))`` (sign follows the normal ``Qu x Qv``)."""
+        e, f, g, l, m, n = self.fundamental_forms(tu, tv, check=check)
+        return (e * n - 2 * f * m + g * l) / (2 * (e * g - f * f))
+
+
+def _mixed(f, u, v, ou, ov):
+    """``d^{ou+ov} f / du^ou dv^ov`` for ``f`` pointwise in ``(u, v)``."""
+    g = f
+    for _ in range(ou):
+        g = (lambda h: lambda x, y: jax.jvp(lambda s: h(s, y), (x,), (jnp.ones_like(x),))[1])(g)
+    for _ in range(ov):
+        g = (lambda h: lambda x, y: jax.jvp(lambda s: h(x, s), (y,), (jnp.ones_like(y),))[1])(g)
+    return g(u, v)
+
+
+@eqx.filter_jit
+def _partials_at(surface, p, q, u, v, orders):
+    f = lambda x, y: surface._kernel(p, q, x, y)  # noqa: E731
+    return tuple(_mixed(f, u, v, ou, ov) for ou, ov in orders)
+
+
+@eqx.filter_jit
+def _partials(surface, tu, tv, orders):
+    p, q, u, v = surface.locate(tu, tv)
+    f = lambda x, y: surface._kernel(p, q, x, y)  # noqa: E731
+    return tuple(_mixed(f, u, v, ou, ov) for ou, ov in orders)
+
+
+class UniformBetaSplineSurface(AbstractBetaSplineSurface):
+    """Uniformly-shaped Beta-spline surface (BB83 E18-E20): one ``(beta1, beta2)``.
+
+    Args:
+        vertices: ``(m, n, d)`` control mesh, ``m, n >= 4``.
+        beta1: ``> 0``; beta2: with ``delta(beta1, beta2) != 0``.
+
+    Raises:
+        ValueError: bad mesh shape, NaN/inf, ``beta1 <= 0``, ``delta = 0``.
+    """
+
+    vertices: Float[Array, "m n d"]
+    beta1: Float[Array, ""]
+    beta2: Float[Array, ""]
+
+    @x64
+    def __init__(self, vertices, beta1=1.0, beta2=0.0):
+        self.vertices = _check_mesh(vertices)
+        self.beta1 = as_float("beta1", beta1, ndim=0)
+        self.beta2 = as_float("beta2", beta2, ndim=0)
+        check_positive("beta1", self.beta1)
+        _check_delta("UniformBetaSplineSurface", self.beta1, self.beta2)
+
+    @x64
+    def shape_parameters(self, p, q, u, v):
+        shape = jnp.shape(u)
+        return jnp.broadcast_to(self.beta1, shape), jnp.broadcast_to(self.beta2, shape)
+
+
+class ContinuousBetaSplineSurface(AbstractBetaSplineSurface):
+    """Continuously-shaped Beta-spline surface (BB83 §5.7, E28 interpolation of corner alphas).
+
+    Args:
+        vertices: ``(m, n, d)`` control mesh.
+        alpha1, alpha2: ``(m - 2, n - 2)`` values at the mesh joints (patch corners);
+            ``alpha1 > 0``.
+        interpolant: the univariate interpolant ``H`` (default E26).
+
+    Raises:
+        ValueError: bad shapes, NaN/inf, ``alpha1 <= 0``, ``delta = 0`` at a corner or
+            ``beta1(u, v) <= 0`` / ``delta`` vanishing inside a patch (checked on a
+            33 x 33 grid per patch).
+    """
+
+    vertices: Float[Array, "m n d"]
+    alpha1: Float[Array, "m-2 n-2"]
+    alpha2: Float[Array, "m-2 n-2"]
+    interpolant: _basis.Interpolant
+
+    @x64
+    def __init__(self, vertices, alpha1, alpha2, *, interpolant: _basis.Interpolant | None = None):
+        self.vertices = _check_mesh(vertices)
+        m, n = self.vertices.shape[:2]
+        a1 = as_float("alpha1", alpha1)
+        a2 = as_float("alpha2", alpha2)
+        for name, a in (("alpha1", a1), ("alpha2", a2)):
+            if a.shape != (m - 2, n - 2):
+                raise ValueError(f"{name} must have shape (m - 2, n - 2) = {(m - 2, n - 2)} (one per mesh joint); got {tuple(a.shape)}")
+        self.alpha1, self.alpha2 = a1, a2
+        self.interpolant = _basis.E26 if interpolant is None else interpolant
+        check_positive("alpha1", a1)
+        _check_delta("ContinuousBetaSplineSurface corner", a1, a2)
+        if is_concrete((a1, a2)):
+            g = jnp.linspace(0.0, 1.0, 33)
+            mu, mv = self.num_patches
+            p, q, u, v = jnp.meshgrid(jnp.arange(mu), jnp.arange(mv), g, g, indexing="ij")
+            b1, b2 = self.shape_parameters(p, q, u, v)
+            b1 = np.asarray(b1)
+            d = np.asarray(_basis.delta(b1, b2))
+            if not (b1 > 0).all():
+                raise ValueError("beta1(u, v) must stay > 0 inside every patch (beta1 > 0 rule)")
+            if (np.abs(d) <= 1e-12).any() or (np.sign(d) != np.sign(d[..., :1, :1])).any():
+                raise ValueError("delta(beta1(u, v), beta2(u, v)) must not vanish inside a patch")
+
+    @x64
+    def shape_parameters(self, p, q, u, v):
+        h = self.interpolant
+
+        def interp(a):
+            bottom = h(a[p, q], a[p + 1, q], u)
+            top = h(a[p, q + 1], a[p + 1, q + 1], u)
+            return h(bottom, top, v)
+
+        return interp(self.alpha1), interp(self.alpha2)

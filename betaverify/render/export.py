@@ -1,0 +1,145 @@
+"""Deterministic text export: curves as CSV / SVG, meshes as OBJ / PLY (ASCII).
+
+Numbers are written with ``repr(float)`` (shortest round-trip form), so equal
+inputs give byte-identical files and the files read back to the same float64s.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from .subdivision import Mesh, Polyline
+
+__all__ = ["curve_csv", "curve_svg", "mesh_obj", "mesh_ply", "write", "CURVE_FORMATS", "SURFACE_FORMATS"]
+
+CURVE_FORMATS = (".csv", ".svg")
+SURFACE_FORMATS = (".obj", ".ply")
+
+
+def _f(x) -> str:
+    return repr(float(x))
+
+
+def curve_csv(poly: Polyline) -> str:
+    """``t,x,y[,z]`` header, then one row per polyline vertex (global parameter first)."""
+    d = poly.points.shape[1]
+    lines = [",".join(["t", "x", "y", "z"][: d + 1])]
+    lines += [",".join([_f(t), *map(_f, p)]) for t, p in zip(poly.params, poly.points)]
+    return "\n".join(lines) + "\n"
+
+
+def curve_svg(poly: Polyline, control: np.ndarray | None = None, size: int = 640) -> str:
+    """SVG drawing of a 2-D polyline (y up), optionally with its control polygon dashed.
+
+    Raises:
+        ValueError: for curves that are not 2-D.
+    """
+    if poly.points.shape[1] != 2:
+        raise ValueError(f"SVG export needs a 2-D curve, this one is {poly.points.shape[1]}-D (use .csv)")
+    flip = np.array([1.0, -1.0])  # SVG's y axis points down; + 0.0 turns -0.0 into 0.0
+    pts = poly.points * flip + 0.0
+    ctrl = None if control is None else np.asarray(control, float)[:, :2] * flip + 0.0
+    allpts = pts if ctrl is None else np.concatenate([pts, ctrl])
+    lo, hi = allpts.min(axis=0), allpts.max(axis=0)
+    extent = float(max(hi[0] - lo[0], hi[1] - lo[1])) or 1.0
+    pad = 0.05 * extent
+    x0, y0 = lo - pad
+    w, h = hi - lo + 2 * pad
+    w, h = max(w, extent * 0.1), max(h, extent * 0.1)
+    width = size if w >= h else max(1, round(size * w / h))
+    height = size if h >= w else max(1, round(size * h / w))
+
+    def path(p):
+        return " ".join(f"{_f(x)},{_f(y)}" for x, y in p)
+
+    out = [
+        '<?xml version="1.0" encoding="UTF-8"?>',
+        f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" '
+        f'viewBox="{_f(x0)} {_f(y0)} {_f(w)} {_f(h)}">',
+        f"<title>Beta2-spline curve, beta2={_f(poly.beta2)}, eps={_f(poly.eps)}, {poly.segments} segments</title>",
+    ]
+    if ctrl is not None:
+        out.append(f'<polyline fill="none" stroke="#888888" stroke-dasharray="4 3" stroke-width="1" '
+                   f'vector-effect="non-scaling-stroke" points="{path(ctrl)}"/>')
+    out.append(f'<polyline fill="none" stroke="#1f4e9c" stroke-width="1.5" vector-effect="non-scaling-stroke" '
+               f'points="{path(pts)}"/>')
+    out.append("</svg>")
+    return "\n".join(out) + "\n"
+
+
+def mesh_obj(mesh: Mesh) -> str:
+    """Wavefront OBJ: ``v`` positions, ``vt`` global parameters ``(u, v)``, 1-based ``f v/vt``."""
+    lines = [f"# Beta2-spline surface, beta2={_f(mesh.beta2)}, eps={_f(mesh.eps)}, center={mesh.center}",
+             f"# {len(mesh.vertices)} vertices, {len(mesh.triangles)} triangles"]
+    lines += [f"v {_f(x)} {_f(y)} {_f(z)}" for x, y, z in mesh.vertices]
+    lines += [f"vt {_f(u)} {_f(v)}" for u, v in mesh.params]
+    lines += ["f " + " ".join(f"{i + 1}/{i + 1}" for i in tri) for tri in mesh.triangles.tolist()]
+    return "\n".join(lines) + "\n"
+
+
+def mesh_ply(mesh: Mesh) -> str:
+    """ASCII PLY 1.0 with double vertex coordinates and ``u, v`` parameters."""
+    header = [
+        "ply",
+        "format ascii 1.0",
+        f"comment Beta2-spline surface, beta2={_f(mesh.beta2)}, eps={_f(mesh.eps)}, center={mesh.center}",
+        f"element vertex {len(mesh.vertices)}",
+        "property double x", "property double y", "property double z",
+        "property double u", "property double v",
+        f"element face {len(mesh.triangles)}",
+        "property list uchar int vertex_indices",
+        "end_header",
+    ]
+    body = [" ".join(map(_f, (*p, *t))) for p, t in zip(mesh.vertices, mesh.params)]
+    body += ["3 " + " ".join(map(str, tri)) for tri in mesh.triangles.tolist()]
+    return "\n".join(header + body) + "\n"
+
+
+def write(result: Polyline | Mesh, path: str | Path, control: np.ndarray | None = None) -> Path:
+    """Write a polyline (.csv/.svg) or mesh (.obj/.ply), format chosen by the suffix.
+
+    Raises:
+        ValueError: for a suffix that does not fit the result.
+    """
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if isinstance(result, Polyline):
+        if suffix == ".csv":
+            text = curve_csv(result)
+        elif suffix == ".svg":
+            text = curve_svg(result, control)
+        else:
+            raise ValueError(f"a curve is written as {' or '.join(CURVE_FORMATS)}, not {suffix or 'no suffix'!r}: {path}")
+    elif isinstance(result, Mesh):
+        if suffix == ".obj":
+            text = mesh_obj(result)
+        elif suffix == ".ply":
+            text = mesh_ply(result)
+        else:
+            raise ValueError(f"a surface is written as {' or '.join(SURFACE_FORMATS)}, not {suffix or 'no suffix'!r}: {path}")
+    else:
+        raise TypeError(f"cannot export {type(result).__name__}")
+    _write_atomic(path, text.encode("utf-8"))
+    return path
+
+
+def _write_atomic(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` via a temporary file in the same folder and a rename,
+    so a failure (disk full, interruption) leaves no half-written file behind.
+
+    Raises:
+        OSError: if the folder cannot be written.
+    """
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(data)
+        os.chmod(tmp, 0o644)  # mkstemp makes 0600; an exported mesh is for everyone to read
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise

@@ -1,0 +1,190 @@
+"""Exact certificates of nonnegativity on an interval, by Bernstein coefficients.
+
+A polynomial ``p(u) = sum_k a_k u^k`` of degree ``<= n`` can be written in the
+Bernstein basis of ``[0, 1]``::
+
+    p(u) = sum_{k=0}^{n} c_k B_{n,k}(u),   B_{n,k}(u) = C(n, k) u^k (1 - u)^(n - k),
+    c_k  = sum_{j=0}^{k} C(k, j) / C(n, j) * a_j.
+
+Every ``B_{n,k}`` is ``>= 0`` on ``[0, 1]``, so ``p >= 0`` there as soon as every
+``c_k >= 0``. When the ``a_k`` are polynomials in parameters ``x``, and every
+``c_k`` is a polynomial in ``x`` whose coefficients are all ``>= 0``, then
+``p(u; x) >= 0`` for all ``u`` in ``[0, 1]`` and all ``x >= 0`` (componentwise).
+
+A :class:`BernsteinCertificate` records the ``c_k``; :func:`check_certificate`
+re-verifies it independently of how it was found:
+
+1. ``sum_k c_k B_{n,k}(u) - p(u)`` expands to the zero polynomial (the
+   certificate is *of* ``p``), and
+2. every ``c_k`` is a polynomial in the parameters with coefficients ``>= 0``.
+
+Changing any coefficient of a valid certificate breaks (1), so a tampered
+certificate never verifies.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import sympy
+
+__all__ = [
+    "BernsteinCertificate",
+    "CertificateCheck",
+    "bernstein_basis",
+    "bernstein_certificate",
+    "bernstein_coefficients",
+    "check_certificate",
+    "has_nonnegative_coefficients",
+    "is_positive_on_orthant",
+    "on_interval",
+]
+
+
+def bernstein_basis(n: int, k: int, var: sympy.Symbol) -> sympy.Expr:
+    """``B_{n,k}(var) = C(n, k) var^k (1 - var)^(n - k)``."""
+    return sympy.binomial(n, k) * var**k * (1 - var) ** (n - k)
+
+
+def bernstein_coefficients(expr: sympy.Expr, var: sympy.Symbol, degree: int | None = None) -> list[sympy.Expr]:
+    """Coefficients ``c_0..c_n`` of the polynomial ``expr`` in ``var`` in the
+    Bernstein basis of degree ``n`` on ``[0, 1]``.
+
+    Args:
+        expr: a polynomial in ``var`` (its coefficients may involve other symbols).
+        var: the variable.
+        degree: ``n``; defaults to the degree of ``expr`` in ``var``.
+
+    Raises:
+        ValueError: if ``expr`` is not a polynomial in ``var`` of degree ``<= n``.
+    """
+    poly = sympy.Poly(sympy.expand(expr), var)
+    if poly.degree() > (degree if degree is not None else poly.degree()):
+        raise ValueError(f"polynomial of degree {poly.degree()} in {var} has no Bernstein form of degree {degree}")
+    n = poly.degree() if degree is None else degree
+    n = max(n, 0)
+    a = [poly.coeff_monomial(var**j) for j in range(n + 1)]
+    return [
+        sympy.expand(sum(sympy.binomial(k, j) / sympy.binomial(n, j) * a[j] for j in range(k + 1)))
+        for k in range(n + 1)
+    ]
+
+
+def has_nonnegative_coefficients(expr: sympy.Expr, params: Sequence[sympy.Symbol]) -> bool:
+    """Whether ``expr`` is a polynomial in ``params`` (and nothing else) whose
+    rational coefficients are all ``>= 0``; then ``expr >= 0`` for ``params >= 0``."""
+    expr = sympy.expand(expr)
+    if expr == 0:
+        return True
+    if expr.free_symbols - set(params):
+        return False
+    if not params:
+        return bool(expr.is_Rational and expr >= 0)
+    try:
+        poly = sympy.Poly(expr, *params)
+    except sympy.PolynomialError:
+        return False
+    return all(c.is_Rational and c >= 0 for c in poly.coeffs())
+
+
+def is_positive_on_orthant(
+    expr: sympy.Expr,
+    positive: Sequence[sympy.Symbol] = (),
+    nonnegative: Sequence[sympy.Symbol] = (),
+) -> bool:
+    """A sufficient test that ``expr > 0`` whenever the ``positive`` symbols are
+    ``> 0`` and the ``nonnegative`` ones ``>= 0``: all coefficients ``>= 0`` and
+    some monomial with a positive coefficient involves only ``positive`` symbols."""
+    params = [*positive, *nonnegative]
+    if not has_nonnegative_coefficients(expr, params):
+        return False
+    expr = sympy.expand(expr)
+    if expr == 0:
+        return False
+    if not params:
+        return bool(expr > 0)
+    poly = sympy.Poly(expr, *params)
+    nonneg_index = range(len(positive), len(params))
+    return any(c > 0 and all(m[i] == 0 for i in nonneg_index) for m, c in poly.terms())
+
+
+@dataclass(frozen=True)
+class BernsteinCertificate:
+    """Claimed Bernstein coefficients of a polynomial on ``[0, 1]``.
+
+    Attributes:
+        var: the variable of the polynomial.
+        params: the parameters, assumed ``>= 0``.
+        coefficients: ``c_0..c_n``; each must be a polynomial in ``params`` with
+            coefficients ``>= 0`` for the certificate to prove nonnegativity.
+    """
+
+    var: sympy.Symbol
+    params: tuple[sympy.Symbol, ...]
+    coefficients: tuple[sympy.Expr, ...]
+
+    @property
+    def degree(self) -> int:
+        return len(self.coefficients) - 1
+
+    def polynomial(self) -> sympy.Expr:
+        """``sum_k c_k B_{n,k}(var)``, the polynomial the certificate speaks for."""
+        n = self.degree
+        return sympy.expand(sum(c * bernstein_basis(n, k, self.var) for k, c in enumerate(self.coefficients)))
+
+    def negated(self, k: int) -> BernsteinCertificate:
+        """The same certificate with coefficient ``k`` negated (for tamper tests)."""
+        coefficients = list(self.coefficients)
+        coefficients[k] = -coefficients[k]
+        return BernsteinCertificate(self.var, self.params, tuple(coefficients))
+
+
+@dataclass(frozen=True)
+class CertificateCheck:
+    """Result of :func:`check_certificate`.
+
+    Attributes:
+        valid: the certificate reproduces the polynomial and every coefficient
+            has nonnegative coefficients in the parameters.
+        reproduces: ``sum_k c_k B_{n,k} - p`` is identically zero.
+        negative: indices ``k`` whose ``c_k`` is not certified ``>= 0``.
+        reason: a short explanation when not valid.
+    """
+
+    valid: bool
+    reproduces: bool
+    negative: tuple[int, ...]
+    reason: str = ""
+
+
+def bernstein_certificate(
+    expr: sympy.Expr, var: sympy.Symbol, params: Sequence[sympy.Symbol], degree: int | None = None
+) -> BernsteinCertificate:
+    """The Bernstein coefficients of ``expr`` in ``var`` on ``[0, 1]``, as a certificate."""
+    return BernsteinCertificate(var, tuple(params), tuple(bernstein_coefficients(expr, var, degree)))
+
+
+def check_certificate(certificate: BernsteinCertificate, expr: sympy.Expr) -> CertificateCheck:
+    """Verify that ``certificate`` proves ``expr >= 0`` for ``var`` in ``[0, 1]``
+    and ``params >= 0``.
+
+    Both conditions are checked exactly: the identity by expansion to the zero
+    polynomial, the signs coefficient by coefficient.
+    """
+    reproduces = sympy.expand(certificate.polynomial() - sympy.expand(expr)) == 0
+    negative = tuple(
+        k for k, c in enumerate(certificate.coefficients) if not has_nonnegative_coefficients(c, certificate.params)
+    )
+    if not reproduces:
+        reason = "the certificate's Bernstein form is not the polynomial"
+    elif negative:
+        reason = f"Bernstein coefficient(s) {', '.join(map(str, negative))} not certified nonnegative"
+    else:
+        reason = ""
+    return CertificateCheck(reproduces and not negative, reproduces, negative, reason)
+
+
+def on_interval(expr: sympy.Expr, var: sympy.Symbol, lo: sympy.Expr, hi: sympy.Expr, new: sympy.Symbol) -> sympy.Expr:
+    """``expr`` with ``var = lo + (hi - lo) new``, so ``new`` in ``[0, 1]`` covers ``[lo, hi]``."""
+    return sympy.expand(expr.subs(var, lo + (hi - lo) * new))

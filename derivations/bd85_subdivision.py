@@ -1,0 +1,491 @@
+"""BD85, subdivision of Beta2-spline curves and surfaces: the Bezier matrices
+(E18, E21-E23), the curve and surface maps (E14-E21, E24-E28), the printed
+procedures executed exactly and compared with the derivation, and their printed
+operation counts compared with counts of the procedures as written.
+
+Independent side: Bernstein algebra from its definition
+(:mod:`betaverify.symbolic.bezier`), the Beta2 basis from the G2 system
+(``beta2_basis``), and for surfaces the Bernstein coefficients of the tensor
+patch itself, never the printed matrices. Vertices are one coordinate each
+(symbols ``V0``.., ``V[r,s]``); procedures act coordinatewise, so one
+coordinate decides the procedure, and counts charge ``d`` per vector operation.
+"""
+
+from functools import lru_cache
+
+import sympy
+
+from betaverify.claims import claim, erratum, holds
+from betaverify.symbolic.identity import CANDIDATES
+from betaverify.symbolic import SEGMENTS, beta2_basis, coefficient_matrix, compare_forms, find_witness, format_point, is_zero
+from betaverify.symbolic.bezier import bernstein, power_matrix, split_matrices, to_bernstein, to_bernstein_2d
+from betaverify.symbolic.opcount import OpCount, count_procedure
+
+u, v, beta2, d, k = sympy.symbols("u v beta2 d k")
+HALF = sympy.Rational(1, 2)
+V = sympy.symbols("V0:4")
+VG = sympy.Matrix(4, 4, lambda r, s: sympy.Symbol(f"V[{r},{s}]"))
+WG = sympy.Matrix(4, 4, lambda r, s: sympy.Symbol(f"W[{r},{s}]"))
+DOMAINS = {"beta2": "nonnegative"}
+AVOID = [beta2 + 12]
+VECTORS = r"(V|W)(\d|\[\d,\d\])"
+
+
+def segment(vertices) -> sympy.Expr:
+    """``sum_r V_{r+2} b_r(u)`` with the derived Beta2 basis (E6 / E14)."""
+    basis = beta2_basis()
+    return sum(vertices[r + 2] * basis[r] for r in SEGMENTS)
+
+
+def patch(graph: sympy.Matrix) -> sympy.Expr:
+    """``sum_{r,s} V_{r+2,s+2} b_r(u) b_s(v)`` with the derived Beta2 basis (E26)."""
+    basis = beta2_basis()
+    return sum(graph[r + 2, s + 2] * basis[r] * basis[s].subs(u, v) for r in SEGMENTS for s in SEGMENTS)
+
+
+def derived_map() -> sympy.Matrix:
+    """``M`` with ``W = M V``: Bernstein coefficients of the Beta2 segment, per vertex."""
+    coeffs = to_bernstein(segment(V), u, 3)
+    return sympy.Matrix(4, 4, lambda i, j: sympy.factor(sympy.Poly(coeffs[i], *V).coeff_monomial(V[j])))
+
+
+def compare_matrix(printed: sympy.Matrix, derived: sympy.Matrix, name: str, method: str, what: str):
+    if printed.shape != derived.shape:
+        raise ValueError(f"{what}: the transcription has shape {printed.shape}, expected {derived.shape}")
+    parts = [f"{name}[{i},{j}]" for i in range(derived.rows) for j in range(derived.cols)]
+    return compare_forms({p: printed[n // derived.cols, n % derived.cols] for n, p in enumerate(parts)},
+                         {p: derived[n // derived.cols, n % derived.cols] for n, p in enumerate(parts)},
+                         domains=DOMAINS, method=method, what=what, avoid=AVOID)
+
+
+@claim("BD85:E18", section="Subdivision of Beta2-spline curves", label="E18", uses=["E18"],
+       title="D, the power-basis coefficients of the cubic Bernstein polynomials")
+def e18(ctx):
+    return compare_matrix(ctx.entry("E18").matrix("D"), power_matrix(3), "D",
+                          "coefficients of u^g in binomial(3,i) u^i (1-u)^(3-i), expanded exactly", "E18")
+
+
+@claim("BD85:E21", section="Subdivision of Beta2-spline curves", label="E21", uses=["E21"],
+       title="the Beta2-to-Bezier matrix D^-1 C with tau1 = 2 gamma, tau2 = gamma (beta2 + 8)")
+def e21(ctx):
+    derived = (power_matrix(3).inv() * coefficient_matrix(beta2_basis())).applyfunc(sympy.factor)
+    return compare_matrix(ctx.entry("E21").matrix("M"), derived, "M",
+                          "D^-1 C with D from the Bernstein definition and C from the G2 system (beta1 = 1)", "E21")
+
+
+@claim("BD85:E20", section="Subdivision of Beta2-spline curves", label="E14-E20", uses=["E20"],
+       title="W = D^-1 C V is the unique Bezier polygon of a Beta2 segment")
+def e20(ctx):
+    entry = ctx.entry("E20")
+    factors = {1: power_matrix(3).inv(), 2: coefficient_matrix(beta2_basis()), 3: sympy.Matrix(V)}
+    order = [int(entry.parameter(n)) for n in ("first", "second", "third")]
+    try:
+        product = factors[order[0]] * factors[order[1]] * factors[order[2]] if sorted(order) == [1, 2, 3] else None
+    except sympy.ShapeError:
+        product = None
+    derived = sympy.Matrix(to_bernstein(segment(V), u, 3))
+    det = power_matrix(3).det()
+    method = ("Bernstein coefficients of the derived Beta2 segment (unique since det D = "
+              f"{det} != 0) against the printed factor order D^-1, C, V")
+    names = [f"W{i}" for i in range(4)]
+    if product is None or product.shape != (4, 1):
+        return erratum(method, "E20: the printed factor order does not give a 4-vector",
+                       correction={"W": sympy.latex(derived)}, witness={"order": str(order)})
+    return compare_forms({n: product[i] for i, n in enumerate(names)}, {n: derived[i] for i, n in enumerate(names)},
+                         domains=DOMAINS, method=method, what="E20", avoid=AVOID)
+
+
+@claim("BD85:E22", section="Subdivision of Beta2-spline curves", label="E22", uses=["E22"],
+       title="the left midpoint subdivision matrix L")
+def e22(ctx):
+    return compare_matrix(ctx.entry("E22").matrix("L"), split_matrices(3)[0], "L",
+                          "de Casteljau at u = 1/2 on symbolic control points, left polygon", "E22")
+
+
+@claim("BD85:E23", section="Subdivision of Beta2-spline curves", label="E23", uses=["E23"],
+       title="the right midpoint subdivision matrix R")
+def e23(ctx):
+    return compare_matrix(ctx.entry("E23").matrix("R"), split_matrices(3)[1], "R",
+                          "de Casteljau at u = 1/2 on symbolic control points, right polygon", "E23")
+
+
+@claim("BD85:Map_Beta2_Curve_To_Bezier", section="Subdivision of Beta2-spline curves",
+       label="Map_Beta2_Curve_To_Bezier", uses=["Map_Beta2_Curve_To_Bezier"],
+       title="the procedure Map_Beta2_Curve_To_Bezier computes the Bezier polygon of a Beta2 segment")
+def map_curve(ctx):
+    proc = ctx.entry("Map_Beta2_Curve_To_Bezier").procedure("Map_Beta2_Curve_To_Bezier")
+    out = proc.run({"beta2": beta2, **{str(s): s for s in V}})
+    derived = to_bernstein(segment(V), u, 3)
+    names = [f"W{i}" for i in range(4)]
+    outcome = compare_linear({n: out[n] for n in names}, {n: derived[i] for i, n in enumerate(names)}, list(V),
+                             method="procedure executed exactly on symbolic V0..V3; compared with the Bernstein "
+                             "coefficients of sum V_{r+2} b_r(u) (derived basis), output by output",
+                             what="Map_Beta2_Curve_To_Bezier")
+    if outcome.verdict.value != "erratum":
+        return outcome
+    # A candidate repair of two statements, verified by running it (evidence only).
+    body = list(proc.body)
+    repaired = {0: "tau1 := 2/(beta2 + 12)", 3: "T := tau3*(V2 - V1)"}
+    trial = type(proc)(proc.name, proc.inputs, tuple(repaired.get(i, st) for i, st in enumerate(body)))
+    fixed = trial.run({"beta2": beta2, **{str(s): s for s in V}})
+    if all(is_zero(fixed[n] - derived[i]) for i, n in enumerate(names)):
+        from dataclasses import replace
+        items = outcome.evidence + tuple((f"repair: statement {i + 1}", f"`{body[i]}` -> `{t}`") for i, t in repaired.items())
+        items += (("repair check", "with these two statements changed all four outputs equal the derivation exactly"),)
+        outcome = replace(outcome, evidence=items)
+    return outcome
+
+
+def count_claim(printed: dict, derived: dict, what: str, method: str, detail: dict | None = None):
+    """Compare printed and derived counts (polynomials in d, k, p) part by part."""
+    wrong = [n for n in printed if not is_zero(printed[n] - derived[n])]
+    evidence = {n: sympy.latex(derived[n]) for n in derived}
+    evidence.update(detail or {})
+    if not wrong:
+        return holds(method, f"{what}: all {len(printed)} counts agree with the counted procedures",
+                     printed=printed, derived=derived, evidence=evidence)
+    witness = {}
+    for n in wrong:
+        point = find_witness(printed[n], derived[n], {"d": "natural", "k": "natural", "p": "natural"})
+        witness[n] = (format_point(point) + rf":\ \text{{printed}} = {sympy.latex(printed[n].subs(point))},\ "
+                      rf"\text{{counted}} = {sympy.latex(derived[n].subs(point))}") if point else r"\text{differs}"
+    return erratum(method, f"{what}: printed {', '.join(wrong)} {'differs' if len(wrong) == 1 else 'differ'} from the count",
+                   printed=printed, derived=derived, correction={n: derived[n] for n in wrong}, witness=witness,
+                   evidence=evidence)
+
+
+COUNT_METHOD = ("operations of the transcribed statements counted as written by betaverify.symbolic.opcount "
+                "(one per + - * /, x^3 = 2 mults, literal constants folded, copies free; vector operations cost d)")
+
+
+def counted(entry, name) -> OpCount:
+    return count_procedure(entry.procedure(name).body, vectors=VECTORS)
+
+
+@claim("BD85:Map_Beta2_Curve_To_Bezier-count", section="Subdivision of Beta2-spline curves",
+       label="Map_Beta2_Curve_To_Bezier", uses=["Map_Beta2_Curve_To_Bezier"],
+       title="Map_Beta2_Curve_To_Bezier costs 2 + 7d add/sub, 1 + 5d mult, 1 div")
+def map_curve_count(ctx):
+    entry = ctx.entry("Map_Beta2_Curve_To_Bezier")
+    c = counted(entry, "Map_Beta2_Curve_To_Bezier")
+    return count_claim({n: entry.count(n) for n in ("adds", "mults", "divs")}, c.as_dict(),
+                       "Map_Beta2_Curve_To_Bezier count", COUNT_METHOD)
+
+
+def subdivide(proc, w):
+    """Run the printed Subdivide_Bezier on the four values ``w``; return (left, right)."""
+    out = proc.run({f"W{i}": w[i] for i in range(4)})
+    return [out[f"WL{i}"] for i in range(4)], [out[f"WR{i}"] for i in range(4)]
+
+
+@claim("BD85:Subdivide_Bezier", section="Subdivision of Beta2-spline curves", label="Subdivide_Bezier",
+       uses=["Subdivide_Bezier"],
+       title="the procedure Subdivide_Bezier returns the control polygons of the two halves at u = 1/2")
+def subdivide_bezier(ctx):
+    proc = ctx.entry("Subdivide_Bezier").procedure("Subdivide_Bezier")
+    w = sympy.symbols("W0:4")
+    left, right = subdivide(proc, w)
+    curve = sum(w[i] * b for i, b in enumerate(bernstein(3, u)))
+    want_left = to_bernstein(curve.subs(u, u * HALF), u, 3)
+    want_right = to_bernstein(curve.subs(u, HALF + u * HALF), u, 3)
+    printed = {f"WL{i}": left[i] for i in range(4)} | {f"WR{i}": right[i] for i in range(4)}
+    derived = {f"WL{i}": want_left[i] for i in range(4)} | {f"WR{i}": want_right[i] for i in range(4)}
+    return compare_forms(printed, derived, domains={str(s): "real" for s in w},
+                         method="procedure executed on symbolic W0..W3; compared with the Bernstein coefficients of "
+                         "the Bezier curve restricted to [0, 1/2] and [1/2, 1]", what="Subdivide_Bezier")
+
+
+@claim("BD85:Subdivide_Bezier-count", section="Subdivision of Beta2-spline curves", label="Subdivide_Bezier",
+       uses=["Subdivide_Bezier"], title="Subdivide_Bezier costs 9d add/sub, 8d mult, no division")
+def subdivide_count(ctx):
+    entry = ctx.entry("Subdivide_Bezier")
+    return count_claim({n: entry.count(n) for n in ("adds", "mults", "divs")},
+                       counted(entry, "Subdivide_Bezier").as_dict(), "Subdivide_Bezier count", COUNT_METHOD)
+
+
+@claim("BD85:curve-total-count", section="Subdivision of Beta2-spline curves", label="curve operation count",
+       uses=["curve-total", "Map_Beta2_Curve_To_Bezier", "Subdivide_Bezier"],
+       title="approximating a Beta2 curve segment with k subdivision steps costs 2 + 7d + 9dk, 1 + 5d + 8dk, 1")
+def curve_total(ctx):
+    entry = ctx.entry("curve-total")
+    m = counted(ctx.entry("Map_Beta2_Curve_To_Bezier"), "Map_Beta2_Curve_To_Bezier")
+    s = counted(ctx.entry("Subdivide_Bezier"), "Subdivide_Bezier") * k
+    total = m + s
+    derived = {}
+    for prefix, c in (("map_", m), ("sub_", s), ("", total)):
+        for n, value in (("adds", c.adds), ("mults", c.mults), ("divs", c.divs)):
+            derived[prefix + n] = value
+    printed = {n: entry.count(n) for n in derived}
+    sums = {n: sympy.expand(printed["map_" + n] + printed["sub_" + n] - printed[n]) for n in ("adds", "mults", "divs")}
+    return count_claim(printed, derived, "curve total", COUNT_METHOD + "; one map plus k Subdivide_Bezier calls "
+                       "(Output_Segment does no arithmetic)",
+                       {f"printed parts minus printed total ({n})": sympy.latex(x) for n, x in sums.items()})
+
+
+@lru_cache(maxsize=None)
+def sandwich_derived() -> sympy.Matrix:
+    """Tensor Bernstein coefficients of the derived Beta2 patch (E26 solved for W).
+
+    The patch is linear in the vertices, so it is converted one tensor basis
+    function ``b_r(u) b_s(v)`` at a time (each directly, by solving with D in u
+    and in v), then summed with its vertex ``V[r+2, s+2]``.
+    """
+    basis = beta2_basis()
+    total = sympy.zeros(4, 4)
+    for r in SEGMENTS:
+        for s in SEGMENTS:
+            total += VG[r + 2, s + 2] * to_bernstein_2d(sympy.expand(basis[r] * basis[s].subs(u, v)), u, v, 3)
+    return total.applyfunc(sympy.factor)
+
+
+def compare_linear(printed: dict, derived: dict, variables, *, method: str, what: str):
+    """``compare_forms`` for forms linear in ``variables`` with coefficients in Q(beta2).
+
+    The witness sets the first variable with a wrong coefficient to 1, the others
+    to 0, and beta2 to the first nonnegative candidate where that coefficient differs.
+    """
+    wrong, witness = [], {}
+    for n in printed:
+        diff = sympy.cancel(sympy.expand(printed[n] - derived[n]))
+        if diff == 0:
+            continue
+        wrong.append(n)
+        poly = sympy.Poly(sympy.fraction(sympy.together(diff))[0], *variables)
+        (mono, coeff), = [(m, c) for m, c in poly.terms()][:1]
+        var = variables[mono.index(1)] if 1 in mono else None
+        point = {x: 0 for x in variables}
+        if var is not None:
+            point[var] = 1
+        for b in CANDIDATES["nonnegative"]:
+            if (beta2 + 12).subs(beta2, b) != 0 and sympy.sympify(coeff).subs(beta2, b) != 0:
+                point[beta2] = b
+                break
+        shown = {x: val for x, val in point.items() if val != 0 or x == beta2}
+        witness[n] = (format_point(shown) + r"\ \text{(other vertices 0)}:\ " + rf"\text{{printed}} = "
+                      rf"{sympy.latex(sympy.cancel(printed[n].subs(point)))},\ \text{{derived}} = "
+                      rf"{sympy.latex(sympy.cancel(derived[n].subs(point)))}")
+    if not wrong:
+        return holds(method, f"{what}: all {len(printed)} parts agree exactly with the derivation",
+                     printed=printed, derived=derived)
+    return erratum(method, f"{what}: printed {', '.join(wrong)} {'differs' if len(wrong) == 1 else 'differ'} from the derivation",
+                   printed={n: printed[n] for n in wrong}, derived=derived,
+                   correction={n: derived[n] for n in wrong}, witness=witness)
+
+
+@claim("BD85:E28", section="Subdivision of Beta2-spline surfaces", label="E24-E28", uses=["E28", "E21"],
+       title="the Bezier control graph of a Beta2 patch is (D^-1 C) V (D^-1 C)^T")
+def e28(ctx):
+    entry = ctx.entry("E28")
+    m = ctx.entry("E21").matrix("M")
+    left = m.T if int(entry.parameter("left_transposed")) else m
+    right = m.T if int(entry.parameter("right_transposed")) else m
+    printed = left * VG * right
+    return compare_matrix(printed, sandwich_derived(), "W",
+                          "the printed sandwich with the printed E21 matrix against the tensor Bernstein coefficients "
+                          "of the Beta2 patch sum V_{r+2,s+2} b_r(u) b_s(v) (E26, derived basis)", "E28")
+
+
+@claim("BD85:Map_Beta2_Surface_To_Bezier", section="Subdivision of Beta2-spline surfaces",
+       label="Map_Beta2_Surface_To_Bezier", uses=["Map_Beta2_Surface_To_Bezier"],
+       title="the procedure Map_Beta2_Surface_To_Bezier computes all sixteen Bezier control points of a Beta2 patch")
+def map_surface(ctx):
+    entry = ctx.entry("Map_Beta2_Surface_To_Bezier")
+    inputs = {"beta2": beta2, "gamma": entry.where["gamma"], **{str(x): x for x in VG}}
+    out = entry.procedure("Map_Beta2_Surface_To_Bezier").run(inputs)
+    derived = sandwich_derived()
+    names = [f"W[{r},{s}]" for r in range(4) for s in range(4)]
+    return compare_linear({n: out[n] for n in names}, {n: derived[i // 4, i % 4] for i, n in enumerate(names)},
+                          list(VG),
+                          method="procedure executed exactly on the 16 symbolic V[r,s] (gamma supplied from E13, "
+                         "it is not computed inside); each W[r,s] compared with the tensor Bernstein coefficient of "
+                          "the Beta2 patch, entry by entry", what="Map_Beta2_Surface_To_Bezier")
+
+
+def _split_graph(entry, proc) -> tuple[sympy.Matrix, sympy.Matrix]:
+    """Execute a transcribed loop of Subdivide_Bezier calls over slices of W (see the TOML header)."""
+    first, last = int(entry.parameter("loop_first")), int(entry.parameter("loop_last"))
+    axis = int(entry.parameter("slice_axis"))
+    calls = int(entry.parameter("Subdivide_Bezier"))
+    left = sympy.Matrix(4, 4, lambda r, s: sympy.Symbol(f"unset_L[{r},{s}]"))
+    right = sympy.Matrix(4, 4, lambda r, s: sympy.Symbol(f"unset_R[{r},{s}]"))
+    for i in range(first, last + 1):
+        if not 0 <= i < 4:
+            raise ValueError(f"loop index {i} is outside the 4x4 control graph")
+        for _ in range(calls):
+            sl = [WG[j, i] for j in range(4)] if axis == 0 else [WG[i, j] for j in range(4)]
+            lo, hi = subdivide(proc, sl)
+            for j in range(4):
+                if axis == 0:
+                    left[j, i], right[j, i] = lo[j], hi[j]
+                else:
+                    left[i, j], right[i, j] = lo[j], hi[j]
+    return left, right
+
+
+def _bezier_patch(graph) -> sympy.Expr:
+    bu, bv = bernstein(3, u), bernstein(3, v)
+    return sum(graph[r, s] * bu[r] * bv[s] for r in range(4) for s in range(4))
+
+
+@lru_cache(maxsize=None)
+def split_derived(direction: str) -> tuple[sympy.Matrix, sympy.Matrix]:
+    """Control graphs of the halves u <= 1/2, u >= 1/2 (or in v) of the Bezier patch of W."""
+    s = _bezier_patch(WG)
+    var = u if direction == "u" else v
+    halves = [s.subs(var, var * HALF), s.subs(var, HALF + var * HALF)]
+    return tuple(to_bernstein_2d(h, u, v, 3) for h in halves)
+
+
+def _along(ctx, key: str, direction: str):
+    entry = ctx.entry(key)
+    proc = ctx.entry("Subdivide_Bezier").procedure("Subdivide_Bezier")
+    left, right = _split_graph(entry, proc)
+    want_l, want_r = split_derived(direction)
+    tag = direction.upper()
+    names = [(f"W^L{tag}[{r},{s}]", r, s, 0) for r in range(4) for s in range(4)]
+    names += [(f"W^R{tag}[{r},{s}]", r, s, 1) for r in range(4) for s in range(4)]
+    printed = {n: (left, right)[h][r, s] for n, r, s, h in names}
+    derived = {n: (want_l, want_r)[h][r, s] for n, r, s, h in names}
+    return compare_forms(printed, derived, domains={}, what=key,
+                         method=f"the transcribed loop executed with the printed Subdivide_Bezier on slices of a symbolic "
+                         f"W; compared with the tensor Bernstein coefficients of the Bezier patch on the halves in {direction}")
+
+
+@claim("BD85:Subdivide_Bezier_Along_u", section="Subdivision of Beta2-spline surfaces", label="Subdivide_Bezier_Along_u",
+       uses=["Subdivide_Bezier_Along_u", "Subdivide_Bezier"],
+       title="calling Subdivide_Bezier on the columns of W splits the Bezier patch at u = 1/2")
+def along_u(ctx):
+    return _along(ctx, "Subdivide_Bezier_Along_u", "u")
+
+
+@claim("BD85:Subdivide_Bezier_Along_v", section="Subdivision of Beta2-spline surfaces", label="Subdivide_Bezier_Along_v",
+       uses=["Subdivide_Bezier_Along_v", "Subdivide_Bezier"],
+       title="calling Subdivide_Bezier on the transposed rows of W splits the Bezier patch at v = 1/2")
+def along_v(ctx):
+    return _along(ctx, "Subdivide_Bezier_Along_v", "v")
+
+
+@claim("BD85:E29-E32", section="Subdivision of Beta2-spline surfaces", label="E29-E32",
+       uses=["E29-E32", "E22", "E23"],
+       title="the matrix forms W^LU = L W, W^RU = R W, W^LV = L W^T, W^RV = R W^T of midpoint subdivision")
+def e29_e32(ctx):
+    entry = ctx.entry("E29-E32")
+    lmat, rmat = ctx.entry("E22").matrix("L"), ctx.entry("E23").matrix("R")
+    u_l, u_r = split_derived("u")
+    v_l, v_r = split_derived("v")
+    printed, derived = {}, {}
+    for name, factor, want in (("LU", lmat, u_l), ("RU", rmat, u_r), ("LV", lmat, v_l), ("RV", rmat, v_r)):
+        graph = factor * (WG.T if int(entry.parameter(f"{name}_transposed")) else WG)
+        for r in range(4):
+            for s in range(4):
+                printed[f"W^{name}[{r},{s}]"] = graph[r, s]
+                derived[f"W^{name}[{r},{s}]"] = want[r, s]
+    outcome = compare_forms(printed, derived, domains={}, what="E29-E32",
+                            method="the printed matrix products (printed L, R) against the tensor Bernstein "
+                            "coefficients of the Bezier patch on the halves in u and in v")
+    return outcome
+
+
+def _surface_map_counts(ctx) -> tuple[OpCount, OpCount, dict]:
+    """Counts of Map_Beta2_Surface_To_Bezier as printed (gamma an input), and with gamma computed by E13."""
+    entry = ctx.entry("Map_Beta2_Surface_To_Bezier")
+    as_printed = counted(entry, "Map_Beta2_Surface_To_Bezier")
+    gamma_text = ctx.entry("E13").raw["exprs"]["gamma"]
+    with_gamma = count_procedure([f"gamma := {gamma_text}", *entry.procedure("Map_Beta2_Surface_To_Bezier").body],
+                                 vectors=VECTORS)
+    detail = {"as printed, gamma an input": str(as_printed), "with gamma := E13 prepended": str(with_gamma)}
+    return as_printed, with_gamma, detail
+
+
+@claim("BD85:surface-total-count", section="Subdivision of Beta2-spline surfaces", label="surface operation count",
+       uses=["surface-total", "Map_Beta2_Surface_To_Bezier", "E13", "Subdivide_Bezier", "Subdivide_Bezier_Along_u",
+             "Subdivide_Bezier_Along_v", "Polygon_Approximate_Bezier"],
+       title="the surface map, k subdivision steps and k + 1 polygon calls: 2 + 82d + 39dk, 7 + 43d + 33dk, 1")
+def surface_total(ctx):
+    entry = ctx.entry("surface-total")
+    _, m, detail = _surface_map_counts(ctx)
+    sub = counted(ctx.entry("Subdivide_Bezier"), "Subdivide_Bezier")
+    steps = []
+    for key in ("Subdivide_Bezier_Along_u", "Subdivide_Bezier_Along_v"):
+        e = ctx.entry(key)
+        calls = (int(e.parameter("loop_last")) - int(e.parameter("loop_first")) + 1) * int(e.parameter("Subdivide_Bezier"))
+        steps.append(sub * calls)
+    detail["one step along u"] = str(steps[0])
+    detail["one step along v"] = str(steps[1])
+    # a full binary recursion with k splits has k + 1 leaves: L(0) = 1, L(a) + L(b) = L(a + b + 1) for L(n) = n + 1
+    a, b = sympy.symbols("a b")
+    leaves = k + 1
+    assert is_zero(leaves.subs(k, a) + leaves.subs(k, b) - leaves.subs(k, a + b + 1)) and leaves.subs(k, 0) == 1
+    poly = counted(ctx.entry("Polygon_Approximate_Bezier"), "Polygon_Approximate_Bezier") * leaves
+    step = steps[0] if steps[0] == steps[1] else None
+    if step is None:
+        detail["note"] = "the two split directions cost differently; the along-u cost is used per step"
+        step = steps[0]
+    total = m + step * k + poly
+    derived = {"poly_calls": leaves}
+    for prefix, c in (("map_", m), ("sub_", step * k), ("poly_", poly), ("", total)):
+        for n, value in (("adds", c.adds), ("mults", c.mults), ("divs", c.divs)):
+            derived[prefix + n] = value
+    printed = {n: entry.count(n) for n in derived}
+    for n in ("adds", "mults", "divs"):
+        detail[f"printed parts minus printed total ({n})"] = sympy.latex(
+            sympy.expand(printed["map_" + n] + printed["sub_" + n] + printed["poly_" + n] - printed[n]))
+    return count_claim(printed, derived, "surface total", COUNT_METHOD + "; the map counted with gamma := 1/(beta2 + 12) "
+                       "(E13) prepended, since its first statement reads gamma; k + 1 leaves of a binary recursion with "
+                       "k splits; each split = 4 Subdivide_Bezier calls (the transcribed loop)", detail)
+
+
+@claim("BD85:Map_Beta2_Surface_To_Bezier-count", section="Subdivision of Beta2-spline surfaces",
+       label="Map_Beta2_Surface_To_Bezier", uses=["surface-total", "Map_Beta2_Surface_To_Bezier", "E13"],
+       title="Map_Beta2_Surface_To_Bezier costs 2 + 79d add/sub, 7 + 42d mult, 1 div")
+def map_surface_count(ctx):
+    entry = ctx.entry("surface-total")
+    as_printed, m, detail = _surface_map_counts(ctx)
+    printed = {n: entry.count("map_" + n) for n in ("adds", "mults", "divs")}
+    return count_claim(printed, {"adds": m.adds, "mults": m.mults, "divs": m.divs},
+                       "Map_Beta2_Surface_To_Bezier count",
+                       COUNT_METHOD + "; gamma := 1/(beta2 + 12) (E13) prepended, since the first statement reads gamma "
+                       "and the printed count includes one division", detail)
+
+
+@claim("BD85:Polygon_Approximate_Bezier", section="Subdivision of Beta2-spline surfaces",
+       label="Polygon_Approximate_Bezier", uses=["Polygon_Approximate_Bezier"],
+       title="Wa is the average of the four corner points of the Bezier patch")
+def polygon(ctx):
+    out = ctx.entry("Polygon_Approximate_Bezier").procedure("Polygon_Approximate_Bezier").run(
+        {str(x): x for x in WG})
+    corners = [_bezier_patch(WG).subs({u: a, v: b}) for a in (0, 1) for b in (0, 1)]
+    return compare_forms({"Wa": out["Wa"]}, {"Wa": sympy.expand(sum(corners) / 4)}, domains={},
+                         method="the patch corners S(0,0), S(1,0), S(0,1), S(1,1) of the Bezier patch averaged",
+                         what="Polygon_Approximate_Bezier")
+
+
+@claim("BD85:Polygon_Approximate_Bezier-count", section="Subdivision of Beta2-spline surfaces",
+       label="Polygon_Approximate_Bezier", uses=["surface-total", "Polygon_Approximate_Bezier"],
+       title="k + 1 calls of Polygon_Approximate_Bezier cost (k+1)3d add/sub and k + 1 mult")
+def polygon_count(ctx):
+    entry = ctx.entry("surface-total")
+    c = counted(ctx.entry("Polygon_Approximate_Bezier"), "Polygon_Approximate_Bezier") * (k + 1)
+    printed = {n: entry.count("poly_" + n) for n in ("adds", "mults", "divs")}
+    return count_claim(printed, {"adds": c.adds, "mults": c.mults, "divs": c.divs},
+                       "Polygon_Approximate_Bezier count", COUNT_METHOD + "; the 0.25* scales a d-vector")
+
+
+@claim("BD85:subdivision-step-count", section="Subdivision of Beta2-spline surfaces", label="surface operation count",
+       uses=["surface-total", "Subdivide_Bezier", "Subdivide_Bezier_Along_u", "Subdivide_Bezier_Along_v"],
+       title="k calls of the surface subdivision routines cost 36dk add/sub, 32dk mult, no division")
+def step_count(ctx):
+    entry = ctx.entry("surface-total")
+    sub = counted(ctx.entry("Subdivide_Bezier"), "Subdivide_Bezier")
+    printed = {n: entry.count("sub_" + n) for n in ("adds", "mults", "divs")}
+    derived, detail = {}, {}
+    for key, tag in (("Subdivide_Bezier_Along_u", "u"), ("Subdivide_Bezier_Along_v", "v")):
+        e = ctx.entry(key)
+        calls = (int(e.parameter("loop_last")) - int(e.parameter("loop_first")) + 1) * int(e.parameter("Subdivide_Bezier"))
+        c = sub * calls * k
+        detail[f"k steps along {tag}"] = str(c)
+        for n in ("adds", "mults", "divs"):
+            derived[f"{n} ({tag})"] = c.as_dict()[n]
+    printed = {f"{n} ({tag})": printed[n] for n in ("adds", "mults", "divs") for tag in ("u", "v")}
+    return count_claim(printed, derived, "subdivision steps", COUNT_METHOD + "; a step along u or v is the transcribed "
+                       "loop of Subdivide_Bezier calls", detail)

@@ -1,0 +1,216 @@
+"""Throughput of curve evaluation: betaverify (JAX) vs scipy BSpline vs plain NumPy.
+
+A continuously-shaped 2-D Beta-spline with 1000 segments (1003 vertices, random
+alphas) is evaluated at N points, N = 10^3 .. 10^7 (``--quick`` stops at 10^6), for
+random and for sorted ``t``, values only and values + first derivative:
+
+- ``jax``: :class:`betaverify.numeric.ContinuousBetaSpline` (jit, float64,
+  ``check=False``; ``jax+check`` includes the eager domain check of ``t``);
+- ``scipy``: ``scipy.interpolate.BSpline`` cubic (de Boor, C) on the same vertices
+  (the uniform B-spline, i.e. less work per point than a continuous Beta-spline);
+- ``numpy``: the same continuous Beta-spline in vectorised NumPy, with the basis
+  numerators lambdified from :mod:`betaverify.symbolic` for NumPy.
+
+Each timing is the best of several repetitions (the machine is shared). The memory
+bound is ``bandwidth / bytes`` with ``bytes = 8`` (read ``t``) ``+ 8 d`` per output
+array written, and ``bandwidth`` from ``numpy.copyto`` of 80 MB in the same run.
+
+    python experiments/bench_eval.py [--quick] [--out reports/bench.md]
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import sys
+import time
+from pathlib import Path
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import sympy
+from scipy.interpolate import BSpline
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import betaverify.numeric as bn  # noqa: E402
+from betaverify.numeric import basis as nb  # noqa: E402
+
+SEGMENTS = 1000
+D = 2
+
+
+def best_time(fn, reps: int) -> float:
+    fn()
+    times = []
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
+def bandwidth() -> float:
+    """Bytes per second (read + write) of a large ``numpy.copyto``."""
+    a = np.random.default_rng(0).normal(size=10**7)
+    b = np.empty_like(a)
+    dt = best_time(lambda: np.copyto(b, a), 7)
+    return 2 * a.nbytes / dt
+
+
+class NumpyContinuous:
+    """Continuous Beta-spline in plain vectorised NumPy (same exact formulas, lambdified)."""
+
+    def __init__(self, vertices, alpha1, alpha2):
+        b1, b2 = sympy.symbols("beta1 beta2")
+        common, numerators = nb._uniform_exact()
+        flat = [x for row in numerators for x in row]
+        self.num = sympy.lambdify((b1, b2), flat, modules="numpy", cse=True)
+        self.den = sympy.lambdify((b1, b2), common, modules="numpy")
+        dflat = [sympy.diff(x, b) for b in (b1, b2) for x in flat]
+        self.dnum = sympy.lambdify((b1, b2), dflat, modules="numpy", cse=True)
+        self.dden = sympy.lambdify((b1, b2), [sympy.diff(common, b) for b in (b1, b2)], modules="numpy")
+        h = nb.E26
+        self.wb = np.array(h.wb)  # E26: H(a, b; u) = a + (b - a) s(u) with s = sum wb_g u^g
+        self.v, self.a1, self.a2 = vertices, alpha1, alpha2
+
+    def __call__(self, t, derivative=False):
+        ns = self.v.shape[0] - 3
+        seg = np.clip(np.floor(t), 0, ns - 1).astype(np.int64)
+        u = t - seg
+        s = np.polynomial.polynomial.polyval(u, self.wb)
+        a1s, a1e, a2s, a2e = self.a1[seg], self.a1[seg + 1], self.a2[seg], self.a2[seg + 1]
+        be1, be2 = a1s + (a1e - a1s) * s, a2s + (a2e - a2s) * s
+        num = [np.broadcast_to(x, u.shape) for x in self.num(be1, be2)]
+        inv = 1.0 / self.den(be1, be2)
+        w = [(((num[4 * r + 3] * u + num[4 * r + 2]) * u + num[4 * r + 1]) * u + num[4 * r]) for r in range(4)]
+        verts = [self.v[seg + r] for r in range(4)]
+        q = sum(w[r][:, None] * verts[r] for r in range(4)) * inv[:, None]
+        if not derivative:
+            return q
+        ds = np.polynomial.polynomial.polyval(u, np.polynomial.polynomial.polyder(self.wb))
+        db1, db2 = (a1e - a1s) * ds, (a2e - a2s) * ds
+        dn = [np.broadcast_to(x, u.shape) for x in self.dnum(be1, be2)]
+        dd1, dd2 = (np.broadcast_to(x, u.shape) for x in self.dden(be1, be2))
+        dq = 0.0
+        for r in range(4):
+            c = [num[4 * r + g] for g in range(4)]
+            dpu = (3 * c[3] * u + 2 * c[2]) * u + c[1]
+            d1 = [dn[4 * r + g] for g in range(4)]
+            d2 = [dn[16 + 4 * r + g] for g in range(4)]
+            dp1 = ((d1[3] * u + d1[2]) * u + d1[1]) * u + d1[0]
+            dp2 = ((d2[3] * u + d2[2]) * u + d2[1]) * u + d2[0]
+            dnum = dpu + dp1 * db1 + dp2 * db2
+            dw = (dnum - w[r] * inv * (dd1 * db1 + dd2 * db2)) * inv
+            dq = dq + dw[:, None] * verts[r]
+        return q, dq
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="stop at 10^6 points")
+    parser.add_argument("--out", type=Path, default=None, help="write a Markdown report here")
+    args = parser.parse_args(argv)
+
+    rng = np.random.default_rng(0)
+    n = SEGMENTS + 3
+    vertices = rng.normal(size=(n, D)).cumsum(axis=0)
+    alpha1 = rng.uniform(0.5, 3.0, n - 2)
+    alpha2 = rng.uniform(0.0, 5.0, n - 2)
+    curve = bn.ContinuousBetaSpline(vertices, alpha1, alpha2)
+    ref = BSpline(np.arange(n + 4, dtype=float) - 3.0, vertices, 3)
+    dref = ref.derivative()
+    plain = NumpyContinuous(vertices, alpha1, alpha2)
+
+    # agreement (not timed): numpy twin vs jax, B-spline vs jax with alphas (1, 0)
+    tchk = rng.uniform(0, SEGMENTS, 1000)
+    q_np, dq_np = plain(tchk, derivative=True)
+    q_jx, dq_jx = (np.asarray(x) for x in curve.derivatives(tchk, 1))
+    err_np = max(np.abs(q_np - q_jx).max(), np.abs(dq_np - dq_jx).max() / max(1, np.abs(dq_jx).max()))
+    bspl = bn.ContinuousBetaSpline(vertices, np.ones(n - 2), np.zeros(n - 2))
+    err_bs = float(np.abs(np.asarray(bspl(tchk)) - ref(tchk)).max())
+
+    bw = bandwidth()
+    top = 6 if args.quick else 7
+    rows = []
+    print(f"memory bandwidth (numpy copyto, read+write): {bw / 1e9:.2f} GB/s")
+    print(f"max |numpy - jax| = {err_np:.1e}; max |B-spline(1,0) - scipy| = {err_bs:.1e}")
+    header = f"{'N':>9} {'order':>7} {'t':>6} | {'jax':>10} {'jax+check':>10} {'scipy':>10} {'numpy':>10} | {'jax/scipy':>9} {'jax/numpy':>9} {'jax/bound':>9}"
+    print(header)
+    for e in range(3, top + 1):
+        N = 10**e
+        reps = max(3, min(50, 10**7 // (N * 2)))
+        for order in (0, 1):
+            for kind in ("random", "sorted"):
+                t = rng.uniform(0, SEGMENTS, N)
+                if kind == "sorted":
+                    t.sort()
+                with jax.enable_x64(True):
+                    tj = jnp.asarray(t)
+
+                if order == 0:
+                    f_jax = lambda: curve(tj, check=False).block_until_ready()  # noqa: E731
+                    f_chk = lambda: curve(tj).block_until_ready()  # noqa: E731
+                    f_sp = lambda: ref(t)  # noqa: E731
+                    f_np = lambda: plain(t)  # noqa: E731
+                else:
+                    f_jax = lambda: jax.block_until_ready(curve.derivatives(tj, 1, check=False))  # noqa: E731
+                    f_chk = lambda: jax.block_until_ready(curve.derivatives(tj, 1))  # noqa: E731
+                    f_sp = lambda: (ref(t), dref(t))  # noqa: E731
+                    f_np = lambda: plain(t, derivative=True)  # noqa: E731
+                np_reps = max(2, reps // 4) if N >= 10**6 else reps
+                times = {
+                    "jax": best_time(f_jax, reps),
+                    "jax+check": best_time(f_chk, reps),
+                    "scipy": best_time(f_sp, reps),
+                    "numpy": best_time(f_np, np_reps),
+                }
+                pps = {k: N / v for k, v in times.items()}
+                bytes_per_point = 8 + 8 * D * (order + 1)
+                bound = bw / bytes_per_point
+                row = dict(N=N, order=order, kind=kind, **pps, bound=bound)
+                rows.append(row)
+                print(
+                    f"{N:>9} {('Q' if order == 0 else 'Q,Q1'):>7} {kind:>6} | "
+                    + " ".join(f"{pps[k]:>10.3e}" for k in ("jax", "jax+check", "scipy", "numpy"))
+                    + f" | {pps['jax'] / pps['scipy']:>9.2f} {pps['jax'] / pps['numpy']:>9.2f} {pps['jax'] / bound:>9.3f}"
+                )
+    if args.out:
+        write_report(args.out, rows, bw, err_np, err_bs, args.quick)
+    return 0
+
+
+def write_report(path: Path, rows, bw, err_np, err_bs, quick):
+    lines = [
+        "# Evaluation benchmark",
+        "",
+        f"Generated by `experiments/bench_eval.py{' --quick' if quick else ''}`: a continuously-shaped 2-D Beta-spline",
+        f"with {SEGMENTS} segments (E26 shape interpolation, random alphas), points per second, best of several",
+        "repetitions. The machine has 2 cores and was shared with other jobs while this ran, so absolute",
+        "numbers are noisy; ratios measured in the same run are what matters.",
+        "",
+        f"- Platform: {platform.platform()}, Python {platform.python_version()}, JAX {jax.__version__}, NumPy {np.__version__}.",
+        f"- Memory bandwidth (numpy `copyto` of 80 MB, read + write): {bw / 1e9:.2f} GB/s. The bound is",
+        "  bandwidth / (8 bytes of `t` read + 16 bytes per output array written).",
+        f"- Agreement: NumPy twin vs JAX max difference {err_np:.1e}; JAX continuous curve with alphas (1, 0)",
+        f"  vs scipy's cubic B-spline {err_bs:.1e}.",
+        "- `jax` = `curve(t, check=False)` / `curve.derivatives(t, 1, check=False)` (jit, float64); `jax+check`",
+        "  includes the eager domain check of `t`; `scipy` = `BSpline(t)` (and its derivative spline), a uniform",
+        "  cubic B-spline, which is less arithmetic per point than the continuous Beta-spline; `numpy` = the same",
+        "  continuous Beta-spline vectorised in NumPy.",
+        "",
+        "| N | outputs | t | jax pts/s | jax+check | scipy | numpy | jax/scipy | jax/numpy | jax/bound |",
+        "|---:|---|---|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for r in rows:
+        lines.append(
+            f"| {r['N']:.0e} | {'Q' if r['order'] == 0 else 'Q, Q1'} | {r['kind']} | {r['jax']:.3e} | {r['jax+check']:.3e} | "
+            f"{r['scipy']:.3e} | {r['numpy']:.3e} | {r['jax'] / r['scipy']:.2f} | {r['jax'] / r['numpy']:.2f} | {r['jax'] / r['bound']:.3f} |"
+        )
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text("\n".join(lines) + "\n")
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

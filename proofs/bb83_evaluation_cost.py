@@ -1,0 +1,484 @@
+"""BB83 §5.6: operation counts for evaluating uniformly- and continuously-shaped Beta-splines.
+
+Counting uses :mod:`betaverify.symbolic.opcount` (one addition/subtraction per
+``+``/``-``, one multiplication per ``*`` including multiplication by a
+constant, one division per ``/``, ``x^3`` as two multiplications, operations on
+``d``-vectors ``d`` times). The paper groups multiplications with divisions.
+
+*Printed factorisation.* The only factorisation §5.6 prints is the nested form
+of E26; it is transcribed as procedures and both counted and executed exactly
+(its value must be the quintic Hermite solved from its end conditions).
+
+*Unprinted factorisations.* The basis factorisations of [Barsky81a, 82d] are not
+in the paper. For each such count we exhibit our own procedure (below, in
+code), verify exactly that it computes what is claimed (the basis segments
+solved from E16, the curve point of E9/E10, the Horner coefficients), count it,
+and compare: a printed count ``A + B r`` is *achievable* when the exhibited
+``a + b r`` satisfies ``a + b r <= A + B r`` for every ``r >= 1`` (both operation
+classes at once). Achievability is what an upper bound "can be evaluated in"
+means; a printed count below the exhibited one is left open (no lower-bound
+proof is attempted).
+
+The exhibited procedures use the partition of unity ``b_{-1} = 1 - b_1 - b_0 -
+b_{-2}`` (proved for the basis solved from E16; see the BB83 §5.4 claims) and
+``2/delta`` scaling of the nonzero coefficients.
+"""
+
+from __future__ import annotations
+
+import sympy
+
+from betaverify.claims import claim, erratum, holds, undecided
+from betaverify.claims.transcription import Procedure
+from betaverify.symbolic import beta_spline_basis, is_zero
+from betaverify.symbolic.continuous import quintic_hermite
+from betaverify.symbolic.opcount import D, OpCount, count_procedure
+
+u, beta1, beta2 = sympy.symbols("u beta1 beta2")
+R = sympy.Symbol("r")
+VERTICES = ("Vm2", "Vm1", "V0", "V1")  # V_{i-2}, V_{i-1}, V_i, V_{i+1}
+VECTOR_NAMES = set(VERTICES) | {"X", "Q", "x", "f1", "f2", "f3"}
+
+# -- exhibited procedures (ours, not transcribed) -----------------------------
+
+#: Quantities depending only on beta1, beta2 (once per segment for uniform shape).
+BASIS_SETUP = (
+    "q2 := beta1*beta1",
+    "q3 := q2*beta1",
+    "s1 := q2 + beta1",
+    "delta := beta2 + 2*q3 + 4*s1 + 2",
+    "t := 2/delta",
+    "k2 := t*q3",
+    "e1 := t*(3*beta1)",
+    "e2 := t*(1.5*beta2 + 3*q2)",
+    "e3 := t*(beta2 + s1 + 1)",
+)
+#: Powers of u (shared with the interpolation in the continuous case).
+POWERS = ("u2 := u*u", "u3 := u2*u")
+#: The four segments at one u, given the setup and the powers.
+BASIS_AT_U = (
+    "w := 1 - u",
+    "w3 := w*w*w",
+    "b1 := t*u3",
+    "bm2 := k2*w3",
+    "b0 := t + (e1 + (e2 - e3*u)*u)*u",
+    "bm1 := 1 - b1 - b0 - bm2",
+)
+#: E9/E10: the weighted vertex sum.
+E9 = ("Q := Vm2*bm2 + Vm1*bm1 + V0*b0 + V1*b1",)
+#: The shape-parameter differences, once per segment.
+INTERP_SETUP = ("da1 := alpha1_i - alpha1_im1", "da2 := alpha2_i - alpha2_im1")
+#: E26 for both betas with the bracket shared.
+INTERP_AT_U = (
+    "u2 := u*u",
+    "u3 := u2*u",
+    "p := (10 + (6*u - 15)*u)*u3",
+    "beta1 := alpha1_im1 + da1*p",
+    "beta2 := alpha2_im1 + da2*p",
+)
+#: Coefficients of X(u) = c0 + c1 u + c2 u^2 + c3 u^3 from the setup (partition of unity).
+HORNER_COEFFICIENTS = (
+    "Dm2 := Vm2 - Vm1",
+    "D0 := V0 - Vm1",
+    "D1 := V1 - Vm1",
+    "g := Dm2*k2",
+    "g3 := 3*g",
+    "c0 := Vm1 + D0*t + g",
+    "c1 := D0*e1 - g3",
+    "c2 := D0*e2 + g3",
+    "c3 := D1*t - D0*e3 - g",
+)
+HORNER_AT_U = ("X := c0 + (c1 + (c2 + c3*u)*u)*u",)
+#: One forward-difference step of a cubic (differences f1, f2, f3 of step h).
+FORWARD_STEP = ("x := x + f1", "f1 := f1 + f2", "f2 := f2 + f3")
+
+VECTOR_LOCALS = {"Dm2", "D0", "D1", "g", "g3", "c0", "c1", "c2", "c3"}
+
+
+def count(*bodies) -> OpCount:
+    """Operations of the concatenated statement lists (vertices are d-vectors)."""
+    body = [s for b in bodies for s in b]
+    return count_procedure(body, vectors=VECTOR_NAMES | VECTOR_LOCALS)
+
+
+def run(*bodies, **inputs) -> dict:
+    body = tuple(s for b in bodies for s in b)
+    return Procedure("exhibited", tuple(inputs), body).run({k: sympy.sympify(v) for k, v in inputs.items()})
+
+
+SCHEMES = {
+    # name: (setup statements, per-point statements)
+    "basis": ((), BASIS_SETUP + POWERS + BASIS_AT_U),
+    "point": ((), BASIS_SETUP + POWERS + BASIS_AT_U + E9),
+    "uniform-r": (BASIS_SETUP, POWERS + BASIS_AT_U + E9),
+    "continuous-r": (INTERP_SETUP, INTERP_AT_U + BASIS_SETUP + BASIS_AT_U + E9),
+    "horner-uniform": (BASIS_SETUP + HORNER_COEFFICIENTS, HORNER_AT_U),
+    "horner-continuous": (INTERP_SETUP, INTERP_AT_U + BASIS_SETUP + HORNER_COEFFICIENTS + HORNER_AT_U),
+    "forward": ((), FORWARD_STEP),
+}
+
+
+def scheme_cost(name: str, dim) -> tuple[tuple[sympy.Expr, sympy.Expr], tuple[sympy.Expr, sympy.Expr]]:
+    """((setup mult_div, setup add_sub), (per-point mult_div, per-point add_sub)) in dimension ``dim``."""
+    setup, per = SCHEMES[name]
+    c0, c1 = (count(setup) if setup else OpCount()), count(per)
+    sub = {D: dim}
+    return ((c0.mult_div.subs(sub), c0.adds.subs(sub)), (c1.mult_div.subs(sub), c1.adds.subs(sub)))
+
+
+# -- exact verification that the exhibited procedures compute what they claim --
+
+
+def verify_basis() -> bool:
+    """The exhibited basis procedure returns the segments solved from E16 (symbolic beta1, beta2, u)."""
+    out = run(BASIS_SETUP, POWERS, BASIS_AT_U, beta1=beta1, beta2=beta2, u=u)
+    names = {1: "b1", 0: "b0", -1: "bm1", -2: "bm2"}
+    return all(is_zero(out[names[r]] - b) for r, b in beta_spline_basis().items())
+
+
+def verify_interpolation() -> bool:
+    """The interpolation procedure returns the quintic Hermite solved from its end conditions."""
+    a = sympy.symbols("a1_0 a1_1 a2_0 a2_1")
+    out = run(INTERP_SETUP, INTERP_AT_U, u=u, alpha1_im1=a[0], alpha1_i=a[1], alpha2_im1=a[2], alpha2_i=a[3])
+    return is_zero(out["beta1"] - quintic_hermite(a[0], a[1], u)) and is_zero(out["beta2"] - quintic_hermite(a[2], a[3], u))
+
+
+def verify_e9_and_horner() -> bool:
+    """E9 and the Horner coefficients give sum_r V_{i+r} b_r(u) (one coordinate, symbolic vertices)."""
+    vs = sympy.symbols("v_m2 v_m1 v_0 v_1")
+    vertex = dict(zip(VERTICES, vs))
+    target = sum(v * beta_spline_basis()[r] for v, r in zip(vs, (-2, -1, 0, 1)))
+    point = run(BASIS_SETUP, POWERS, BASIS_AT_U, E9, beta1=beta1, beta2=beta2, u=u, **vertex)
+    horner = run(BASIS_SETUP, HORNER_COEFFICIENTS, HORNER_AT_U, beta1=beta1, beta2=beta2, u=u, **vertex)
+    return is_zero(point["Q"] - target) and is_zero(horner["X"] - target)
+
+
+def verify_forward(steps: int = 4) -> bool:
+    """FORWARD_STEP from the standard initial differences reproduces a cubic at u = k h."""
+    c = sympy.symbols("c0:4")
+    h = sympy.Symbol("h")
+    cubic = lambda x: c[0] + c[1] * x + c[2] * x**2 + c[3] * x**3  # noqa: E731
+    state = {"x": cubic(0), "f1": cubic(h) - cubic(0), "f2": 2 * c[2] * h**2 + 6 * c[3] * h**3, "f3": 6 * c[3] * h**3}
+    for k in range(1, steps + 1):
+        state = {**state, **run(FORWARD_STEP, **state)}
+        if sympy.expand(state["x"] - cubic(k * h)) != 0:
+            return False
+    return True
+
+
+VERIFIED = {
+    "basis": ("basis", verify_basis),
+    "point": ("basis, E9", lambda: verify_basis() and verify_e9_and_horner()),
+    "uniform-r": ("basis, E9", lambda: verify_basis() and verify_e9_and_horner()),
+    "continuous-r": ("interpolation, basis, E9", lambda: verify_interpolation() and verify_basis() and verify_e9_and_horner()),
+    "horner-uniform": ("Horner coefficients", verify_e9_and_horner),
+    "horner-continuous": ("interpolation, Horner coefficients", lambda: verify_interpolation() and verify_e9_and_horner()),
+    "forward": ("forward differencing", verify_forward),
+}
+
+
+# -- comparing counts ----------------------------------------------------------
+
+
+def linear_in_r(expr) -> tuple[sympy.Expr, sympy.Expr]:
+    poly = sympy.Poly(sympy.expand(expr), R)
+    if poly.degree() > 1:
+        raise ValueError(f"printed count {expr} is not linear in r")
+    return poly.coeff_monomial(1), poly.coeff_monomial(R)
+
+
+def achievable(exhibited: tuple, printed) -> bool:
+    """a + b r <= A + B r for all r >= 1 (linear: at r = 1 and in slope)."""
+    (a, b), (A, B) = exhibited, linear_in_r(printed)
+    return bool(b <= B and a + b <= A + B)
+
+
+def fmt(a, b) -> str:
+    return str(sympy.expand(a + b * R))
+
+
+METHOD = ("exhibited procedure (ours; the paper cites but does not print the factorisation) verified exactly to "
+          "compute {what}, counted with betaverify.symbolic.opcount (mult/div and add/sub, constants' products "
+          "counted, x^3 = 2 mults, d-vector operations d times); printed A + B r is achievable when the exhibited "
+          "a + b r is at most it for every r >= 1")
+
+
+def _achievable_claim(ctx, key, scheme, per_point: bool, what, consistency=None):
+    entry = ctx.entry(key)
+    facts = {}
+    if consistency:
+        problems, facts = consistency(ctx, entry)
+        if problems:
+            return undecided(
+                f"{what}: the printed counts contradict the paper's own statements ({'; '.join(problems)}), so "
+                "they cannot all be counts of the described method", evidence=facts)
+    checked_what, verify = VERIFIED[scheme]
+    if not verify():
+        raise AssertionError(f"exhibited procedure {scheme} does not compute what it claims")
+    rows = {}
+    ok = True
+    for dim, suffix in ((2, "_2d"), (3, "_3d")):
+        names = [n for n in ("mult_div" + suffix, "add_sub" + suffix) if n in entry.counts]
+        if not names:
+            names = [n for n in ("mult_div", "add_sub") if n in entry.counts]
+            if dim == 3:
+                break
+        (s_md, s_as), (p_md, p_as) = scheme_cost(scheme, dim)
+        if not per_point:  # a single evaluation: everything is "setup"
+            s_md, s_as, p_md, p_as = s_md + p_md, s_as + p_as, 0, 0
+        for name, (a, b) in zip(names, ((s_md, p_md), (s_as, p_as))):
+            printed = entry.count(name)
+            good = achievable((a, b), printed)
+            ok &= good
+            rows[name] = f"exhibited {fmt(a, b)} vs printed {printed}: {'achievable' if good else 'NOT reached'}"
+    method = METHOD.format(what=checked_what)
+    if ok:
+        return holds(method, f"{what}: achievable (exhibited counts at or below every printed count)",
+                     derived={k: v for k, v in rows.items()},
+                     evidence={**facts, "procedure": "; ".join(s for part in SCHEMES[scheme] for s in part)})
+    return undecided(
+        f"{what}: the exhibited procedure does not reach every printed count and the paper's factorisation is not "
+        "printed, so the count can be neither reproduced nor refuted (no lower-bound proof)",
+        printed={k: str(entry.count(k)) for k in entry.counts}, evidence=rows)
+
+
+@claim("BB83:5.6-basis-cost", section="5.6", label="§5.6 (E17 cost)", uses=["5.6-basis-cost"],
+       title="the basis segments E17 at one point can be evaluated in 28 mult/div and 21 add/sub")
+def basis_cost(ctx):
+    return _achievable_claim(ctx, "5.6-basis-cost", "basis", False, "E17 at one point")
+
+
+@claim("BB83:5.6-E9-cost", section="5.6", label="§5.6 (E9 cost)", uses=["5.6-E9-cost"],
+       title="E9 in d dimensions costs 4d multiplications and 3d additions")
+def e9_cost(ctx):
+    entry = ctx.entry("5.6-E9-cost")
+    c = count(E9)
+    printed = {"mult_div": entry.count("mult_div"), "add_sub": entry.count("add_sub")}
+    derived = {"mult_div": c.mult_div, "add_sub": c.adds}
+    method = "E9 as one vector statement (four vertex-times-scalar products, three vector sums) counted with opcount, as polynomials in d"
+    wrong = [k for k in printed if sympy.expand(printed[k] - derived[k]) != 0]
+    if not wrong:
+        return holds(method, "E9 costs exactly 4d mult and 3d add/sub", derived=derived, printed=printed)
+    return erratum(method, f"E9 costs {c.mult_div} mult and {c.adds} add/sub", printed=printed, derived=derived,
+                   correction={k: derived[k] for k in wrong},
+                   witness={"d = 2": f"printed {[printed[k].subs(D, 2) for k in wrong]}, counted {[derived[k].subs(D, 2) for k in wrong]}"})
+
+
+@claim("BB83:5.6-point-totals", section="5.6", label="§5.6 (point totals)",
+       uses=["5.6-basis-cost", "5.6-E9-cost", "5.6-point-totals"],
+       title="one point of a uniformly-shaped curve: 36/27 in 2D and 40/30 in 3D, the sum of the E17 and E9 costs")
+def point_totals(ctx):
+    basis, e9, totals = ctx.entry("5.6-basis-cost"), ctx.entry("5.6-E9-cost"), ctx.entry("5.6-point-totals")
+    sums, wrong = {}, {}
+    for dim, suffix in ((2, "_2d"), (3, "_3d")):
+        for cls in ("mult_div", "add_sub"):
+            want = basis.count(cls) + e9.count(cls).subs(D, dim)
+            got = totals.count(cls + suffix)
+            sums[cls + suffix] = f"{basis.count(cls)} + {e9.count(cls).subs(D, dim)} = {want} (printed {got})"
+            if want != got:
+                wrong[cls + suffix] = want
+    if wrong:
+        return erratum("printed E17 cost plus printed E9 cost at d = 2, 3 (exact integer arithmetic)",
+                       "the printed totals are not the sum of the printed component costs",
+                       correction=wrong, witness={k: sums[k] for k in wrong}, evidence=sums)
+    outcome = _achievable_claim(ctx, "5.6-point-totals", "point", False, "one uniformly-shaped point")
+    if outcome.verdict.value != "holds":
+        return outcome
+    return holds("printed components summed exactly; " + outcome.method, "totals = E17 cost + E9 cost, and achievable",
+                 derived=dict(outcome.derived), evidence=sums)
+
+
+@claim("BB83:5.6-hermite-cost", section="5.6", label="§5.6 (factored E26)", uses=["5.6-hermite-cost"],
+       title="the nested E26 costs 6 mult and 4 add/sub; both betas with the shared bracket 7 and 6")
+def hermite_cost(ctx):
+    entry = ctx.entry("5.6-hermite-cost")
+    a = {k: sympy.Symbol(k) for k in ("alpha_im1", "alpha_i", "alpha1_im1", "alpha1_i", "alpha2_im1", "alpha2_i")}
+    single = entry.procedure("single").run({"u": u, "alpha_im1": a["alpha_im1"], "alpha_i": a["alpha_i"]})
+    both = entry.procedure("both").run({"u": u, **{k: a[k] for k in ("alpha1_im1", "alpha1_i", "alpha2_im1", "alpha2_i")}})
+    values_ok = (is_zero(single["H"] - quintic_hermite(a["alpha_im1"], a["alpha_i"], u))
+                 and is_zero(both["H1"] - quintic_hermite(a["alpha1_im1"], a["alpha1_i"], u))
+                 and is_zero(both["H2"] - quintic_hermite(a["alpha2_im1"], a["alpha2_i"], u)))
+    method = ("the printed nested form transcribed as procedures, executed exactly against the quintic Hermite solved "
+              "from its six end conditions, and counted with opcount")
+    if not values_ok:
+        return erratum(method, "the transcribed factored form does not evaluate E26",
+                       correction={"H": quintic_hermite(a["alpha_im1"], a["alpha_i"], u)},
+                       witness={"H at u = 1/2": f"{sympy.expand(single['H'].subs(u, sympy.Rational(1, 2)))}"})
+    counted = {}
+    for name in ("single", "both"):
+        c = count_procedure(entry.procedure(name).body)
+        counted[f"{name}_mult_div"], counted[f"{name}_add_sub"] = c.mult_div, c.adds
+    printed = {k: entry.count(k) for k in counted}
+    wrong = {k: counted[k] for k in counted if counted[k] != printed[k]}
+    if wrong:
+        return erratum(method, "the printed factorisation does not have the printed cost",
+                       printed=printed, derived=counted, correction=wrong,
+                       witness={k: f"printed {printed[k]}, counted {counted[k]}" for k in wrong})
+    return holds(method, "one H: 6 mult, 4 add/sub; both betas sharing the bracket: 7 mult, 6 add/sub",
+                 printed=printed, derived=counted)
+
+
+def _round_one_digit(x: sympy.Rational) -> sympy.Rational:
+    """Round a positive rational to one significant digit (half up)."""
+    exponent = sympy.floor(sympy.log(x, 10))
+    scale = sympy.Integer(10) ** exponent
+    return sympy.floor(x / scale + sympy.Rational(1, 2)) * scale
+
+
+@claim("BB83:5.6-overhead", section="5.6", label="§5.6 (interpolation overhead)",
+       uses=["5.6-overhead", "5.6-hermite-cost", "5.6-point-totals"],
+       title="interpolating the betas costs about 20% more than one uniformly-shaped point")
+def overhead(ctx):
+    percent = ctx.entry("5.6-overhead").parameter("percent")
+    h, t = ctx.entry("5.6-hermite-cost"), ctx.entry("5.6-point-totals")
+    im, ia = h.count("both_mult_div"), h.count("both_add_sub")
+    ratios = {}
+    for suffix, label in (("_2d", "2D"), ("_3d", "3D")):
+        tm, ta = t.count("mult_div" + suffix), t.count("add_sub" + suffix)
+        ratios[f"{label} mult/div"] = sympy.Rational(100) * im / tm
+        ratios[f"{label} add/sub"] = sympy.Rational(100) * ia / ta
+        ratios[f"{label} all operations"] = sympy.Rational(100) * (im + ia) / (tm + ta)
+    rounded = {k: _round_one_digit(v) for k, v in ratios.items()}
+    shown = {k: f"{v} % = {sympy.N(v, 4)} %, to one significant digit {rounded[k]} %" for k, v in ratios.items()}
+    method = ("printed interpolation cost (7 mult, 6 add/sub) over the printed single-point totals, exact rationals "
+              "rounded to one significant digit ('about')")
+    if all(r == percent for r in rounded.values()):
+        return holds(method, f"every ratio (mult, add, all; 2D and 3D) is {percent}% to one significant digit",
+                     derived=shown)
+    bad = {k: shown[k] for k in rounded if rounded[k] != percent}
+    return erratum(method, "some overhead ratio is not about the printed percentage", correction=bad,
+                   witness=bad, derived=shown)
+
+
+def _dimension_step(entry, cls, per_coordinate):
+    """Per-point 3D - 2D difference of a printed count, and what one more coordinate costs."""
+    step = linear_in_r(entry.count(cls + "_3d"))[1] - linear_in_r(entry.count(cls + "_2d"))[1]
+    return step, per_coordinate
+
+
+def _uniform_r_consistency(ctx, entry):
+    """Repeated evaluation at r = 1 is the single-point evaluation; a third coordinate adds one E9 row."""
+    totals, e9 = ctx.entry("5.6-point-totals"), ctx.entry("5.6-E9-cost")
+    problems, facts = [], {}
+    for suffix, dim in (("_2d", 2), ("_3d", 3)):
+        for cls in ("mult_div", "add_sub"):
+            at1 = sum(linear_in_r(entry.count(cls + suffix)))
+            facts[f"{cls}{suffix} at r = 1"] = f"{at1} (single point: {totals.count(cls + suffix)})"
+            if at1 != totals.count(cls + suffix):
+                problems.append(f"{cls}{suffix} at r = 1 is {at1}, the single-point total is {totals.count(cls + suffix)}")
+    for cls in ("mult_div", "add_sub"):
+        per = e9.count(cls).subs(D, 3) - e9.count(cls).subs(D, 2)
+        step, _ = _dimension_step(entry, cls, per)
+        facts[f"{cls} per point, 3D - 2D"] = f"{step} (one more E9 coordinate: {per})"
+        if step != per:
+            problems.append(f"{cls} per point grows by {step} from 2D to 3D, one more E9 coordinate costs {per}")
+    return problems, facts
+
+
+def _horner_uniform_consistency(ctx, entry):
+    """Horner's rule on a cubic costs 3 mult and 3 add per coordinate and point."""
+    problems, facts = [], {}
+    for suffix, dim in (("_2d", 2), ("_3d", 3)):
+        for cls in ("mult_div", "add_sub"):
+            per = linear_in_r(entry.count(cls + suffix))[1]
+            facts[f"{cls}{suffix} per point"] = f"{per} (Horner on {dim} cubics: {3 * dim})"
+            if per != 3 * dim:
+                problems.append(f"{cls}{suffix} per point is {per}, Horner on {dim} cubics costs {3 * dim}")
+    return problems, facts
+
+
+@claim("BB83:5.6-uniform-r", section="5.6", label="§5.6 (uniform, r points)",
+       uses=["5.6-uniform-r", "5.6-point-totals", "5.6-E9-cost"],
+       title="a uniformly-shaped segment at r points: 16 + 20r / 14 + 13r (2D), 16 + 24r / 14 + 16r (3D)")
+def uniform_r(ctx):
+    return _achievable_claim(ctx, "5.6-uniform-r", "uniform-r", True, "uniform shape, r points",
+                             consistency=_uniform_r_consistency)
+
+
+@claim("BB83:5.6-continuous-r", section="5.6", label="§5.6 (continuous, r points)", uses=["5.6-continuous-r"],
+       title="a continuously-shaped segment at r points: 36r / 2 + 31r (2D), 41r / 2 + 34r (3D)")
+def continuous_r(ctx):
+    return _achievable_claim(ctx, "5.6-continuous-r", "continuous-r", True, "continuous shape, r points")
+
+
+@claim("BB83:5.6-horner-uniform", section="5.6", label="§5.6 (uniform, Horner)", uses=["5.6-horner-uniform"],
+       title="coefficients then Horner, uniform shape: 49 + 6r / 38 + 6r (2D), 65 + 9r / 50 + 9r (3D)")
+def horner_uniform(ctx):
+    return _achievable_claim(ctx, "5.6-horner-uniform", "horner-uniform", True, "uniform shape, Horner",
+                             consistency=_horner_uniform_consistency)
+
+
+@claim("BB83:5.6-horner-continuous", section="5.6", label="§5.6 (continuous, Horner)", uses=["5.6-horner-continuous"],
+       title="the modified Horner algorithm, continuous shape: 55r / 2 + 48r (2D), 75r / 2 + 63r (3D)")
+def horner_continuous(ctx):
+    return _achievable_claim(ctx, "5.6-horner-continuous", "horner-continuous", True, "continuous shape, Horner")
+
+
+@claim("BB83:5.6-continuous-accounting", section="5.6", label="§5.6 (continuous counts from components)",
+       uses=["5.6-point-totals", "5.6-hermite-cost", "5.6-E9-cost", "5.6-continuous-r", "5.6-horner-uniform",
+             "5.6-horner-continuous"],
+       title="the continuously-shaped counts follow from the paper's own component counts (uniform cost plus interpolation)")
+def continuous_accounting(ctx):
+    totals, herm, e9 = ctx.entry("5.6-point-totals"), ctx.entry("5.6-hermite-cost"), ctx.entry("5.6-E9-cost")
+    cont, hu, hc = ctx.entry("5.6-continuous-r"), ctx.entry("5.6-horner-uniform"), ctx.entry("5.6-horner-continuous")
+    im, ia = herm.count("both_mult_div"), herm.count("both_add_sub")
+    # u^2, u^3 (2 mults) are the only products the interpolation could share with a basis evaluation;
+    # the two alpha differences (2 adds) are per segment.
+    shared = 2
+    rows, mism, adds_ok = {}, [], True
+    for dim, suffix in ((2, "_2d"), (3, "_3d")):
+        for label, base_md, base_as, entry, share in (
+            ("repeated basis", totals.count("mult_div" + suffix), totals.count("add_sub" + suffix), cont, shared),
+            ("Horner", sum(linear_in_r(hu.count("mult_div" + suffix))), sum(linear_in_r(hu.count("add_sub" + suffix))), hc, 0),
+        ):
+            lo, hi = base_md + im - share, base_md + im
+            pm = linear_in_r(entry.count("mult_div" + suffix))
+            pa = linear_in_r(entry.count("add_sub" + suffix))
+            want_add = (ia - 2, base_as + ia - 2)
+            rows[f"{label} {dim}D mult/div per point"] = f"components give {lo}..{hi}, printed {pm[1]}"
+            rows[f"{label} {dim}D add/sub"] = f"components give 2 + {want_add[1]} r, printed {pa[0]} + {pa[1]} r"
+            if not lo <= pm[1] <= hi:
+                mism.append(f"{label} {dim}D")
+            adds_ok &= (pa == (2, want_add[1]))
+    step = {k: linear_in_r(entry.count("mult_div_3d"))[1] - linear_in_r(entry.count("mult_div_2d"))[1]
+            for k, entry in (("repeated basis", cont), ("Horner", hc))}
+    e9_step = e9.count("mult_div").subs(D, 3) - e9.count("mult_div").subs(D, 2)
+    hu_step = linear_in_r(hu.count("mult_div_3d"))[1] + linear_in_r(hu.count("mult_div_3d"))[0] - sum(
+        linear_in_r(hu.count("mult_div_2d")))
+    rows["3D - 2D mult/div per point"] = (f"printed {step['repeated basis']} (repeated basis), {step['Horner']} (Horner); "
+                                         f"one more coordinate costs {e9_step} (E9) and {hu_step} (uniform Horner)")
+    if not mism and adds_ok:
+        return holds("printed component counts summed exactly", "continuous counts = uniform counts + interpolation",
+                     evidence=rows)
+    return undecided(
+        "the paper does not print the continuously-shaped algorithm; its stated components (uniform cost per point "
+        "plus 7 mult / 4 + 2 add for the interpolation, at most u^2 and u^3 shared) reproduce the printed add/sub "
+        f"counts{' exactly' if adds_ok else ' only partly'} but not the mult/div counts of {', '.join(mism)}; the "
+        "3D - 2D difference of the printed mult/div counts is also one more than a further coordinate costs",
+        "printed continuously-shaped mult/div counts are not reproduced from the paper's own components",
+        evidence=rows)
+
+
+@claim("BB83:5.6-forward-differencing", section="5.6", label="§5.6 (forward differencing)",
+       uses=["5.6-forward-differencing", "5.6-horner-continuous"],
+       title="for large r, forward differencing a 2D uniform curve is almost 17 times faster than Horner on a continuous one")
+def forward_differencing(ctx):
+    factor = ctx.entry("5.6-forward-differencing").parameter("factor")
+    hc = ctx.entry("5.6-horner-continuous")
+    if not verify_forward():
+        raise AssertionError("forward-differencing procedure does not reproduce the cubic")
+    (_, _), (fm, fa) = scheme_cost("forward", 2)
+    per_fd = fm + fa
+    per_h = linear_in_r(hc.count("mult_div_2d"))[1] + linear_in_r(hc.count("add_sub_2d"))[1]
+    ratio = sympy.Rational(per_h, per_fd)
+    method = ("forward-difference step (ours) verified exactly on a symbolic cubic and counted (3 add/sub per "
+              "coordinate, no multiplications); ratio of operations per point as r grows, against the printed 2D "
+              "continuous Horner count, all operations weighted equally")
+    shown = {"forward differencing per point (2D)": f"{fm} mult, {fa} add/sub",
+             "continuous Horner per point (2D, printed)": f"{per_h} operations",
+             "limit ratio": f"{ratio} = {sympy.N(ratio, 5)}"}
+    if sympy.floor(ratio + sympy.Rational(1, 2)) == factor:
+        return holds(method, f"limit ratio {ratio} = {sympy.N(ratio, 4)}, {factor} to the nearest integer (slightly above it)",
+                     derived=shown)
+    return erratum(method, f"the limit ratio is {sympy.N(ratio, 4)}, not about {factor}",
+                   correction={"factor": ratio}, witness=shown, derived=shown)

@@ -1,0 +1,233 @@
+"""BB83 §5.6 (evaluation cost), §5.7 (continuously-shaped surfaces) and the degree
+statements: verdicts on the real transcription, and transcription mutations that
+must change them (one printed count, index or coefficient at a time)."""
+
+from pathlib import Path
+
+import pytest
+import sympy
+
+from betaverify.claims import Context, collect
+from betaverify.claims.engine import run_one
+
+from .conftest import ROOT
+
+CLAIMS = {c.id: c for c in collect(ROOT) if c.module.endswith(("bb83_evaluation_cost.py", "bb83_surfaces_continuous.py", "bb83_degrees.py"))}
+
+
+def verdict(claim_id: str, papers: Path = ROOT / "papers") -> str:
+    result = run_one(CLAIMS[claim_id], Context(papers))
+    assert result.outcome is not None, result.error
+    return result.outcome.verdict.value
+
+
+def edit_entry(papers: Path, file: str, entry: str, old: str, new: str) -> None:
+    """Replace exactly one occurrence of ``old`` inside the block of ``[entry.<entry>]``."""
+    path = papers / file
+    text = path.read_text()
+    start = text.index(f"[entry.{entry}]\n")
+    end = text.find("\n[entry.", start + 1)
+    end = len(text) if end < 0 else end
+    block = text[start:end]
+    assert block.count(old) == 1, f"{old!r} occurs {block.count(old)} times in entry {entry}"
+    path.write_text(text[:start] + block.replace(old, new) + text[end:])
+
+
+S57, S56 = "bb83.s5_7.toml", "bb83.s5_6.toml"
+
+
+# -- verdicts on the transcription as it stands ----------------------------------
+
+EXPECTED = {
+    "BB83:E28": "holds",
+    "BB83:E28-construction": "holds",
+    "BB83:E28-properties": "holds",
+    "BB83:5.7-shared-betas": "holds",
+    "BB83:5.7-shared-edge-value": "erratum",
+    "BB83:E29": "holds",
+    "BB83:E30": "holds",
+    "BB83:E31": "holds",
+    "BB83:E32": "holds",
+    "BB83:E33": "holds",
+    "BB83:5.7-typical-term": "erratum",
+    "BB83:5.7-boundary-derivatives": "holds",
+    "BB83:5.7-position": "holds",
+    "BB83:5.7-tangent": "holds",
+    "BB83:5.7-G1-everywhere": "holds",
+    "BB83:5.7-G2": "holds",
+    "BB83:5.6-degrees": "holds",
+    "BB83:5.6-degrees-beta1-fixed": "holds",
+    "BB83:6-degrees": "holds",
+    "BB83:5.6-basis-cost": "holds",
+    "BB83:5.6-E9-cost": "holds",
+    "BB83:5.6-point-totals": "holds",
+    "BB83:5.6-hermite-cost": "holds",
+    "BB83:5.6-overhead": "holds",
+    "BB83:5.6-uniform-r": "holds",
+    "BB83:5.6-continuous-r": "holds",
+    "BB83:5.6-horner-uniform": "holds",
+    "BB83:5.6-horner-continuous": "holds",
+    "BB83:5.6-continuous-accounting": "open",
+    "BB83:5.6-forward-differencing": "holds",
+}
+
+
+def test_every_claim_of_these_modules_has_an_expected_verdict():
+    assert sorted(CLAIMS) == sorted(EXPECTED)
+
+
+@pytest.mark.parametrize("claim_id", sorted(EXPECTED))
+def test_verdict_on_the_transcription(claim_id):
+    assert verdict(claim_id) == EXPECTED[claim_id]
+
+
+# -- §5.7 mutations ---------------------------------------------------------------
+
+
+def test_an_index_changed_in_e28_is_an_erratum_and_breaks_the_properties(papers_copy):
+    edit_entry(papers_copy, S57, "E28", "s*(1 - t)*alpha[0,-1]", "s*(1 - t)*alpha[0,0]")
+    assert verdict("BB83:E28", papers_copy) == "erratum"
+    assert verdict("BB83:E28-properties", papers_copy) == "refuted"
+    assert verdict("BB83:5.7-shared-betas", papers_copy) == "refuted"
+
+
+def test_a_coefficient_changed_in_the_e28_blend_breaks_continuity(papers_copy):
+    edit_entry(papers_copy, S57, "E28", 'where.t = "10*v^3 - 15*v^4', 'where.t = "10*v^3 - 14*v^4')
+    assert verdict("BB83:E28", papers_copy) == "erratum"
+    assert verdict("BB83:5.7-position", papers_copy) == "refuted"
+
+
+def test_a_blend_with_nonzero_second_derivative_keeps_g1_but_refutes_g2(papers_copy):
+    # the cubic smoothstep has t(0) = 0, t(1) = 1 and zero slopes at both ends, but t'' != 0 there
+    edit_entry(papers_copy, S57, "E28", 'where.t = "10*v^3 - 15*v^4 + 6*v^5"', 'where.t = "3*v^2 - 2*v^3"')
+    assert verdict("BB83:5.7-position", papers_copy) == "holds"  # positions still meet
+    assert verdict("BB83:5.7-tangent", papers_copy) == "holds"  # cubic smoothstep has zero slope at 0, 1
+    assert verdict("BB83:5.7-G2", papers_copy) == "refuted"  # but not zero second derivative
+
+
+def test_construction_blend_coefficient_is_checked(papers_copy):
+    edit_entry(papers_copy, S57, "\"E28-construction\"", 'exprs.s = "10*u^3 - 15*u^4 + 6*u^5"', 'exprs.s = "10*u^3 - 15*u^4 + 5*u^5"')
+    assert verdict("BB83:E28-construction", papers_copy) == "erratum"
+
+
+def test_an_index_changed_in_e29_is_an_erratum(papers_copy):
+    edit_entry(papers_copy, S57, "E29", "V[2,4]*bu[0]", "V[2,3]*bu[0]")
+    assert verdict("BB83:E29", papers_copy) == "erratum"
+
+
+def test_a_basis_index_changed_in_e30_is_an_erratum(papers_copy):
+    edit_entry(papers_copy, S57, "E30", "V[3,0]*bu[1])*bv[-2]", "V[3,0]*bu[0])*bv[-2]")
+    assert verdict("BB83:E30", papers_copy) == "erratum"
+
+
+def test_shifted_w_in_e31_and_e32_are_errata(papers_copy):
+    edit_entry(papers_copy, S57, "E31", "W[-2]*bv[-2]", "W[-1]*bv[-2]")
+    edit_entry(papers_copy, S57, "E32", "W[2]*bv[1]", "W[1]*bv[1]")
+    assert verdict("BB83:E31", papers_copy) == "erratum"
+    assert verdict("BB83:E32", papers_copy) == "erratum"
+
+
+def test_a_row_index_changed_in_e33_is_an_erratum(papers_copy):
+    edit_entry(papers_copy, S57, "E33", 'exprs.W1 = "V[0,3]', 'exprs.W1 = "V[0,2]')
+    assert verdict("BB83:E33", papers_copy) == "erratum"
+
+
+def test_boundary_derivative_pattern_is_checked(papers_copy):
+    # (W[2]*dbv[1] would not do: b_1'(0) = 0, so that term vanishes either way)
+    edit_entry(papers_copy, S57, "\"5.7-boundary-derivatives\"", "W[-1]*dbv[-2] + W[0]*dbv[-1]", "W[-1]*dbv[-2] + W[1]*dbv[-1]")
+    assert verdict("BB83:5.7-boundary-derivatives", papers_copy) == "erratum"
+
+
+def test_the_corrected_common_border_value_holds(papers_copy):
+    edit_entry(papers_copy, S57, "\"5.7-shared-edge-value\"", "(1 - s)*alpha[2,1]", "(1 - s)*alpha[1,2]")
+    assert verdict("BB83:5.7-shared-edge-value", papers_copy) == "holds"
+
+
+def test_the_squared_denominator_of_the_typical_term_holds(papers_copy):
+    edit_entry(papers_copy, S57, "\"5.7-typical-term\"", '"beta2 + 2*beta1^3 + 4*beta1^2 + 4*beta1 + 2"',
+               '"(beta2 + 2*beta1^3 + 4*beta1^2 + 4*beta1 + 2)^2"')
+    assert verdict("BB83:5.7-typical-term", papers_copy) == "holds"
+
+
+# -- degrees -----------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("key, old, new, claim_id", [
+    ('"5.6-degrees"', 'given.numerator = "18"', 'given.numerator = "17"', "BB83:5.6-degrees"),
+    ('"5.6-degrees"', 'given.denominator_beta1_fixed = "5"', 'given.denominator_beta1_fixed = "6"', "BB83:5.6-degrees-beta1-fixed"),
+    ('"6-degrees"', 'given.denominator = "15"', 'given.denominator = "16"', "BB83:6-degrees"),
+])
+def test_a_wrong_degree_is_an_erratum(papers_copy, key, old, new, claim_id):
+    edit_entry(papers_copy, S56, key, old, new)
+    assert verdict(claim_id, papers_copy) == "erratum"
+
+
+# -- §5.6 mutations ------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("key, old, new, claim_id, expected", [
+    ('"5.6-basis-cost"', 'mult_div = "28"', 'mult_div = "20"', "BB83:5.6-basis-cost", "open"),
+    ('"5.6-E9-cost"', 'mult_div = "4*d"', 'mult_div = "5*d"', "BB83:5.6-E9-cost", "erratum"),
+    ('"5.6-point-totals"', 'mult_div_2d = "36"', 'mult_div_2d = "37"', "BB83:5.6-point-totals", "erratum"),
+    ('"5.6-point-totals"', 'add_sub_3d = "30"', 'add_sub_3d = "29"', "BB83:5.6-point-totals", "erratum"),
+    ('"5.6-hermite-cost"', 'single_mult_div = "6"', 'single_mult_div = "5"', "BB83:5.6-hermite-cost", "erratum"),
+    ('"5.6-hermite-cost"', 'both_add_sub = "6"', 'both_add_sub = "5"', "BB83:5.6-hermite-cost", "erratum"),
+    ('"5.6-hermite-cost"', '"p := (10 + (6*u - 15)*u)*u^3"', '"p := (10 + (5*u - 15)*u)*u^3"', "BB83:5.6-hermite-cost", "erratum"),
+    ('"5.6-overhead"', 'percent = "20"', 'percent = "30"', "BB83:5.6-overhead", "erratum"),
+    ('"5.6-uniform-r"', '"16 + 20*r"', '"16 + 21*r"', "BB83:5.6-uniform-r", "open"),
+    ('"5.6-uniform-r"', '"14 + 13*r"', '"15 + 13*r"', "BB83:5.6-uniform-r", "open"),
+    ('"5.6-continuous-r"', '"36*r"', '"30*r"', "BB83:5.6-continuous-r", "open"),
+    ('"5.6-continuous-r"', '"2 + 31*r"', '"2 + 21*r"', "BB83:5.6-continuous-r", "open"),
+    ('"5.6-horner-uniform"', '"49 + 6*r"', '"49 + 5*r"', "BB83:5.6-horner-uniform", "open"),
+    ('"5.6-horner-continuous"', '"75*r"', '"45*r"', "BB83:5.6-horner-continuous", "open"),
+    ('"5.6-forward-differencing"', 'factor = "17"', 'factor = "12"', "BB83:5.6-forward-differencing", "erratum"),
+])
+def test_a_changed_count_changes_the_verdict(papers_copy, key, old, new, claim_id, expected):
+    assert verdict(claim_id) != expected
+    edit_entry(papers_copy, S56, key, old, new)
+    assert verdict(claim_id, papers_copy) == expected
+
+
+def test_continuous_accounting_holds_when_counts_follow_the_components(papers_copy):
+    # The paper's components give 43r (2D) / 47r (3D) and 62r / 81r: with those the accounting holds.
+    for old, new in (('"36*r"', '"43*r"'), ('"41*r"', '"47*r"')):
+        edit_entry(papers_copy, S56, '"5.6-continuous-r"', old, new)
+    for old, new in (('"55*r"', '"62*r"'), ('"75*r"', '"81*r"')):
+        edit_entry(papers_copy, S56, '"5.6-horner-continuous"', old, new)
+    assert verdict("BB83:5.6-continuous-accounting", papers_copy) == "holds"
+
+
+# -- the checking side -----------------------------------------------------------------
+
+
+def _load(name):
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(f"_t_{name}", ROOT / "proofs" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_exhibited_procedures_are_verified_exactly_and_counted():
+    cost = _load("bb83_evaluation_cost")
+    assert cost.verify_basis() and cost.verify_interpolation() and cost.verify_e9_and_horner() and cost.verify_forward()
+    (setup, per) = cost.scheme_cost("uniform-r", 2)
+    assert setup == (12, 7) and per == (17, 13)
+    # a wrong statement in an exhibited procedure is caught by the exact verification
+    bad = tuple(s.replace("e3*u", "e2*u") for s in cost.BASIS_AT_U)
+    out = cost.run(cost.BASIS_SETUP, cost.POWERS, bad, beta1=sympy.Symbol("beta1"), beta2=sympy.Symbol("beta2"),
+                   u=sympy.Symbol("u"))
+    from betaverify.symbolic import beta_spline_basis, is_zero
+
+    assert not is_zero(out["b0"] - beta_spline_basis()[0])
+
+
+def test_boundary_check_refutes_a_linearly_blended_beta():
+    surf = _load("bb83_surfaces_continuous")
+    u, v = sympy.symbols("u v")
+    a = {(i, j): sympy.Symbol(f"alpha[{i},{j}]") for i in (-1, 0) for j in (-1, 0)}
+    bilinear = (1 - u) * (1 - v) * a[-1, -1] + u * (1 - v) * a[0, -1] + (1 - u) * v * a[-1, 0] + u * v * a[0, 0]
+    status, info = surf.check_boundary(bilinear, 2, 2, "v", (0, 1))
+    assert status == "refuted"
+    assert info[0].startswith("E14")

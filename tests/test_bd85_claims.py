@@ -1,0 +1,137 @@
+"""BD85 claims (all but E11-E13): verdicts on the real transcription, and mutation
+tests (one changed coefficient, index, statement or count in a temporary copy of
+papers/ changes that claim's verdict)."""
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+from betaverify.claims import Context, run_claims
+from betaverify.claims.registry import _claims_in, _import
+
+ROOT = Path(__file__).resolve().parents[1]
+MODULES = ["derivations/bd85_constraints.py", "derivations/bd85_procedures.py",
+           "derivations/bd85_subdivision.py", "proofs/bd85_properties.py"]
+
+
+def _claims():
+    out = {}
+    for m in MODULES:
+        for c in _claims_in(_import(ROOT / m, ROOT)):
+            out[c.id] = c
+    return out
+
+
+CLAIMS = _claims()
+
+
+def verdict(claim_id: str, papers: Path = ROOT / "papers") -> str:
+    (result,) = run_claims([CLAIMS[claim_id]], Context(papers))
+    assert not result.error, result.error
+    return result.verdict
+
+
+def signature(claim_id: str, papers: Path = ROOT / "papers") -> tuple:
+    """The verdict and, for an erratum, which parts are corrected."""
+    (result,) = run_claims([CLAIMS[claim_id]], Context(papers))
+    assert not result.error, result.error
+    return result.verdict, tuple(sorted(name for name, _ in result.outcome.correction))
+
+
+EXPECTED = {
+    "BD85:E8-E10": "holds", "BD85:unity-redundant": "holds", "BD85:beta2-zero": "holds", "BD85:symmetry": "holds",
+    "BD85:compute_c": "holds", "BD85:compute_b": "holds", "BD85:evaluation-count": "holds",
+    "BD85:cost-50-percent": "holds", "BD85:E18": "holds", "BD85:E20": "holds", "BD85:E21": "holds",
+    "BD85:E22": "holds", "BD85:E23": "holds", "BD85:Map_Beta2_Curve_To_Bezier": "erratum",
+    "BD85:Map_Beta2_Curve_To_Bezier-count": "holds", "BD85:Subdivide_Bezier": "holds",
+    "BD85:Subdivide_Bezier-count": "holds", "BD85:curve-total-count": "holds", "BD85:E28": "holds",
+    "BD85:Map_Beta2_Surface_To_Bezier": "erratum", "BD85:Map_Beta2_Surface_To_Bezier-count": "erratum",
+    "BD85:Subdivide_Bezier_Along_u": "holds", "BD85:Subdivide_Bezier_Along_v": "holds", "BD85:E29-E32": "erratum",
+    "BD85:surface-total-count": "erratum", "BD85:Polygon_Approximate_Bezier": "holds",
+    "BD85:Polygon_Approximate_Bezier-count": "erratum", "BD85:subdivision-step-count": "holds",
+    "BD85:E10-curvature": "holds", "BD85:reversal": "holds", "BD85:asymmetry-beta1": "holds",
+    "BD85:tension-curve": "holds", "BD85:tension-surface": "holds", "BD85:convex-hull": "holds",
+}
+
+
+def test_every_bd85_helper_claim_has_an_expected_verdict():
+    assert set(EXPECTED) == set(CLAIMS)
+
+
+@pytest.mark.parametrize("claim_id", sorted(EXPECTED))
+def test_verdict_on_the_transcription(claim_id):
+    assert verdict(claim_id) == EXPECTED[claim_id]
+
+
+def test_surface_map_errata_are_the_three_entries():
+    (result,) = run_claims([CLAIMS["BD85:Map_Beta2_Surface_To_Bezier"]], Context(ROOT / "papers"))
+    assert {name for name, _ in result.outcome.correction} == {"W[0,3]", "W[3,1]", "W[3,2]"}
+
+
+def test_surface_count_errata():
+    (result,) = run_claims([CLAIMS["BD85:surface-total-count"]], Context(ROOT / "papers"))
+    corrected = dict(result.outcome.correction)
+    assert set(corrected) == {"map_adds", "map_mults", "poly_mults", "adds", "mults"}
+    assert corrected["poly_mults"].replace(" ", "") == "dk+d"
+
+
+MUTATIONS = [
+    # (file, old, new, claim)
+    ("bd85.derivation.toml", 'k2 = "b[-1,2,0] = b[0,2,1] + beta2*b[0,1,1]"', 'k2 = "b[-1,2,0] = b[0,2,1] + 2*beta2*b[0,1,1]"', "BD85:E8-E10"),
+    ("bd85.derivation.toml", 'p2 = "b[-1,0,0] = b[0,0,1]"', 'p2 = "b[-1,0,0] = b[0,0,0]"', "BD85:E8-E10"),
+    ("bd85.derivation.toml", 'given.dependent = "3"', 'given.dependent = "2"', "BD85:unity-redundant"),
+    ("bd85.derivation.toml", 'remaining = "c[-2,0] + c[-1,0] + c[0,0] + c[1,0] = 1"', 'remaining = "c[-2,1] + c[-1,1] + c[0,1] + c[1,1] = 1"', "BD85:unity-redundant"),
+    ("bd85.derivation.toml", 's2 = "b[-1] = brev[0]"', 's2 = "b[-1] = brev[1]"', "BD85:symmetry"),
+    ("bd85.derivation.toml", 'exprs.end = "V2"', 'exprs.end = "V3"', "BD85:tension-curve"),
+    ("bd85.derivation.toml", 'exprs.c01 = "V[1,2]"', 'exprs.c01 = "V[2,1]"', "BD85:tension-surface"),
+    ("bd85.derivation.toml", 'given.beta2_min = "0"', 'given.beta2_min = "-10"', "BD85:convex-hull"),
+    ("bd85.derivation.toml", 'equations.E10 = "Qn[2] = Q[2] + beta2*Q[1]"', 'equations.E10 = "Qn[2] = 2*Q[2] + beta2*Q[1]"', "BD85:E10-curvature"),
+    ("bd85.procedures.toml", '"c[-1,2] := -3*gamma*(beta2 + 4)"', '"c[-1,2] := -3*gamma*(beta2 + 5)"', "BD85:compute_c"),
+    ("bd85.procedures.toml", '"b[-1] := c[-1,0] + u_squared*(c[-1,2] + u*c[-1,3])"', '"b[-1] := c[-1,0] + u*(c[-1,2] + u*c[-1,3])"', "BD85:compute_b"),
+    ("bd85.procedures.toml", 'counts.mults = "5 + 8*(p + 1)"', 'counts.mults = "5 + 7*(p + 1)"', "BD85:evaluation-count"),
+    ("bd85.procedures.toml", 'counts.basis_multdiv = "28"', 'counts.basis_multdiv = "14"', "BD85:cost-50-percent"),
+    ("bd85.subdivision.toml", '["3", "-6", "3", "0"]', '["3", "-6", "2", "0"]', "BD85:E18"),
+    ("bd85.subdivision.toml", '["0", "tau2", "2*tau1", "0"]', '["0", "tau2", "tau1", "0"]', "BD85:E21"),
+    ("bd85.subdivision.toml", '["1/4", "1/2", "1/4", "0"]', '["1/4", "1/4", "1/2", "0"]', "BD85:E22"),
+    ("bd85.subdivision.toml", '["0", "1/4", "1/2", "1/4"]', '["0", "1/2", "1/4", "1/4"]', "BD85:E23"),
+    ("bd85.subdivision.toml", 'given.second = "2"\ngiven.third = "3"', 'given.second = "3"\ngiven.third = "2"', "BD85:E20"),
+    ("bd85.subdivision.toml", '"WL2 := 0.25*(W0 + W2) + 0.5*W1"', '"WL2 := 0.25*(W0 + W1) + 0.5*W2"', "BD85:Subdivide_Bezier"),
+    ("bd85.subdivision.toml", 'counts.adds = "9*d"', 'counts.adds = "8*d"', "BD85:Subdivide_Bezier-count"),
+    ("bd85.subdivision.toml", 'counts.mults = "1 + 5*d"', 'counts.mults = "1 + 6*d"', "BD85:Map_Beta2_Curve_To_Bezier-count"),
+    ("bd85.subdivision.toml", 'counts.mults = "1 + 5*d + 8*d*k"', 'counts.mults = "1 + 5*d + 9*d*k"', "BD85:curve-total-count"),
+    ("bd85.subdivision.toml", 'given.right_transposed = "1"', 'given.right_transposed = "0"', "BD85:E28"),
+    ("bd85.subdivision.toml", '"W[1,1] := tau8*V[2,2] + T2112 + T11"', '"W[1,1] := tau8*V[2,1] + T2112 + T11"', "BD85:Map_Beta2_Surface_To_Bezier"),
+    ("bd85.subdivision.toml", 'given.slice_axis = "0"', 'given.slice_axis = "1"', "BD85:Subdivide_Bezier_Along_u"),
+    ("bd85.subdivision.toml", 'given.LV_transposed = "1"\ngiven.RV_transposed = "1"', 'given.LV_transposed = "0"\ngiven.RV_transposed = "0"', "BD85:E29-E32"),
+    ("bd85.subdivision.toml", 'counts.sub_adds = "36*d*k"', 'counts.sub_adds = "32*d*k"', "BD85:subdivision-step-count"),
+    ("bd85.subdivision.toml", '"Wa := 0.25*(W[0,0] + W[3,0] + W[0,3] + W[3,3])"', '"Wa := 0.5*(W[0,0] + W[3,0] + W[0,3] + W[3,3])"', "BD85:Polygon_Approximate_Bezier"),
+]
+
+
+@pytest.mark.parametrize("file,old,new,claim_id", MUTATIONS, ids=[f"{m[3]}: {m[2][:40]}" for m in MUTATIONS])
+def test_mutated_transcription_changes_the_verdict(tmp_path, file, old, new, claim_id):
+    papers = tmp_path / "papers"
+    shutil.copytree(ROOT / "papers", papers)
+    path = papers / file
+    text = path.read_text()
+    assert text.count(old) == 1, f"mutation anchor not unique in {file}: {old!r}"
+    path.write_text(text.replace(old, new))
+    assert signature(claim_id, papers) != signature(claim_id)
+
+
+def test_map_curve_repair_is_reported():
+    (result,) = run_claims([CLAIMS["BD85:Map_Beta2_Curve_To_Bezier"]], Context(ROOT / "papers"))
+    assert any(label == "repair check" for label, _ in result.outcome.evidence)
+
+
+def test_surface_map_fixed_entries_hold(tmp_path):
+    papers = tmp_path / "papers"
+    shutil.copytree(ROOT / "papers", papers)
+    path = papers / "bd85.subdivision.toml"
+    text = path.read_text()
+    text = text.replace("tau3*(V[3,1] + 2*V[2,2] + V[3,3])", "tau3*(V[3,1] + 2*V[2,2] + V[1,1])")
+    text = text.replace("tau3*(V[3,2] + V[1,3] + 2*V[2,1])", "tau3*(V[3,2] + V[1,2] + 2*V[2,1])")
+    text = text.replace("tau3*(V[2,2] + V[1,3] + V[0,2])", "tau3*(V[2,2] + V[1,3] + V[1,1] + V[0,2])")
+    path.write_text(text)
+    assert verdict("BD85:Map_Beta2_Surface_To_Bezier", papers) == "holds"

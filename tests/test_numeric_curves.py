@@ -1,0 +1,347 @@
+"""Numeric Beta-spline curves against their exact twins and their defining properties.
+
+Exact twins come from betaverify.symbolic (beta_spline_basis, quintic_hermite,
+continuous_segments, basis_system/solve_basis) evaluated with SymPy rationals.
+"""
+
+from functools import lru_cache
+
+import jax
+import numpy as np
+import pytest
+import sympy
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from scipy.interpolate import BSpline
+
+import betaverify.numeric as bn
+from betaverify.symbolic import SEGMENTS, JointRule, basis_system, beta_spline_basis, solve_basis
+from betaverify.symbolic.continuous import continuous_segments, quintic_hermite
+
+u, b1s, b2s = sympy.symbols("u beta1 beta2")
+R = sympy.Rational
+N_VERT = 8  # one shape for all property tests, so jit caches are reused
+SETTINGS = settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+def rel_close(a, b, tol=1e-12):
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    scale = max(1.0, float(np.abs(b).max()))
+    assert np.abs(a - b).max() <= tol * scale, (a, b)
+
+
+# ----------------------------------------------------------------------------- exact twins
+
+VERTS = [[R(0), R(0)], [R(1), R(2)], [R(3), R(3)], [R(4), R(1)], [R(6), R(2)], [R(7), R(-1)], [R(9), R(0)]]
+A1 = [R(1), R(2), R(1, 2), R(3), R(3, 2)]
+A2 = [R(0), R(3), R(1), R(5, 2), R(0)]
+POINTS = [(0, R(0)), (1, R(1, 3)), (2, R(3, 4)), (3, R(1)), (1, R(0))]
+
+
+def taylor3(f, x0):
+    """Exact ``(f, f', f'')(x0)`` of a rational function of ``u`` via ``P/D`` Polys."""
+    num, den = sympy.fraction(sympy.together(f))
+    p, d = sympy.Poly(num, u), sympy.Poly(den, u)
+    p0, p1, p2 = (p.diff((u, k)).eval(x0) if k else p.eval(x0) for k in range(3))
+    d0, d1, d2 = (d.diff((u, k)).eval(x0) if k else d.eval(x0) for k in range(3))
+    f0 = p0 / d0
+    f1 = (p1 - f0 * d1) / d0
+    f2 = (p2 - 2 * f1 * d1 - f0 * d2) / d0
+    return f0, f1, f2
+
+
+@lru_cache(maxsize=None)
+def exact_segment(kind: str, s: int):
+    """Exact ``Q_s`` as sympy expressions in ``u`` (per coordinate)."""
+    if kind == "uniform":
+        basis = {r: b.subs({b1s: R(3, 2), b2s: R(2)}) for r, b in beta_spline_basis().items()}
+    else:
+        basis = continuous_segments(quintic_hermite(A1[s], A1[s + 1]), quintic_hermite(A2[s], A2[s + 1]))
+    return [sum(VERTS[s + i][k] * basis[r] for i, r in enumerate(SEGMENTS)) for k in range(2)]
+
+
+def exact_jet(kind, s, x0):
+    """``[[Q, Q', Q''] per coordinate]`` exactly at rational ``x0``."""
+    return [taylor3(q, x0) for q in exact_segment(kind, s)]
+
+
+def numeric_curve(kind):
+    v = np.array(VERTS, dtype=float)
+    if kind == "uniform":
+        return bn.UniformBetaSpline(v, 1.5, 2.0)
+    return bn.ContinuousBetaSpline(v, np.array(A1, dtype=float), np.array(A2, dtype=float))
+
+
+@pytest.mark.parametrize("kind", ["uniform", "continuous"])
+def test_values_and_autodiff_derivatives_match_exact_sympy_at_rational_points(kind):
+    curve = numeric_curve(kind)
+    segs = np.array([s for s, _ in POINTS])
+    us = np.array([float(x) for _, x in POINTS])
+    got = curve.derivatives_at(segs, us, 2)
+    jets = [exact_jet(kind, s, x) for s, x in POINTS]
+    for order in range(3):
+        want = [[float(jet[k][order]) for k in range(2)] for jet in jets]
+        rel_close(got[order], want)
+
+
+def test_global_parameter_selects_floor_segment_and_last_segment_owns_the_end():
+    curve = numeric_curve("continuous")
+    t = np.array([0.0, 1.0 + 1 / 3, 3.75, 4.0])
+    want = [[float(j[k][0]) for k in range(2)] for j in (exact_jet("continuous", s, x) for s, x in [(0, 0), (1, R(1, 3)), (3, R(3, 4)), (3, 1)])]
+    rel_close(curve(t), want)
+
+
+def test_naive_basis_coefficients_match_exact_p6_solution():
+    a1 = [R(1), R(2), R(1, 2), R(3), R(3, 2)]
+    a2 = [R(0), R(3), R(1), R(5, 2), R(1, 2)]
+    exact = solve_basis(basis_system([JointRule(x, y) for x, y in zip(a1, a2)]))
+    want = [[float(sympy.Poly(exact[r], u).coeff_monomial(u**g)) for g in range(4)] for r in SEGMENTS]
+    with jax.enable_x64(True):
+        got = bn.naive_basis_coefficients(np.array(a1, dtype=float), np.array(a2, dtype=float))
+    rel_close(got, want)
+
+
+def test_uniform_coefficients_match_exact_basis():
+    c = np.asarray(bn.UniformBetaSpline(np.array(VERTS, dtype=float), 1.5, 2.0).coefficients())
+    basis = {r: b.subs({b1s: R(3, 2), b2s: R(2)}) for r, b in beta_spline_basis().items()}
+    want = [[float(sympy.Poly(basis[r], u).coeff_monomial(u**g)) for g in range(4)] for r in SEGMENTS]
+    rel_close(c, want)
+
+
+def test_beta_1_0_equals_scipy_uniform_cubic_bspline():
+    rng = np.random.default_rng(3)
+    v = rng.normal(size=(12, 3))
+    t = np.concatenate([rng.uniform(0, 9, 200), np.arange(10.0)])
+    ours = np.asarray(bn.UniformBetaSpline(v, 1.0, 0.0)(t))
+    ref = BSpline(np.arange(16.0) - 3.0, v, 3)
+    rel_close(ours, ref(t), 1e-13)
+    rel_close(bn.UniformBetaSpline(v, 1.0, 0.0).derivative(t, 2), ref.derivative(2)(t), 1e-12)
+    # and the continuous curve with all alphas (1, 0) is the same curve
+    rel_close(bn.ContinuousBetaSpline(v, np.ones(10), np.zeros(10))(t), ref(t), 1e-13)
+
+
+# ----------------------------------------------------------------------------- properties
+
+shape_params = st.tuples(st.floats(0.2, 4.0), st.floats(0.0, 8.0))
+alphas = st.lists(shape_params, min_size=N_VERT - 2, max_size=N_VERT - 2)
+points = st.lists(st.floats(0.0, N_VERT - 3.0), min_size=5, max_size=5)
+
+
+def make(kind, a, seed=0, vertices=None):
+    v = np.random.default_rng(seed).normal(size=(N_VERT, 2)) if vertices is None else vertices
+    a1, a2 = np.array(a).T
+    if kind == "uniform":
+        return bn.UniformBetaSpline(v, a1[0], a2[0])
+    if kind == "continuous":
+        return bn.ContinuousBetaSpline(v, a1, a2)
+    return bn.NaiveBetaSpline(v, a1, a2)
+
+
+@SETTINGS
+@given(a=alphas, t=points)
+def test_partition_of_unity_uniform_and_continuous(a, t):
+    for kind in ("uniform", "continuous"):
+        curve = make(kind, a)
+        seg, uu = curve.locate(np.array(t))
+        with jax.enable_x64(True):
+            w = np.asarray(curve.basis(seg, uu))
+        np.testing.assert_allclose(w.sum(axis=-1), 1.0, atol=1e-13)
+
+
+def test_naive_basis_does_not_sum_to_one_for_distinct_alphas():
+    a = [(1.0, 0.0), (1.0, 0.0), (1.0, 6.0), (1.0, 0.0), (1.0, 0.0), (1.0, 0.0)]
+    curve = make("naive", a)
+    with jax.enable_x64(True):
+        w = np.asarray(curve.basis(np.array([1, 2]), np.array([1.0, 0.0])))
+    assert np.abs(w.sum(axis=-1) - 1).max() > 1e-3
+
+
+@SETTINGS
+@given(a=alphas, t=points, seed=st.integers(0, 2**16))
+def test_affine_invariance_uniform_and_continuous(a, t, seed):
+    rng = np.random.default_rng(seed)
+    m, b = rng.normal(size=(2, 2)) + 2 * np.eye(2), rng.normal(size=2) * 10
+    v = rng.normal(size=(N_VERT, 2))
+    t = np.array(t)
+    for kind in ("uniform", "continuous"):
+        before = np.asarray(make(kind, a, vertices=v)(t))
+        after = np.asarray(make(kind, a, vertices=v @ m.T + b)(t))
+        np.testing.assert_allclose(after, before @ m.T + b, atol=1e-11 * (1 + np.abs(after).max()))
+
+
+def test_naive_scheme_is_not_translation_invariant():
+    a = [(1.0, 0.0), (1.0, 0.0), (1.0, 6.0), (1.0, 0.0), (1.0, 0.0), (1.0, 0.0)]
+    v = np.random.default_rng(0).normal(size=(N_VERT, 2))
+    shift = np.array([10.0, -5.0])
+    t = np.linspace(0.0, 5.0, 21)
+    before = np.asarray(make("naive", a, vertices=v)(t))
+    after = np.asarray(make("naive", a, vertices=v + shift)(t))
+    assert np.abs(after - (before + shift)).max() > 1e-2
+    # with equal alphas it collapses to the uniform curve and is invariant again
+    same = [(1.5, 2.0)] * (N_VERT - 2)
+    rel_close(make("naive", same, vertices=v)(t), make("uniform", same, vertices=v)(t), 1e-12)
+
+
+def _changed_segments(c0, c1):
+    t = np.concatenate([s + np.linspace(0.02, 0.98, 7) for s in range(c0.num_segments)])
+    diff = np.abs(np.asarray(c0(t)) - np.asarray(c1(t))).max(axis=-1).reshape(c0.num_segments, -1)
+    return set(np.nonzero(diff.max(axis=-1) > 1e-14)[0].tolist())
+
+
+@pytest.mark.parametrize("kind", ["uniform", "continuous"])
+def test_locality_vertex_moves_four_segments(kind):
+    a = [(1.0 + 0.3 * k, 0.5 * k) for k in range(N_VERT - 2)]
+    v = np.random.default_rng(1).normal(size=(N_VERT, 2))
+    for k in range(N_VERT):
+        w = v.copy()
+        w[k] += 1.0
+        want = {s for s in range(N_VERT - 3) if s <= k <= s + 3}
+        assert _changed_segments(make(kind, a, vertices=v), make(kind, a, vertices=w)) == want
+
+
+def test_locality_alpha_changes_two_segments():
+    a = [(1.0 + 0.3 * k, 0.5 * k) for k in range(N_VERT - 2)]
+    v = np.random.default_rng(1).normal(size=(N_VERT, 2))
+    base = make("continuous", a, vertices=v)
+    for j in range(N_VERT - 2):
+        for which in (0, 1):
+            b = [list(x) for x in a]
+            b[j][which] += 0.7
+            want = {s for s in (j - 1, j) if 0 <= s < N_VERT - 3}
+            assert _changed_segments(base, make("continuous", b, vertices=v)) == want
+
+
+# ----------------------------------------------------------------------------- G2
+
+
+@SETTINGS
+@given(a=alphas, seed=st.integers(0, 2**16))
+def test_g2_residuals_vanish_with_e26(a, seed):
+    v = np.random.default_rng(seed).normal(size=(N_VERT, 2))
+    res = bn.joint_continuity(make("continuous", a, vertices=v))
+    scale = float(res.scale) + 1.0
+    for name, value in res.max_abs().items():
+        assert value <= 1e-12 * scale * (1e3 if name == "curvature_jump" else 1.0), (name, value)
+
+
+def test_g2_fails_for_quintic_hermite_with_nonzero_end_derivatives():
+    # program P5's choice d1u = 5, d2u = 3, with distinct alphas
+    a = [(1.0 + 0.4 * k, 0.6 * k) for k in range(N_VERT - 2)]
+    v = np.random.default_rng(2).normal(size=(N_VERT, 2))
+    bad = bn.ContinuousBetaSpline(v, *np.array(a).T, interpolant=bn.Interpolant.hermite(2, 5, 3))
+    res = bn.joint_continuity(bad).max_abs()
+    assert res["e13"] < 1e-12
+    assert res["e14"] > 1e-2 and res["tangent_jump"] > 1e-3
+    good = bn.joint_continuity(make("continuous", a, vertices=v)).max_abs()
+    assert good["tangent_jump"] < 1e-12
+
+
+def test_interpolant_hermite_zero_derivatives_is_e26():
+    e26, h = bn.Interpolant.quintic_hermite(), bn.Interpolant.hermite(2, 0, 0)
+    assert e26.wa == h.wa and e26.wb == h.wb and e26.w1 == h.w1
+    exact = quintic_hermite(sympy.Integer(2), sympy.Integer(5))
+    x = np.linspace(0, 1, 7)
+    rel_close(e26(2.0, 5.0, x), [float(exact.subs(u, R(k, 6))) for k in range(7)])
+
+
+# ----------------------------------------------------------------------------- geometry
+
+
+def test_tangent_curvature_torsion_arc_length():
+    rng = np.random.default_rng(5)
+    v = rng.normal(size=(N_VERT, 3))
+    a1, a2 = rng.uniform(0.5, 2.0, N_VERT - 2), rng.uniform(0.0, 3.0, N_VERT - 2)
+    c = bn.ContinuousBetaSpline(v, a1, a2)
+    t = np.linspace(0.1, 4.9, 9)
+    _, d1, d2, d3 = (np.asarray(x) for x in c.derivatives(t, 3))
+    e12 = np.cross(np.cross(d1, d2), d1) / np.linalg.norm(d1, axis=-1, keepdims=True) ** 4
+    rel_close(c.curvature_vector(t), e12, 1e-12)
+    rel_close(c.unit_tangent(t), d1 / np.linalg.norm(d1, axis=-1, keepdims=True), 1e-14)
+    rel_close(c.curvature(t), np.linalg.norm(np.cross(d1, d2), axis=-1) / np.linalg.norm(d1, axis=-1) ** 3, 1e-12)
+    c12 = np.cross(d1, d2)
+    rel_close(c.torsion(t), np.sum(c12 * d3, -1) / np.sum(c12 * c12, -1), 1e-12)
+    planar = bn.ContinuousBetaSpline(np.c_[v[:, :2], np.zeros(N_VERT)], a1, a2)
+    assert np.abs(np.asarray(planar.torsion(t))).max() < 1e-12
+    # arc length: Gauss-Legendre agrees with a much finer rule, and with a line
+    rel_close(c.arc_length(order=32), c.arc_length(order=96), 1e-7)
+    rel_close(c.arc_length(0.0, 2.5, order=64) + c.arc_length(2.5, 5.0, order=64), c.arc_length(order=64), 1e-7)
+    line = bn.UniformBetaSpline(np.c_[np.arange(N_VERT), 2 * np.arange(N_VERT)].astype(float), 1.0, 0.0)
+    rel_close(line.arc_length(), 5 * np.sqrt(5.0), 1e-13)
+
+
+def test_torsion_needs_three_dimensions():
+    with pytest.raises(ValueError, match="d = 3"):
+        make("uniform", [(1.0, 0.0)] * 6).torsion(np.array([1.0]))
+
+
+# ----------------------------------------------------------------------------- end conditions
+
+
+@pytest.mark.parametrize("kind", ["uniform", "continuous"])
+@pytest.mark.parametrize("end", ["start", "end"])
+@pytest.mark.parametrize(
+    "requirement,order,value",
+    [("point", 0, [0.3, -0.2]), ("vertex", 0, None), ("first_derivative", 1, [1.0, 2.0]),
+     ("second_derivative", 2, [-1.0, 0.5]), ("zero_second_derivative", 2, None)],
+)
+def test_phantom_vertex_meets_its_requirement(kind, end, requirement, order, value):
+    a = [(1.0 + 0.3 * k, 0.5 * k) for k in range(N_VERT - 2)]
+    c = make(kind, a)
+    e = bn.phantom_end(c, requirement, None if value is None else np.array(value), end=end)
+    assert e.vertices.shape[0] == N_VERT + 1
+    t = np.array(0.0 if end == "start" else float(e.num_segments))
+    if requirement == "vertex":
+        target = np.asarray(c.vertices[0] if end == "start" else c.vertices[-1])
+    elif value is None:
+        target = np.zeros(2)
+    else:
+        target = np.array(value)
+    rel_close(e.derivative(t, order), target, 1e-12)
+    # the original vertices and the rest of the curve are untouched
+    if end == "start":
+        rel_close(e.vertices[1:], c.vertices, 0)
+
+
+def test_double_and_triple_end_vertices():
+    a = [(1.0 + 0.3 * k, 0.5 * k) for k in range(N_VERT - 2)]
+    c = make("continuous", a)
+    v = np.asarray(c.vertices)
+    d = bn.double_end(c, "start")
+    p0, p1, p2 = (np.asarray(x)[0] for x in d.derivatives(np.array([0.0]), 2))
+    def cross2(a, b):
+        return a[0] * b[1] - a[1] * b[0]
+
+    assert abs(cross2(v[1] - v[0], p0 - v[0])) < 1e-12 and abs(cross2(v[1] - v[0], p1)) < 1e-12
+    assert np.dot(p0 - v[0], v[1] - v[0]) > 0 and float(d.curvature(np.array([0.0]))[0]) < 1e-12
+    t3 = bn.triple_end(c)
+    rel_close(t3(np.array([0.0, float(t3.num_segments)])), v[[0, -1]], 1e-13)
+    # first segment of a triple end is straight: zero curvature inside it
+    assert np.abs(np.asarray(t3.curvature(np.linspace(0.05, 0.95, 5)))).max() < 1e-8
+    with pytest.raises(ValueError, match="end must be"):
+        bn.double_end(c, "middle")
+
+
+def test_closed_curve_is_g2_at_the_wrap():
+    rng = np.random.default_rng(7)
+    p = rng.normal(size=(5, 2))
+    c = bn.closed_curve(p, alpha1=rng.uniform(0.5, 2, 5), alpha2=rng.uniform(0, 3, 5))
+    rel_close(c(np.array([0.0])), c(np.array([5.0])), 1e-13)
+    res = bn.joint_continuity(c)
+    assert 0 in np.asarray(res.joints).tolist()
+    assert max(res.max_abs().values()) < 1e-10
+    u_closed = bn.closed_curve(p, beta1=1.7, beta2=3.0)
+    assert max(bn.joint_continuity(u_closed).max_abs().values()) < 1e-10
+    with pytest.raises(ValueError, match="either beta1/beta2"):
+        bn.closed_curve(p)
+
+
+def test_blocked_evaluation_matches_unblocked():
+    from betaverify.numeric.curves import _eval_t
+
+    c = make("continuous", [(1.0 + 0.3 * k, 0.5 * k) for k in range(N_VERT - 2)])
+    t = np.random.default_rng(9).uniform(0, N_VERT - 3, 2501)
+    with jax.enable_x64(True):
+        blocked = _eval_t(c, jax.numpy.asarray(t), 1, 1000)
+    direct = c.derivatives(t, 1)
+    for a, b in zip(blocked, direct):
+        np.testing.assert_array_equal(np.asarray(a), np.asarray(b))

@@ -1,0 +1,191 @@
+"""Beta-spline surfaces against exact SymPy twins (E19/E20, E28), and their G2 seams."""
+
+import numpy as np
+import pytest
+import sympy
+
+import betaverify.numeric as bn
+from betaverify.symbolic import SEGMENTS, beta_spline_basis
+from betaverify.symbolic.continuous import quintic_hermite
+
+u, v, b1s, b2s = sympy.symbols("u v beta1 beta2")
+R = sympy.Rational
+
+MESH = [[[R(i), R(j), R((i * j) % 3) - R(i, 2)] for j in range(5)] for i in range(5)]
+ALPHA1 = [[R(1), R(2), R(1, 2)], [R(3, 2), R(1), R(2)], [R(1, 2), R(5, 2), R(1)]]
+ALPHA2 = [[R(0), R(1), R(3)], [R(2), R(0), R(1, 2)], [R(1), R(4), R(0)]]
+POINTS = [(0, 1, R(1, 3), R(1, 2)), (1, 0, R(3, 4), R(1, 5)), (1, 1, R(0), R(1)), (0, 0, R(2, 7), R(0))]
+ORDERS = [(0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2)]
+
+
+class Jet:
+    """Exact truncated bivariate Taylor polynomial ``sum c[i, j] h^i k^j``, ``i + j <= 2``."""
+
+    def __init__(self, c):
+        self.c = {key: val for key, val in c.items() if key[0] + key[1] <= 2}
+
+    @staticmethod
+    def const(x):
+        return Jet({(0, 0): sympy.nsimplify(x)})
+
+    def __add__(self, other):
+        other = other if isinstance(other, Jet) else Jet.const(other)
+        keys = set(self.c) | set(other.c)
+        return Jet({key: self.c.get(key, 0) + other.c.get(key, 0) for key in keys})
+
+    __radd__ = __add__
+
+    def __mul__(self, other):
+        other = other if isinstance(other, Jet) else Jet.const(other)
+        out = {}
+        for (i, j), a in self.c.items():
+            for (k, m), b in other.c.items():
+                if i + j + k + m <= 2:
+                    out[i + k, j + m] = out.get((i + k, j + m), 0) + a * b
+        return Jet(out)
+
+    __rmul__ = __mul__
+
+    def __sub__(self, other):
+        return self + (-1) * other
+
+    def __rsub__(self, other):
+        return (-1) * self + other
+
+    def inverse(self):
+        a0 = self.c[0, 0]
+        rest = self - a0  # nilpotent part: 1/(a0 + r) = (1 - r/a0 + (r/a0)^2) / a0
+        x = rest * (1 / a0)
+        return (Jet.const(1) - x + x * x) * (1 / a0)
+
+    def partial(self, i, j):
+        return self.c.get((i, j), 0) * sympy.factorial(i) * sympy.factorial(j)
+
+
+def poly_at(expr, values):
+    """Evaluate a polynomial ``expr`` in the given symbols at Jets (Horner-free, exact)."""
+    syms = list(values)
+    poly = sympy.Poly(sympy.expand(expr), *syms)
+    total = Jet.const(0)
+    for powers, coeff in poly.terms():
+        term = Jet.const(coeff)
+        for sym, e in zip(syms, powers):
+            for _ in range(e):
+                term = term * values[sym]
+        total = total + term
+    return total
+
+
+def exact_partials(kind, p, q, x, y):
+    """Exact ``{(i, j): d^{i+j} Q / du^i dv^j}`` at rational ``(x, y)``, ``i + j <= 2``,
+    by truncated Taylor arithmetic on the exact building blocks (basis numerators over
+    ``delta`` from beta_spline_basis, E26 weights from quintic_hermite, E28 blend)."""
+    ju = Jet({(0, 0): x, (1, 0): 1})
+    jv = Jet({(0, 0): y, (0, 1): 1})
+    if kind == "uniform":
+        b1, b2 = Jet.const(R(3, 2)), Jet.const(R(2))
+    else:
+        s = poly_at(quintic_hermite(sympy.Integer(0), sympy.Integer(1), u), {u: ju})
+        t = poly_at(quintic_hermite(sympy.Integer(0), sympy.Integer(1), u), {u: jv})
+
+        def e28(a):  # bilinear blend of the corner alphas with the E26 weights s, t
+            return (1 - s) * (1 - t) * a[p][q] + s * (1 - t) * a[p + 1][q] + (1 - s) * t * a[p][q + 1] + s * t * a[p + 1][q + 1]
+
+        b1, b2 = e28(ALPHA1), e28(ALPHA2)
+    basis = beta_spline_basis()
+    fr = {r: sympy.fraction(sympy.together(basis[r])) for r in SEGMENTS}
+    delta = fr[1][1]
+    assert all(sympy.expand(fr[r][1] - delta) == 0 for r in SEGMENTS)
+    inv = poly_at(delta, {b1s: b1, b2s: b2}).inverse()
+    wu = {r: poly_at(fr[r][0], {b1s: b1, b2s: b2, u: ju}) * inv for r in SEGMENTS}
+    wv = {r: poly_at(fr[r][0], {b1s: b1, b2s: b2, u: jv}) * inv for r in SEGMENTS}
+    out = {o: [] for o in ORDERS}
+    for k in range(3):
+        qk = sum((wu[ra] * wv[rb] * MESH[p + a][q + b][k] for a, ra in enumerate(SEGMENTS) for b, rb in enumerate(SEGMENTS)), Jet.const(0))
+        for o in ORDERS:
+            out[o].append(float(qk.partial(*o)))
+    return out
+
+
+def numeric(kind):
+    mesh = np.array(MESH, dtype=float)
+    if kind == "uniform":
+        return bn.UniformBetaSplineSurface(mesh, 1.5, 2.0)
+    return bn.ContinuousBetaSplineSurface(mesh, np.array(ALPHA1, dtype=float), np.array(ALPHA2, dtype=float))
+
+
+@pytest.mark.parametrize("kind", ["uniform", "continuous"])
+def test_surface_values_and_partials_match_exact_sympy(kind):
+    surf = numeric(kind)
+    for p, q, x, y in POINTS:
+        exact = exact_partials(kind, p, q, x, y)
+        for ou, ov in ORDERS:
+            want = exact[ou, ov]
+            got = np.asarray(surf.partial_at(p, q, float(x), float(y), ou, ov))
+            assert np.abs(got - want).max() <= 1e-12 * max(1.0, np.abs(want).max()), (kind, p, q, ou, ov, got, want)
+
+
+def test_uniform_surface_with_beta_1_0_is_tensor_bspline():
+    from scipy.interpolate import BSpline
+
+    rng = np.random.default_rng(0)
+    mesh = rng.normal(size=(6, 7, 3))
+    surf = bn.UniformBetaSplineSurface(mesh, 1.0, 0.0)
+    tu, tv = rng.uniform(0, 3, 20), rng.uniform(0, 4, 20)
+    knots_u, knots_v = np.arange(10.0) - 3, np.arange(11.0) - 3
+    # tensor product: B-spline in u of the B-spline-in-v curves of each mesh row
+    rows = np.stack([BSpline(knots_v, mesh[i], 3)(tv) for i in range(6)])  # (6, 20, 3)
+    ref = np.stack([BSpline(knots_u, rows[:, k], 3)(tu[k]) for k in range(20)])
+    np.testing.assert_allclose(np.asarray(surf(tu, tv)), ref, atol=1e-13)
+
+
+def test_normals_and_curvatures_are_consistent():
+    rng = np.random.default_rng(1)
+    mesh = np.stack(np.meshgrid(np.arange(6.0), np.arange(6.0), indexing="ij"), axis=-1)
+    mesh = np.concatenate([mesh, 0.3 * rng.normal(size=(6, 6, 1))], axis=-1)
+    surf = bn.ContinuousBetaSplineSurface(mesh, rng.uniform(0.5, 2, (4, 4)), rng.uniform(0, 3, (4, 4)))
+    tu, tv = rng.uniform(0, 3, 10), rng.uniform(0, 3, 10)
+    n = np.asarray(surf.normal(tu, tv))
+    qu, qv = np.asarray(surf.partial(tu, tv, 1, 0)), np.asarray(surf.partial(tu, tv, 0, 1))
+    np.testing.assert_allclose(np.linalg.norm(n, axis=-1), 1.0, atol=1e-14)
+    assert np.abs(np.sum(n * qu, -1)).max() < 1e-13 and np.abs(np.sum(n * qv, -1)).max() < 1e-13
+    k, h = np.asarray(surf.gaussian_curvature(tu, tv)), np.asarray(surf.mean_curvature(tu, tv))
+    # principal curvatures are real: H^2 >= K
+    assert (h * h - k >= -1e-12).all()
+    # a flat mesh has zero curvature
+    flat = bn.UniformBetaSplineSurface(np.concatenate([mesh[..., :2], np.zeros((6, 6, 1))], -1), 1.3, 2.0)
+    assert np.abs(np.asarray(flat.gaussian_curvature(tu, tv))).max() < 1e-13
+    assert np.abs(np.asarray(flat.mean_curvature(tu, tv))).max() < 1e-13
+
+
+def test_sphere_like_cap_has_positive_gaussian_curvature():
+    g = np.linspace(-1.0, 1.0, 6)
+    x, y = np.meshgrid(g, g, indexing="ij")
+    mesh = np.stack([x, y, -(x * x + y * y)], axis=-1)
+    surf = bn.UniformBetaSplineSurface(mesh, 1.0, 0.0)
+    assert (np.asarray(surf.gaussian_curvature(np.array([1.5]), np.array([1.5]))) > 0).all()
+
+
+@pytest.mark.parametrize("direction", ["u", "v"])
+def test_surface_seams_are_g2(direction):
+    rng = np.random.default_rng(2)
+    mesh = rng.normal(size=(7, 6, 3))
+    for surf in (
+        bn.UniformBetaSplineSurface(mesh, 1.7, 3.0),
+        bn.ContinuousBetaSplineSurface(mesh, rng.uniform(0.5, 2, (5, 4)), rng.uniform(0, 3, (5, 4))),
+    ):
+        res = bn.surface_joint_continuity(surf, direction)
+        scale = float(res.scale) + 1
+        worst = res.max_abs()
+        for name in ("e13", "e14", "e15", "tangent_jump"):
+            assert worst[name] <= 1e-11 * scale, (type(surf).__name__, name, worst)
+        assert worst["curvature_jump"] <= 1e-8 * scale
+
+
+def test_surface_seams_break_with_nonzero_interpolant_derivatives():
+    rng = np.random.default_rng(3)
+    mesh = rng.normal(size=(7, 6, 3))
+    surf = bn.ContinuousBetaSplineSurface(
+        mesh, rng.uniform(6, 8, (5, 4)), rng.uniform(0, 3, (5, 4)), interpolant=bn.Interpolant.hermite(2, 5, 3)
+    )
+    assert bn.surface_joint_continuity(surf, "u").max_abs()["e14"] > 1e-3

@@ -1,0 +1,103 @@
+"""Bad input gets a ValueError naming the value and the rule; float64 without global side effects."""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import betaverify.numeric as bn
+
+V = np.random.default_rng(0).normal(size=(6, 2))
+A1, A2 = np.ones(4), np.zeros(4)
+
+
+@pytest.mark.parametrize(
+    "make, match",
+    [
+        (lambda: bn.UniformBetaSpline(np.where(np.arange(12).reshape(6, 2) == 3, np.nan, V)), "finite"),
+        (lambda: bn.UniformBetaSpline(np.where(np.arange(12).reshape(6, 2) == 3, np.inf, V)), "finite"),
+        (lambda: bn.UniformBetaSpline(V, 1.0, -(2 + 4 + 4 + 2)), "delta"),
+        (lambda: bn.UniformBetaSpline(V, 2.0, -(2 * 8 + 4 * 4 + 4 * 2 + 2)), "delta"),
+        (lambda: bn.UniformBetaSpline(V, 0.0, 1.0), "beta1 > 0"),
+        (lambda: bn.UniformBetaSpline(V, -1.0, 1.0), "beta1 > 0"),
+        (lambda: bn.UniformBetaSpline(V, np.nan, 1.0), "finite"),
+        (lambda: bn.UniformBetaSpline(V[:3]), "at least 4"),
+        (lambda: bn.UniformBetaSpline(V[:, :1]), "d >= 2"),
+        (lambda: bn.UniformBetaSpline(V.ravel()), r"shape \(n, d\)"),
+        (lambda: bn.UniformBetaSpline(V, np.ones(2)), "dimension"),
+        (lambda: bn.ContinuousBetaSpline(V, np.ones(3), A2), "length n - 2 = 4"),
+        (lambda: bn.ContinuousBetaSpline(V, A1, np.zeros(5)), "length n - 2 = 4"),
+        (lambda: bn.ContinuousBetaSpline(V, 1.0, A2), "one value per joint"),
+        (lambda: bn.ContinuousBetaSpline(V, np.array([1.0, 0.0, 1.0, 1.0]), A2), "alpha1 must be > 0"),
+        (lambda: bn.ContinuousBetaSpline(V, A1, np.array([0.0, -12.0, 0.0, 0.0])), "delta"),
+        (lambda: bn.ContinuousBetaSpline(V, A1, np.array([0.0, np.inf, 0.0, 0.0])), "finite"),
+        # delta is +8 at one joint and -1 at the next: it must cross zero on the segment
+        (lambda: bn.ContinuousBetaSpline(V, A1, np.array([-4.0, -13.0, 0.0, 0.0])), "vanishes or changes sign"),
+        (lambda: bn.ContinuousBetaSpline(V, A1, A2, interpolant="E26"), "Interpolant"),
+        (lambda: bn.ContinuousBetaSpline(V, A1, A2, interpolant=bn.Interpolant.hermite(1, -20.0)), "beta1"),
+        (lambda: bn.NaiveBetaSpline(V, A1, np.ones(3)), "length"),
+        (lambda: bn.NaiveBetaSpline(V, -A1, A2), "alpha1 must be > 0"),
+        (lambda: bn.UniformBetaSplineSurface(np.zeros((3, 5, 3))), "4 x 4"),
+        (lambda: bn.UniformBetaSplineSurface(np.zeros((5, 5))), r"\(m, n, d\)"),
+        (lambda: bn.UniformBetaSplineSurface(np.zeros((5, 5, 3)), 1.0, -12.0), "delta"),
+        (lambda: bn.ContinuousBetaSplineSurface(np.zeros((5, 5, 3)), np.ones((3, 2)), np.zeros((3, 3))), r"\(m - 2, n - 2\)"),
+        (lambda: bn.ContinuousBetaSplineSurface(np.zeros((5, 5, 3)), -np.ones((3, 3)), np.zeros((3, 3))), "alpha1 must be > 0"),
+        (lambda: bn.Interpolant.hermite(3), "order"),
+        (lambda: bn.closed_curve(V[:2], beta1=1.0), "at least 3"),
+        (lambda: bn.closed_curve(V, alpha1=np.ones(4)), "length 6"),
+        (lambda: bn.UniformBetaSpline(np.array([["a", "b"]] * 4)), "numeric"),
+    ],
+    ids=lambda x: x if isinstance(x, str) else "",
+)
+def test_bad_construction_raises_value_error_naming_the_rule(make, match):
+    with pytest.raises(ValueError, match=match):
+        make()
+
+
+@pytest.mark.parametrize("t", [-0.1, 3.0001, np.nan, np.inf])
+def test_parameter_outside_domain_is_rejected_eagerly(t):
+    c = bn.ContinuousBetaSpline(V, A1, A2)
+    with pytest.raises(ValueError, match=r"domain \[0, 3.0\]"):
+        c(np.array([0.5, t]))
+    with pytest.raises(ValueError, match="domain"):
+        c.derivative(np.array([t]), 1)
+
+
+def test_other_bad_calls():
+    c = bn.ContinuousBetaSpline(V, A1, A2)
+    with pytest.raises(ValueError, match="order"):
+        c.derivatives(np.array([0.5]), -1)
+    with pytest.raises(ValueError, match="segment must lie"):
+        c.derivatives_at(np.array([3]), np.array([0.5]), 1)
+    with pytest.raises(ValueError, match="t0 <= t1"):
+        c.arc_length(2.0, 1.0)
+    with pytest.raises(ValueError, match="requirement"):
+        bn.phantom_end(c, "curvature")
+    with pytest.raises(ValueError, match="needs a target"):
+        bn.phantom_end(c, "point")
+    with pytest.raises(ValueError, match="shape"):
+        bn.phantom_end(c, "point", np.ones(3))
+    s = bn.UniformBetaSplineSurface(np.zeros((5, 5, 2)))
+    with pytest.raises(ValueError, match="d = 3"):
+        s.normal(0.5, 0.5)
+    with pytest.raises(ValueError, match="domain"):
+        s(np.array([2.5]), np.array([0.5]))
+
+
+def test_float64_without_touching_global_state():
+    assert not jax.config.jax_enable_x64
+    c = bn.UniformBetaSpline(V, 1.2, 0.5)
+    y = c(np.array([0.25, 1.5]))
+    assert y.dtype == jnp.float64 and c.vertices.dtype == jnp.float64
+    assert not jax.config.jax_enable_x64  # restored
+    # inside the caller's own float32 jit the API refuses rather than silently degrading
+    with pytest.raises(RuntimeError, match="enable_x64"):
+        jax.jit(lambda t: c(t))(jnp.array([0.5]))
+    # and it traces fine once the caller enables x64 around the transformation
+    with jax.enable_x64(True):
+        g = jax.jit(lambda cc, t: cc(t))(c, jnp.array([0.25, 1.5]))
+        grad = jax.grad(lambda a: bn.ContinuousBetaSpline(V, a, A2)(jnp.array([1.5]))[0, 0])(jnp.asarray(A1))
+    np.testing.assert_allclose(np.asarray(g), np.asarray(y), rtol=0, atol=1e-15)
+    assert grad.shape == (4,) and np.isfinite(np.asarray(grad)).all()
+    # alpha at joints 1 and 2 only influence t = 1.5 (segment 1)
+    assert np.asarray(grad)[0] == 0 and np.asarray(grad)[3] == 0
