@@ -5,6 +5,7 @@
     betaverify check [--only PATTERN]    recompute, compare with reports/claims.json
     betaverify report                    regenerate reports/ and the lock
     betaverify render VERTICES ...       adaptive subdivision of a Beta2-spline (BD85)
+    betaverify fit SAMPLES --vertices V  fit shape parameters to sampled points
     betaverify mutate                    mutation testing of the transcription checks
 
 Exit codes: 0 success (``check``: every verdict agrees with the lock), 1 a
@@ -29,6 +30,7 @@ from .claims.lock import LockError, compare, read_lock
 from .claims.model import Claim
 from .claims.registry import RegistryError, collect, find_project_root
 from .claims.transcription import TranscriptionError
+from .fit import command as fit_command
 from .render import command as render_command
 
 __all__ = ["main"]
@@ -187,7 +189,7 @@ def cmd_report(args) -> int:
 
 
 def cmd_mutate(args) -> int:
-    from .claims.mutate import generate_mutants, run_mutants, sample
+    from .claims.mutate import generate_mutants, run_mutants, run_mutants_parallel, sample, sample_per_entry
     from .report import write_reports
     from .report.mutation import render_mutation_report
 
@@ -198,12 +200,23 @@ def cmd_mutate(args) -> int:
         if args.sample < 1:
             raise UsageError(f"--sample must be at least 1, got {args.sample}")
         mutants = sample(mutants, args.sample, args.seed)
+    if args.per_entry is not None:
+        if args.per_entry < 1:
+            raise UsageError(f"--per-entry must be at least 1, got {args.per_entry}")
+        mutants = sample_per_entry(mutants, args.per_entry, args.seed)
+    if args.jobs < 1:
+        raise UsageError(f"--jobs must be at least 1, got {args.jobs}")
     show = None
     if sys.stderr.isatty():
         def show(k, n, mutant):
             sys.stderr.write(f"\r\x1b[K[{k + 1}/{n}] {mutant.paper}:{mutant.entry} {mutant.location}")
             sys.stderr.flush()
-    results = run_mutants(mutants, claims, context.papers_dir, show)
+    if args.jobs > 1:
+        if args.only:
+            raise UsageError("--only cannot be combined with --jobs for mutate")
+        results = run_mutants_parallel(mutants, root, context.papers_dir, args.jobs)
+    else:
+        results = run_mutants(mutants, claims, context.papers_dir, show)
     if sys.stderr.isatty():
         sys.stderr.write("\r\x1b[K")
     survivors = [r for r in results if r.status == "survived"]
@@ -213,6 +226,7 @@ def cmd_mutate(args) -> int:
         print(f"  survived: {r.mutant.label} ({r.detail})")
     if args.out:
         command = "betaverify mutate" + (f" --sample {args.sample} --seed {args.seed}" if args.sample else "")
+        command += f" --per-entry {args.per_entry} --seed {args.seed}" if args.per_entry else ""
         out = Path(args.out)
         try:
             write_reports(out.parent, {out.name: render_mutation_report(results, command)})
@@ -249,10 +263,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(run=cmd_report)
 
     render_command.add_parser(sub)
+    fit_command.add_parser(sub)
 
     p = sub.add_parser("mutate", help="mutation testing: does every wrong transcription change a verdict?")
     p.add_argument("--sample", type=int, metavar="N", help="run a fixed pseudo-random sample of N mutants")
+    p.add_argument("--per-entry", type=int, metavar="N", help="at most N mutants of every transcribed entry")
     p.add_argument("--seed", type=int, default=1983, help="seed of the sample (default 1983)")
+    p.add_argument("--jobs", type=int, default=1, metavar="N", help="run mutants in N worker processes")
     p.add_argument("--only", metavar="PATTERN", help="only the claims matching these globs")
     p.add_argument("--out", metavar="FILE", help="write the Markdown table, e.g. reports/mutation.md")
     p.set_defaults(run=cmd_mutate)

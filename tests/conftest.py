@@ -21,3 +21,13 @@ def replace_once(path: Path, old: str, new: str) -> None:
     text = path.read_text()
     assert text.count(old) == 1, f"{old!r} occurs {text.count(old)} times in {path}"
     path.write_text(text.replace(old, new))
+
+
+@pytest.fixture(scope="session")
+def all_results():
+    """Every registered claim checked once per test process, by id (shared by the
+    lock and report tests so the suite does not recompute the claims)."""
+    from betaverify.claims import Context, collect, run_claims
+
+    results = run_claims(collect(ROOT), Context(ROOT / "papers"))
+    return {r.claim.id: r for r in results}

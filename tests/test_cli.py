@@ -68,18 +68,36 @@ def test_bad_transcriptions_exit_2_naming_the_place(capsys, papers_copy, mutatio
     assert message in err and err.count("\n") == 1
 
 
-def test_report_writes_lock_and_markdown_and_is_reproducible(capsys, tmp_path):
-    out1, out2 = tmp_path / "r1", tmp_path / "r2"
-    assert run(capsys, "--root", str(ROOT), "report", "--out", str(out1))[0] == 0
-    assert run(capsys, "--root", str(ROOT), "report", "--out", str(out2))[0] == 0
-    names = sorted(p.name for p in out1.iterdir())
-    assert {"index.md", "BB83.md", "BD85.md", "claims.json"} <= set(names)
-    for name in names:
-        assert (out1 / name).read_bytes() == (out2 / name).read_bytes(), name
-    assert json.loads((out1 / "claims.json").read_text())["claims"]
-    # the committed reports are what the code generates
-    for name in ("index.md", "BB83.md", "BD85.md", "claims.json"):
-        assert (out1 / name).read_text() == (ROOT / "reports" / name).read_text(), f"reports/{name} is stale"
+def test_report_command_writes_lock_and_markdown(capsys, tmp_path, monkeypatch):
+    """The command end to end on a small subset of claims (the full run is below)."""
+    import betaverify.cli as cli
+    from betaverify.claims import collect
+
+    subset = [c for c in collect(ROOT) if c.id in ("BB83:E7", "BD85:E13")]
+    monkeypatch.setattr(cli, "collect", lambda root: subset)
+    monkeypatch.setattr("betaverify.report.collect_figures", lambda root: [])
+    out = tmp_path / "r"
+    code, stdout, _ = run(capsys, "--root", str(ROOT), "report", "--out", str(out))
+    assert code == 0 and "2 claims" in stdout
+    names = {p.name for p in out.iterdir()}
+    assert {"index.md", "BB83.md", "BD85.md", "claims.json", "index.html"} <= names
+    assert set(json.loads((out / "claims.json").read_text())["claims"]) == {"BB83:E7", "BD85:E13"}
+
+
+def test_committed_reports_are_what_the_code_generates(all_results):
+    """Regenerating gives byte-identical files: the committed reports/ (written by an
+    earlier, separate run) equal a fresh rendering of the same results and figures."""
+    from betaverify.claims import Context
+    from betaverify.report import collect_figures, render_reports
+
+    results = list(all_results.values())
+    files = render_reports(results, Context(ROOT / "papers"), collect_figures(ROOT))
+    for name, content in files.items():
+        committed = (ROOT / "reports" / name).read_bytes()
+        fresh = content.encode() if isinstance(content, str) else content
+        assert fresh == committed, f"reports/{name} is stale: run 'betaverify report'"
+    stale = {str(p.relative_to(ROOT / "reports")) for p in (ROOT / "reports" / "figures").glob("*.png")} - set(files)
+    assert not stale, f"figures no longer generated: {sorted(stale)}"
 
 
 def test_list_shows_locked_verdicts(capsys):

@@ -13,6 +13,13 @@ The transcriptions are untrusted text, so they are never handed to ``eval`` or
 * the functions in :data:`FUNCTIONS`.
 
 Anything else raises :class:`ExprError` with the offending text and column.
+So does a formula whose exact value would be unreasonably large to compute
+(formulas over :data:`MAX_FORMULA_CHARS` characters, number literals over :data:`MAX_NUMBER_CHARS` characters or with a decimal
+exponent beyond :data:`MAX_DECIMAL_EXPONENT`, powers with a numeric exponent
+beyond :data:`MAX_EXPONENT` or a result over about :data:`MAX_POWER_BITS` bits),
+nesting deeper than :data:`MAX_DEPTH`, and a division by zero, including
+``0^-1``: the parser must terminate quickly on any text, and a transcription
+never needs such numbers.
 """
 
 from __future__ import annotations
@@ -25,6 +32,21 @@ import sympy
 
 __all__ = ["ExprError", "FUNCTIONS", "parse_expr", "parse_name", "parse_assignment"]
 
+#: Longest formula accepted (the transcriptions' longest is about 600 characters).
+MAX_FORMULA_CHARS = 10_000
+#: Longest number literal accepted (a printed decimal has a few dozen digits at most).
+MAX_NUMBER_CHARS = 200
+#: Largest ``|e|`` in a literal ``1.5e<e>``.
+MAX_DECIMAL_EXPONENT = 400
+#: Largest ``|n|`` of a numeric exponent ``x^n``.
+MAX_EXPONENT = 1000
+#: Bound on the bit size of an exact rational power (``10^1000`` is about 3300 bits).
+MAX_POWER_BITS = 12000
+#: Bound on the bit size of a number under a root (SymPy factors it to simplify the root).
+MAX_ROOT_BITS = 512
+#: Deepest nesting of parentheses, function arguments and exponents.
+MAX_DEPTH = 100
+
 FUNCTIONS: Mapping[str, Callable[[sympy.Expr], sympy.Expr]] = {
     "sqrt": sympy.sqrt,
     "abs": sympy.Abs,
@@ -32,12 +54,15 @@ FUNCTIONS: Mapping[str, Callable[[sympy.Expr], sympy.Expr]] = {
 
 _TOKEN = re.compile(
     r"""\s*(?:
-        (?P<num>(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)
+        (?P<num>(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?)
       | (?P<name>[A-Za-z_][A-Za-z_0-9]*)
       | (?P<op>:=|\*\*|[-+*/^(),\[\]])
     )""",
     re.VERBOSE,
 )
+
+
+_SPACE = re.compile(r"\s*")
 
 
 class ExprError(ValueError):
@@ -55,7 +80,7 @@ def _tokenize(text: str) -> list[_Token]:
     tokens: list[_Token] = []
     pos = 0
     while pos < len(text):
-        if text[pos:].strip() == "":
+        if _SPACE.match(text, pos).end() == len(text):  # not text[pos:].strip(): quadratic on long formulas
             break
         match = _TOKEN.match(text, pos)
         if match is None or match.end() == pos:
@@ -73,10 +98,13 @@ class _Parser:
     def __init__(self, text: str, scope: Mapping[str, sympy.Expr]):
         if not isinstance(text, str):
             raise ExprError(f"expected a string formula, got {type(text).__name__}")
+        if len(text) > MAX_FORMULA_CHARS:
+            raise ExprError(f"formula of {len(text)} characters; at most {MAX_FORMULA_CHARS} are accepted")
         self.text = text
         self.scope = scope
         self.tokens = _tokenize(text)
         self.i = 0
+        self.depth = 0
 
     # -- helpers -----------------------------------------------------------
     def peek(self) -> _Token:
@@ -123,35 +151,67 @@ class _Parser:
         return value
 
     def unary(self) -> sympy.Expr:
-        if self.at_op("-"):
-            self.take()
-            return -self.unary()
-        if self.at_op("+"):
-            self.take()
-            return self.unary()
-        return self.power()
+        negate = False
+        while self.at_op("-", "+"):  # a loop, not recursion: "- - - x" must not exhaust the stack
+            negate ^= self.take().text == "-"
+        value = self.power()
+        return -value if negate else value
+
+    def nested(self, tok: _Token, parse: Callable[[], sympy.Expr]) -> sympy.Expr:
+        self.depth += 1
+        if self.depth > MAX_DEPTH:
+            self.fail(tok, f"formula nested deeper than {MAX_DEPTH} levels")
+        value = parse()
+        self.depth -= 1
+        return value
 
     def power(self) -> sympy.Expr:
         base = self.atom()
         if self.at_op("^", "**"):
-            self.take()
-            exponent = self.unary()
+            tok = self.take()
+            exponent = self.nested(tok, self.unary)
+            self.check_power(tok, base, exponent)
             return base**exponent
         return base
+
+    def check_power(self, tok: _Token, base: sympy.Expr, exponent: sympy.Expr) -> None:
+        """Refuse powers whose exact value is infinite or too large to compute."""
+        if not isinstance(exponent, sympy.Rational):
+            return
+        if base == 0 and exponent < 0:
+            self.fail(tok, "division by zero (0 to a negative power)")
+        if abs(exponent) > MAX_EXPONENT:
+            self.fail(tok, f"exponent {exponent} is beyond +-{MAX_EXPONENT}")
+        coefficient = sympy.sympify(base).as_coeff_Mul()[0]
+        if isinstance(coefficient, sympy.Rational):
+            bits = max(abs(coefficient.p).bit_length(), coefficient.q.bit_length())
+            if bits * abs(exponent) > MAX_POWER_BITS:
+                self.fail(tok, f"the exact power would exceed {MAX_POWER_BITS} bits")
+            if not exponent.is_integer and bits > MAX_ROOT_BITS:
+                self.fail(tok, f"a root of a number over {MAX_ROOT_BITS} bits is not simplified exactly here")
+
+    def number(self, tok: _Token) -> sympy.Rational:
+        mantissa, _, exponent = tok.text.lower().partition("e")
+        if len(tok.text) > MAX_NUMBER_CHARS or (exponent and abs(int(exponent)) > MAX_DECIMAL_EXPONENT):
+            self.fail(tok, f"number literal too long or too large (at most {MAX_NUMBER_CHARS} characters, "
+                           f"decimal exponent within +-{MAX_DECIMAL_EXPONENT})")
+        return sympy.Rational(tok.text)
 
     def atom(self) -> sympy.Expr:
         tok = self.take()
         if tok.kind == "num":
-            return sympy.Rational(tok.text)
+            return self.number(tok)
         if tok.kind == "op" and tok.text == "(":
-            value = self.expression()
+            value = self.nested(tok, self.expression)
             self.expect(")")
             return value
         if tok.kind == "name":
             if self.at_op("(") and tok.text in FUNCTIONS:
                 self.take()
-                arg = self.expression()
+                arg = self.nested(tok, self.expression)
                 self.expect(")")
+                if tok.text == "sqrt":
+                    self.check_power(tok, arg, sympy.Rational(1, 2))
                 return FUNCTIONS[tok.text](arg)
             name = tok.text + self.index_suffix()
             if name not in self.scope:
@@ -182,6 +242,8 @@ class _Parser:
         tok = self.take()
         if tok.kind != "num" or not tok.text.isdigit():
             self.fail(tok, "expected an integer index")
+        if len(tok.text) > MAX_NUMBER_CHARS:
+            self.fail(tok, f"index longer than {MAX_NUMBER_CHARS} digits")
         return sign + str(int(tok.text))
 
     def finish(self) -> None:
@@ -209,7 +271,10 @@ def parse_expr(text: str, scope: Mapping[str, sympy.Expr]) -> sympy.Expr:
         raise ExprError("empty formula")
     value = parser.expression()
     parser.finish()
-    return sympy.sympify(value) if not isinstance(value, sympy.Basic) else value
+    value = sympy.sympify(value) if not isinstance(value, sympy.Basic) else value
+    if value.has(sympy.zoo, sympy.nan, sympy.oo, -sympy.oo):
+        raise ExprError(f"the formula has no finite value ({value})")
+    return value
 
 
 def parse_name(text: str) -> str:

@@ -244,8 +244,72 @@ def run_mutants(
     return results
 
 
+def _order(m: Mutant) -> tuple:
+    return (m.paper, m.file, m.entry, m.location, m.operator, m.mutated)
+
+
 def sample(mutants: Sequence[Mutant], n: int, seed: int = 1983) -> list[Mutant]:
     """A fixed pseudo-random sample of ``n`` mutants (the same on every machine)."""
     chosen = list(mutants)
     random.Random(seed).shuffle(chosen)
-    return sorted(chosen[:n], key=lambda m: (m.paper, m.file, m.entry, m.location, m.operator, m.mutated))
+    return sorted(chosen[:n], key=_order)
+
+
+def sample_per_entry(mutants: Sequence[Mutant], n: int, seed: int = 1983) -> list[Mutant]:
+    """At most ``n`` mutants of every entry, chosen pseudo-randomly but spread over
+    the operators (round-robin), so every transcribed entry is exercised."""
+    by_entry: dict[tuple[str, str], dict[str, list[Mutant]]] = {}
+    for m in mutants:
+        by_entry.setdefault((m.paper, m.entry), {}).setdefault(m.operator, []).append(m)
+    rng = random.Random(seed)
+    chosen = []
+    for key in sorted(by_entry):
+        pools = [sorted(v, key=_order) for _, v in sorted(by_entry[key].items())]
+        for pool in pools:
+            rng.shuffle(pool)
+        picked = []
+        while len(picked) < n and any(pools):
+            for pool in pools:
+                if pool and len(picked) < n:
+                    picked.append(pool.pop())
+        chosen.extend(picked)
+    return sorted(chosen, key=_order)
+
+
+_WORKER: dict = {}
+
+
+def _init_worker(root: str, papers_dir: str) -> None:
+    from .registry import collect
+
+    _WORKER["claims"] = collect(Path(root))
+    _WORKER["papers"] = Path(papers_dir)
+
+
+def _run_chunk(chunk: Sequence[Mutant]) -> list[MutantResult]:
+    return run_mutants(chunk, _WORKER["claims"], _WORKER["papers"])
+
+
+def run_mutants_parallel(
+    mutants: Sequence[Mutant], root: Path, papers_dir: Path, jobs: int, progress=None
+) -> list[MutantResult]:
+    """:func:`run_mutants` over ``jobs`` worker processes (each with its own copy of
+    the transcriptions); results come back in the order of ``mutants``."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    chunks = [list(mutants[k::jobs * 4]) for k in range(jobs * 4)]
+    with ProcessPoolExecutor(
+        max_workers=jobs,
+        mp_context=multiprocessing.get_context("spawn"),
+        initializer=_init_worker,
+        initargs=(str(root), str(papers_dir)),
+    ) as pool:
+        done = {}
+        for k, results in enumerate(pool.map(_run_chunk, chunks)):
+            for r in results:
+                done[id(r.mutant)] = r
+            if progress:
+                progress(k, len(chunks), None)
+        by_key = {(_order(r.mutant)): r for r in done.values()}
+    return [by_key[_order(m)] for m in mutants]

@@ -97,9 +97,12 @@ class PrintedNumber:
 
     @classmethod
     def parse(cls, text: str) -> PrintedNumber:
-        body = text.strip().lstrip("+-")
-        if not body or any(c not in "0123456789." for c in body) or body.count(".") > 1:
+        body = text.strip()
+        body = body[1:] if body[:1] in ("+", "-") else body  # one sign at most: "+-5" is not a number
+        if not any(c.isdigit() for c in body) or any(c not in "0123456789." for c in body) or body.count(".") > 1:
             raise ExprError("a printed number must be plain decimal digits, e.g. '-0.4224'")
+        if len(body) > 1000:  # Python refuses to convert very long digit strings exactly
+            raise ExprError(f"a printed number has at most 1000 digits, this one {len(body)}")
         digits = body.replace(".", "").lstrip("0")
         decimals = len(body.partition(".")[2])
         return cls(text.strip(), sympy.Rational(text.strip()), max(len(digits), 1), decimals)

@@ -1,0 +1,463 @@
+r"""Beyond BB83 §6: how far the naive basis (E34 + E36 solved per basis function) is from a
+partition of unity, and the translation error it causes.
+
+Construction (independent of the E37 transcription). The basis function centred at
+joint ``c`` is the solution of :func:`betaverify.symbolic.basis_system` with joint
+rules ``JointRule(alpha1_j, alpha2_j)`` at its interior joints ``j = c-1, c, c+1``
+(the two outer joints only ever see one nonzero piece, so their rule is immaterial
+when ``beta1 != 0``; ``JointRule(1, 0)`` is used). On the segment between joints
+``0`` and ``1`` the four nonzero functions are centred at ``-1, 0, 1, 2`` and use
+the segments ``b_{-2}, b_{-1}, b_0, b_1``; together they read the alphas of the six
+joints ``-2 .. 3``. With ``S(u)`` their sum:
+
+* (:data:`naive_translation`) ``Q(V + t) - Q(V) - t = t (S(u) - 1)`` exactly, ``S == 1`` when all
+  alphas are equal, and ``S != 1`` at an exact rational point: translation error
+  ``|t| |1 - S|``.
+* (:data:`naive_bound`) For alphas in the box ``alpha1 in [c1 - h, c1 + h]``,
+  ``alpha2 in [c2 - h, c2 + h]`` around the B-spline ``(c1, c2) = (1, 0)`` (three families:
+  bias only, tension only, both), an enclosure
+
+      L(h) <= sup_{box, u in [0,1]} |1 - S| <= U(h),
+
+  ``L`` exact: ``|1 - S|`` at an exact rational corner of the box (the corner the first-order
+  term points to). ``U`` rigorous, from the second-order Taylor form about the centre ``c``:
+
+      |1 - S(alpha, u)| <= h sum_k |g_k(u)| + (h^2 / 2) sum_{k,l} |H_kl|(box, u),
+
+  with ``g_k = dS/dalpha_k`` at ``c`` (exact cubics, bounded exactly on 64 cells of ``u``) and
+  the Hessian enclosed by outward-rounded interval arithmetic on a grid of sub-boxes of the
+  local box of each basis function. Both are ``~ kappa h`` for small ``h`` with
+  ``kappa = max_u sum_k |g_k(u)|`` (1/12 for tension, about 0.48 for bias, 0.56 for both).
+  The stated constants give the theorem ``c_f h <= sup |1 - S| <= C_f h`` at the listed ``h``.
+"""
+
+from __future__ import annotations
+
+import itertools
+from fractions import Fraction
+from functools import lru_cache
+
+import numpy as np
+import sympy
+
+from betaverify.claims import claim, holds, refuted
+from betaverify.symbolic import JointRule, basis_system, solve_basis
+
+__all__ = ["FAMILIES", "H_VALUES", "STATED_UPPER", "STATED_LOWER", "enclosure", "segment_sum"]
+
+u = sympy.Symbol("u")
+X = sympy.symbols("x0:3")  # alpha1 at the interior joints c-1, c, c+1
+Y = sympy.symbols("y0:3")  # alpha2 there
+A1 = sympy.symbols("a1_0:6")  # alpha1 at joints -2..3 (index 0..5)
+A2 = sympy.symbols("a2_0:6")
+
+#: segment r of the function centred at joint c (index c + 2): local joints c-1, c, c+1.
+PIECES = ((-2, 1), (-1, 2), (0, 3), (1, 4))  # (r, index of the centre)
+
+#: family -> (which alphas vary: (alpha1?, alpha2?)), centre (1, 0).
+FAMILIES = {"bias": (True, False), "tension": (False, True), "both": (True, True)}
+CENTRE = (sympy.Integer(1), sympy.Integer(0))
+CENTRE_F = (1.0, 0.0)
+#: The half-widths at which the enclosure is computed, per family (the interval remainder
+#: grows quickly with h where beta1 varies, so those families stop earlier).
+H_VALUES = {
+    "bias": (sympy.Rational(1, 64), sympy.Rational(1, 32), sympy.Rational(1, 16)),
+    "tension": (sympy.Rational(1, 32), sympy.Rational(1, 16), sympy.Rational(1, 8), sympy.Rational(1, 4)),
+    "both": (sympy.Rational(1, 64), sympy.Rational(1, 32)),
+}
+
+#: The theorem: STATED_LOWER[f] h <= sup |1 - S| <= STATED_UPPER[f] h at every h in H_VALUES[f].
+STATED_UPPER = {"bias": sympy.Rational(23, 10), "tension": sympy.Rational(27, 200), "both": sympy.Rational(11, 4)}
+STATED_LOWER = {"bias": sympy.Rational(12, 25), "tension": sympy.Rational(1, 12), "both": sympy.Rational(11, 20)}
+
+
+@lru_cache(maxsize=None)
+def generic_basis():
+    """The naive basis function with symbolic interior rules, as ``{r: (n_r, d_r)}``."""
+    rules = [JointRule()] + [JointRule(X[k], Y[k]) for k in range(3)] + [JointRule()]
+    segments = solve_basis(basis_system(rules))
+    out = {}
+    for r, b in segments.items():
+        n, d = sympy.fraction(sympy.cancel(sympy.together(b)))
+        out[r] = (sympy.expand(n), sympy.expand(d))
+    return out
+
+
+def _local(center_index):
+    j = center_index
+    return {X[0]: A1[j - 1], X[1]: A1[j], X[2]: A1[j + 1], Y[0]: A2[j - 1], Y[1]: A2[j], Y[2]: A2[j + 1]}
+
+
+@lru_cache(maxsize=None)
+def _piece_functions():
+    """Exact evaluators of each piece: integer-coefficient numerator and denominator as Python
+    functions of ``(x0, x1, x2, y0, y1, y2, u)``; called with ``Fraction`` arguments they are exact."""
+    out = {}
+    for r, (n, d) in generic_basis().items():
+        _, n_int = sympy.Poly(n, *X, *Y, u).clear_denoms()
+        _, d_int = sympy.Poly(d, *X, *Y, u).clear_denoms()
+        out[r] = tuple(sympy.lambdify([*X, *Y, u], p.as_expr(), modules="math") for p in (n_int, d_int))
+        # clear_denoms scales each by its own factor: keep the ratio right
+        out[r] = out[r] + (sympy.Rational(sympy.cancel(n_int.as_expr() * d / (d_int.as_expr() * n))),)
+    return out
+
+
+def segment_value(point, at):
+    """Exact ``S(at)`` for fully numeric alphas ``point`` (rationals), by exact ``Fraction`` arithmetic."""
+    total = Fraction(0)
+    for r, c in PIECES:
+        fn, fd, scale = _piece_functions()[r]
+        local = _local(c)
+        args = [Fraction(int(sympy.Rational(point[local[s]]).p), int(sympy.Rational(point[local[s]]).q))
+                for s in (*X, *Y)]
+        uu = Fraction(int(at.p), int(at.q))
+        total += Fraction(fn(*args, uu)) / Fraction(fd(*args, uu)) / Fraction(int(scale.p), int(scale.q))
+    return sympy.Rational(total.numerator, total.denominator)
+
+
+def segment_sum(point=None, at=None):
+    """``S(u)`` for alphas ``point`` (a dict over A1, A2; symbolic where missing), cancelled;
+    with ``at`` given, the exact value at ``u = at``."""
+    basis = generic_basis()
+    total = sympy.Integer(0)
+    for r, c in PIECES:
+        n, d = basis[r]
+        sub = {k: (point or {}).get(v, v) for k, v in _local(c).items()}
+        if at is not None:
+            sub[u] = at
+        total += n.subs(sub, simultaneous=True) / d.subs(sub, simultaneous=True)
+    return total if at is not None and not total.free_symbols else sympy.cancel(sympy.together(total))
+
+
+
+# -- outward-rounded interval arithmetic on numpy arrays (rigorous: round-to-nearest errs by
+# at most half an ulp, and every result is widened by one ulp) --------------------------------
+
+
+class Interval:
+    """Arrays of lower/upper endpoints; every operation rounds outward by one ulp."""
+    __slots__ = ("lo", "hi")
+    def __init__(self, lo, hi):
+        self.lo = np.asarray(lo, dtype=float); self.hi = np.asarray(hi, dtype=float)
+
+def _out(lo, hi):
+    return Interval(np.nextafter(lo, -np.inf), np.nextafter(hi, np.inf))
+
+def _const(value):
+    value = sympy.Rational(value)
+    f = float(value)
+    if value.q == 1 and abs(value.p) < 2**53:
+        return Interval(f, f)
+    return _out(f, f)
+
+def _add(a, b): return _out(a.lo + b.lo, a.hi + b.hi)
+def _mul(a, b):
+    p = np.stack([a.lo*b.lo, a.lo*b.hi, a.hi*b.lo, a.hi*b.hi])
+    return _out(p.min(axis=0), p.max(axis=0))
+def _recip(a):
+    if np.any((a.lo <= 0) & (a.hi >= 0)):
+        raise ZeroDivisionError("interval division by an interval containing 0")
+    return _out(1.0/a.hi, 1.0/a.lo)
+def _pow(a, n):
+    if n < 0: return _recip(_pow(a, -n))
+    if n % 2 == 0:
+        mig = np.where((a.lo <= 0) & (a.hi >= 0), 0.0, np.minimum(abs(a.lo), abs(a.hi)))
+        mag = np.maximum(abs(a.lo), abs(a.hi))
+        base = Interval(mig, mag); r = Interval(1.0, 1.0)
+        for _ in range(n): r = _mul(r, base)
+        return Interval(np.maximum(r.lo, 0.0), r.hi)
+    r = a
+    for _ in range(n - 1): r = _mul(r, a)
+    return r
+
+def ieval(expr, env, memo=None):
+    memo = {} if memo is None else memo
+    if expr in memo: return memo[expr]
+    if expr.is_Symbol: out = env[expr]
+    elif expr.is_Rational: out = _const(expr)
+    elif expr.is_Add:
+        args = [ieval(a, env, memo) for a in expr.args]; out = args[0]
+        for b in args[1:]: out = _add(out, b)
+    elif expr.is_Mul:
+        args = [ieval(a, env, memo) for a in expr.args]; out = args[0]
+        for b in args[1:]: out = _mul(out, b)
+    elif expr.is_Pow and expr.exp.is_Integer:
+        out = _pow(ieval(expr.base, env, memo), int(expr.exp))
+    else:
+        raise TypeError(f"no interval rule for {type(expr).__name__}")
+    memo[expr] = out
+    return out
+
+
+@lru_cache(maxsize=None)
+def factored_coefficients():
+    """``{(r, g): c_{r,g}}``: the coefficient of ``u^g`` in ``b_r`` of the generic naive
+    basis function, each factored (short factors keep interval enclosures tight)."""
+    rules = [JointRule()] + [JointRule(X[k], Y[k]) for k in range(3)] + [JointRule()]
+    system = basis_system(rules)
+    a, rhs = system.domain_matrix()
+    solution = a.lu_solve(rhs).to_Matrix()
+    return {key: sympy.factor(solution[k]) for k, key in enumerate(system.unknowns)}
+
+
+def _slots(family):
+    vary1, vary2 = FAMILIES[family]
+    return tuple([("x", k) for k in range(3) if vary1] + [("y", k) for k in range(3) if vary2])
+
+
+def _slot_symbol(kind, k):
+    return X[k] if kind == "x" else Y[k]
+
+
+ALL_SLOTS = tuple([("x", k) for k in range(3)] + [("y", k) for k in range(3)])
+
+
+@lru_cache(maxsize=None)
+def _all_derivatives(slots=ALL_SLOTS):
+    """Exact first and second derivatives ``d c_{r,g} / d slot`` (of the factored forms) in the
+    given local slots, and the first derivatives' values at the centre."""
+    coeffs = factored_coefficients()
+    centre = {**{xx: CENTRE[0] for xx in X}, **{yy: CENTRE[1] for yy in Y}}
+    first, second, at_centre = {}, {}, {}
+    for (r, g), c in coeffs.items():
+        for i, (kind, k) in enumerate(slots):
+            d = sympy.diff(c, _slot_symbol(kind, k))
+            first[(r, g, kind, k)] = d
+            at_centre[(r, g, kind, k)] = sympy.Rational(d.xreplace(centre))
+            for kind2, k2 in slots[i:]:
+                second[(r, g, (kind, k), (kind2, k2))] = sympy.diff(d, _slot_symbol(kind2, k2))
+    return first, second, at_centre
+
+
+def _derivatives(family):
+    """First derivatives in the family's slots, and their exact values at the centre."""
+    first, _, at_centre = _all_derivatives(_slots(family))
+    slots = set(_slots(family))
+    keep = [k for k in first if (k[2], k[3]) in slots]
+    return {k: first[k] for k in keep}, {k: at_centre[k] for k in keep}
+
+
+def _global_gradient(family):
+    """Exact ``g_k(u) = d S / d alpha_k`` at the centre, per global alpha ``(kind, joint)``."""
+    _, at_centre = _derivatives(family)
+    grads = {}
+    for r, c in PIECES:
+        for kind, k in _slots(family):
+            key = (kind, c - 1 + k)
+            grads[key] = grads.get(key, sympy.Integer(0)) + sum(
+                at_centre[(r, g, kind, k)] * u**g for g in range(4))
+    return {k: sympy.Poly(v, u) for k, v in grads.items() if sympy.expand(v) != 0}
+
+
+def _cubic_bound(poly, lo, hi):
+    """Exact upper bound of ``|poly|`` on ``[lo, hi]`` by Taylor expansion at the midpoint."""
+    mid, half = (lo + hi) / 2, (hi - lo) / 2
+    bound, p, fact = sympy.Integer(0), poly, 1
+    for j in range(poly.degree() + 1):
+        bound += abs(p.eval(mid)) * half**j / fact
+        p = p.diff(u)
+        fact *= j + 1
+    return bound
+
+
+@lru_cache(maxsize=None)
+def first_order_constant(family, cells=64):
+    """``(kappa, u_star)``: ``max`` over the ``u``-grid of ``sum_k |g_k(u)|`` (exact values)."""
+    grads = _global_gradient(family)
+    best, u_star = sympy.Integer(0), sympy.Integer(0)
+    for i in range(cells + 1):
+        uu = sympy.Rational(i, cells)
+        val = sum(abs(g.eval(uu)) for g in grads.values())
+        if val > best:
+            best, u_star = val, uu
+    return best, u_star
+
+
+#: sub-boxes per local coordinate for the interval enclosures (3 or 6 local coordinates)
+SUBDIVISION = {3: 16, 6: 4}
+
+
+def _second_derivatives(family):
+    """``d^2 c_{r,g} / d slot_i d slot_j`` (``i <= j``) in the family's slots."""
+    _, second, _ = _all_derivatives(_slots(family))
+    slots = set(_slots(family))
+    return {k: d for k, d in second.items() if k[2] in slots and k[3] in slots}
+
+
+def _local_hulls(family, h):
+    """Enclosures over the local box of half-width ``h`` of every second derivative, as the hull
+    of outward-rounded interval evaluations on a grid of sub-boxes."""
+    slots = _slots(family)
+    vary1, vary2 = FAMILIES[family]
+    n = SUBDIVISION[len(slots)]
+    hf = float(h)
+    if sympy.Rational(hf) != h:
+        raise ValueError(f"h = {h} must be a binary fraction so the box is represented exactly")
+    grid = np.array(list(itertools.product(range(n), repeat=len(slots))))
+    env = {}
+    for col, (kind, k) in enumerate(slots):
+        centre = CENTRE_F[0] if kind == "x" else CENTRE_F[1]
+        e = np.array([centre - hf + 2 * hf * i / n for i in range(n + 1)])
+        env[_slot_symbol(kind, k)] = Interval(e[grid[:, col]], e[grid[:, col] + 1])
+    for k in range(3):
+        if not vary1:
+            env[X[k]] = Interval(CENTRE_F[0], CENTRE_F[0])
+        if not vary2:
+            env[Y[k]] = Interval(CENTRE_F[1], CENTRE_F[1])
+    memo = {}
+    hull = {}
+    for key, d in _second_derivatives(family).items():
+        iv = ieval(d, env, memo)
+        hull[key] = (float(np.min(iv.lo)), float(np.max(iv.hi)))
+    return hull
+
+
+def upper_bound(family, h, cells=64):
+    """Rigorous ``U(h) >= sup |1 - S|`` from the second-order Taylor form.
+
+    For fixed ``u``, with ``eps = alpha - c`` and ``xi`` on the segment from ``c`` to ``alpha``,
+    ``1 - S(alpha) = -g(u).eps - eps^T H(xi, u) eps / 2``, so
+
+        |1 - S| <= h sum_k |g_k(u)| + (h^2 / 2) sum_{k,l} |H_kl|(box, u-cell).
+
+    The first term is bounded exactly on each ``u``-cell (exact cubics, Taylor bound at the cell
+    midpoint). The Hessian of ``S`` in the global alphas sums the local second derivatives of
+    the pieces reading both; each is enclosed over the local box with outward-rounded interval
+    arithmetic on a grid of sub-boxes (:func:`_local_hulls`).
+    """
+    slots = _slots(family)
+    grads = _global_gradient(family)
+    hull = _local_hulls(family, h)
+    edges_u = np.linspace(0.0, 1.0, cells + 1)  # binary fractions: exact
+    ucell = Interval(edges_u[:-1], edges_u[1:])
+    u2 = _mul(ucell, ucell)
+    powers = [Interval(np.ones(cells), np.ones(cells)), ucell, u2, _mul(u2, ucell)]
+    zero = Interval(np.zeros(cells), np.zeros(cells))
+    hess = {}
+    for r, c in PIECES:
+        for (rr, g, si, sj), (lo, hi) in hull.items():
+            if rr != r:
+                continue
+            key = ((si[0], c - 1 + si[1]), (sj[0], c - 1 + sj[1]))
+            term = _mul(Interval(np.full(cells, lo), np.full(cells, hi)), powers[g])
+            hess[key] = _add(hess.get(key, zero), term)
+    remainder = zero
+    for (ki, kj), iv in hess.items():
+        mag = np.maximum(np.abs(iv.lo), np.abs(iv.hi))
+        weight = 1.0 if ki == kj else 2.0  # H_kl and H_lk
+        remainder = _add(remainder, _mul(Interval(mag, mag), Interval(weight, weight)))
+    remainder = _mul(remainder, Interval(float(h * h / 2), float(h * h / 2)))
+    worst = sympy.Integer(0)
+    for i in range(cells):
+        lo, hi = sympy.Rational(i, cells), sympy.Rational(i + 1, cells)
+        first = h * sum(_cubic_bound(gk, lo, hi) for gk in grads.values())
+        worst = max(worst, first + sympy.Rational(float(remainder.hi[i])))
+    return worst
+
+
+def lower_bound(family, h):
+    """Exact ``|1 - S|`` at the box corner following the sign of the centre gradient at ``u*``."""
+    grads = _global_gradient(family)
+    _, u_star = first_order_constant(family)
+    base = {**{k: CENTRE[0] for k in A1}, **{k: CENTRE[1] for k in A2}}
+    best = None
+    for sgn in (1, -1):
+        trial = dict(base)
+        for (kind, j), g in grads.items():
+            target = A1[j] if kind == "x" else A2[j]
+            trial[target] += sympy.sign(g.eval(u_star)) * sgn * h
+        value = abs(1 - segment_value(trial, u_star))
+        if best is None or value > best[0]:
+            best = (value, trial)
+    witness = {"u": u_star, **{str(k): v for k, v in best[1].items() if v != base[k]}}
+    return best[0], witness
+
+
+def enclosure(family, h):
+    """Exact ``(L, U, witness)`` with ``L <= sup |1 - S| <= U`` over the family's box of half-width ``h``."""
+    low, witness = lower_bound(family, h)
+    return low, upper_bound(family, h), witness
+
+
+@claim("BEYOND:naive-translation", section="6", label="naive translation error", uses=[],
+       title="for the naive basis, Q(V + t) - Q(V) - t = t (S - 1) with S the segment sum, S = 1 for equal alphas, S != 1 in general")
+def naive_translation(ctx):
+    method = "naive basis solved exactly per basis function from E34 rules + E36; identities with symbolic vertices"
+    V = sympy.symbols("V0:4")
+    t = sympy.Symbol("t")
+    basis = generic_basis()
+    weights = []
+    for r, c in PIECES:
+        n, d = basis[r]
+        sub = _local(c)
+        weights.append(n.subs(sub, simultaneous=True) / d.subs(sub, simultaneous=True))
+    q = lambda verts: sum(w * vv for w, vv in zip(weights, verts))
+    S = sum(weights)
+    lhs = q([vv + t for vv in V]) - q(V) - t
+    if sympy.expand(lhs - t * (S - 1)) != 0:
+        return refuted(method, "the translation identity fails", witness={"residual": "nonzero"})
+    a, b = sympy.symbols("alpha1 alpha2")
+    equal = segment_sum({**{k: a for k in A1}, **{k: b for k in A2}})
+    if sympy.cancel(equal - 1) != 0:
+        return refuted(method, "S != 1 although all alphas are equal", witness={"S - 1": sympy.factor(equal - 1)})
+    point = {**{k: sympy.Integer(1) for k in A1}, **{k: sympy.Integer(0) for k in A2}}
+    point[A2[0]] = sympy.Integer(4)  # alpha2 = 4 at joint -2 only: changes b_-2 alone
+    value = segment_sum(point)
+    s0 = sympy.factor(value - 1)
+    if s0 == 0:
+        return refuted(method, "S = 1 at the sample point", witness={"point": "alpha2_{-2} = 4"})
+    return holds(
+        method,
+        "Q(V + t) - Q(V) - t = t (S - 1) identically; S = 1 for equal alphas; alpha2 = 4 at one outer joint gives S - 1 != 0",
+        derived={"S - 1 (alpha2 = 4 at joint -2, else B-spline)": s0,
+                 "at u = 0": s0.subs(u, 0)},
+        evidence={"translation error": "$|Q(V + t) - Q(V) - t| = |t|\\,|1 - S(u)|$ for every translation $t$",
+                  "locality": "the joint $-2$ is read only by $b_{-2}$; changing it alone breaks the sum (BB83 §6's argument)"},
+    )
+
+
+def _bound_outcome(families):
+    method = ("second-order Taylor form about the B-spline alphas: exact gradient (cubics in u bounded exactly on "
+              "64 cells) plus an outward-rounded interval enclosure of the Hessian on sub-boxes; lower bound "
+              "|1 - S| evaluated exactly at a rational corner of the box")
+    rows, evidence = {}, {}
+    for family in families:
+        kappa, u_star = first_order_constant(family)
+        evidence[f"{family}: first-order constant"] = (
+            f"$\\max_u \\sum_k |\\partial S/\\partial\\alpha_k| \\approx {sympy.latex(sympy.Float(kappa, 6))}$"
+            f" (max over the grid $u = i/64$, attained at $u = {sympy.latex(u_star)}$)")
+        for h in H_VALUES[family]:
+            low, up, witness = enclosure(family, h)
+            rows[f"{family}, h = {h}"] = (f"{sympy.Float(low, 5)} <= sup|1-S| <= {sympy.Float(up, 5)}"
+                                         f"  (ratio {sympy.Float(up / low, 4)})")
+            if up > STATED_UPPER[family] * h:
+                return refuted(method, f"{family}: the rigorous bound exceeds the stated constant at h = {h}",
+                               witness={"family": family, "h": h, "U(h)": up, "stated": STATED_UPPER[family] * h})
+            if low > STATED_UPPER[family] * h:
+                return refuted(method, f"{family}: deviation above the stated upper bound",
+                               witness={"family": family, "h": h, "|1 - S|": low, **witness})
+            if low < STATED_LOWER[family] * h:
+                return refuted(method, f"{family}: witness deviation below the stated lower bound at h = {h}",
+                               witness={"family": family, "h": h, "|1 - S|": low, **witness})
+    return holds(
+        method,
+        f"sup |1 - S| enclosed between an exact witness and a rigorous bound ({', '.join(families)}); "
+        "the stated c h <= sup <= C h hold",
+        derived=rows,
+        evidence={**evidence,
+                  "stated": ", ".join(f"{f}: {STATED_LOWER[f]} h <= sup <= {STATED_UPPER[f]} h at h in "
+                                      f"{{{', '.join(str(x) for x in H_VALUES[f])}}}" for f in families),
+                  "translation error": "$|Q(V + t) - Q(V) - t| = |t|\\,|1 - S|$, so the same bounds times $|t|$"},
+    )
+
+
+@claim("BEYOND:naive-bound", section="6", label="naive deviation bound (bias, tension)", uses=[],
+       title="alpha1 or alpha2 within h of the B-spline values: c h <= sup |1 - S| <= C h (stated c, C, listed h)")
+def naive_bound(ctx):
+    return _bound_outcome(("bias", "tension"))
+
+
+@claim("BEYOND:naive-bound-both", section="6", label="naive deviation bound (both)", uses=[],
+       title="alpha1 and alpha2 within h of the B-spline values: c h <= sup |1 - S| <= C h (stated c, C, listed h)")
+def naive_bound_both(ctx):
+    return _bound_outcome(("both",))

@@ -1,0 +1,183 @@
+"""Results beyond the papers (proofs/beyond_*.py): every BEYOND claim holds, and a wrong
+statement on the checking side (a wrong condition, region boundary, scheme or constant)
+turns the verdict into a refutation with a witness."""
+
+import sys
+
+import numpy as np
+import pytest
+import sympy
+
+from betaverify.claims import Context, collect
+from betaverify.claims.engine import run_one
+from betaverify.claims.model import Verdict
+from betaverify.symbolic.continuous import hermite_interpolant
+
+from .conftest import ROOT
+
+CLAIMS = {c.id: c for c in collect(ROOT) if c.paper == "BEYOND"}
+CONTEXT = Context(ROOT / "papers")
+EXPECTED = {
+    "BEYOND:joint-slide": Verdict.HOLDS,
+    "BEYOND:G1-joint": Verdict.HOLDS,
+    "BEYOND:G2-joint": Verdict.HOLDS,
+    "BEYOND:G2-geometric": Verdict.HOLDS,
+    "BEYOND:G2-scheme": Verdict.HOLDS,
+    "BEYOND:hull-region": Verdict.HOLDS,
+    "BEYOND:hull-witnesses": Verdict.HOLDS,
+    "BEYOND:naive-translation": Verdict.HOLDS,
+    "BEYOND:naive-bound": Verdict.HOLDS,
+    "BEYOND:naive-bound-both": Verdict.HOLDS,
+}
+
+
+def run(claim_id):
+    result = run_one(CLAIMS[claim_id], CONTEXT)
+    assert result.outcome is not None, result.error
+    return result.outcome
+
+
+def module_globals(claim_id):
+    return CLAIMS[claim_id].check.__globals__
+
+
+def test_all_beyond_claims_are_registered():
+    assert sorted(CLAIMS) == sorted(EXPECTED)
+
+
+@pytest.mark.parametrize("claim_id", sorted(EXPECTED), ids=lambda c: c.split(":")[1])
+def test_beyond_claim_verdict(claim_id):
+    outcome = run(claim_id)
+    assert outcome.verdict is EXPECTED[claim_id], outcome.summary
+    assert outcome.method and (outcome.derived or outcome.evidence)
+
+
+# -- checking-side mutations: the statements typed in proofs/ are the theorem ------------------
+
+
+def test_wrong_slide_direction_is_refuted(monkeypatch):
+    g = module_globals("BEYOND:joint-slide")
+    a1, a2 = g["a1"], g["a2"]
+    monkeypatch.setitem(g, "stated_w", lambda: (a1 + 1, 3 * a2 + 2 - a1**2))
+    outcome = run("BEYOND:joint-slide")
+    assert outcome.verdict is Verdict.REFUTED
+    assert dict(outcome.witness)["point"]
+
+
+def test_wrong_g1_condition_is_refuted(monkeypatch):
+    g = module_globals("BEYOND:G1-joint")
+    monkeypatch.setitem(g, "stated_g1_joint", lambda: (g["a1"] * g["p1"], g["q1"]))  # beta2' not scaled
+    assert run("BEYOND:G1-joint").verdict is Verdict.REFUTED
+
+
+def test_g2_condition_without_the_cross_term_is_refuted(monkeypatch):
+    g = module_globals("BEYOND:G2-joint")
+    a1, a2, p1, p2, q1, q2 = (g[n] for n in ("a1", "a2", "p1", "p2", "q1", "q2"))
+    # the naive guess: beta'' follows E15 as a scalar, r'' = a1^2 p'' + a2 p (missing 2 a1 p1 w)
+    monkeypatch.setitem(g, "stated_g2_joint", lambda: (a1**2 * p2 + a2 * p1, a1**2 * q2 + a2 * q1))
+    assert run("BEYOND:G2-joint").verdict is Verdict.REFUTED
+
+
+def test_wrong_E_is_refuted(monkeypatch):
+    g = module_globals("BEYOND:G2-geometric")
+    right = g["stated_E"]
+    B1, a1 = g["B1"], g["a1"]
+    monkeypatch.setitem(g, "stated_E", lambda: (right()[0] + (B1 - a1) ** 2, right()[1]))
+    assert run("BEYOND:G2-geometric").verdict is Verdict.REFUTED
+
+
+def test_plain_quintic_hermite_with_nonzero_slopes_is_refuted(monkeypatch):
+    """The same slopes on both sides of a joint (C2 betas, BB83's P5 family) break E14."""
+    g = module_globals("BEYOND:G2-scheme")
+    u = g["u"]
+
+    def plain(k, alpha1, alpha2):
+        out = []
+        for alpha in (alpha1, alpha2):
+            m0 = (alpha[k + 1] - alpha[k - 1]) / 2
+            m1 = (alpha[k + 2] - alpha[k]) / 2
+            out.append(hermite_interpolant([(0, 0, alpha[k]), (1, 0, m0), (2, 0, 0),
+                                            (0, 1, alpha[k + 1]), (1, 1, m1), (2, 1, 0)], u))
+        return tuple(out)
+
+    monkeypatch.setitem(g, "scheme_segment", plain)
+    outcome = run("BEYOND:G2-scheme")
+    assert outcome.verdict is Verdict.REFUTED
+    assert "E14" in outcome.summary
+
+
+def test_wrong_boundary_cubic_is_refuted(monkeypatch):
+    g = module_globals("BEYOND:hull-region")
+    monkeypatch.setitem(g, "stated_g", lambda sig, b1: 2 * sig**3 - (3 * b1 + 1) * sig**2 + (b1 + 1) * (b1**2 + 1))
+    assert run("BEYOND:hull-region").verdict is Verdict.REFUTED
+
+
+def test_wrong_contact_factor_is_refuted(monkeypatch):
+    g = module_globals("BEYOND:hull-region")
+    monkeypatch.setitem(g, "stated_contact_factor", lambda b1, s, u: (s * u - 1) ** 2 * ((6 * b1 + 3 * s) * u + 2))
+    assert run("BEYOND:hull-region").verdict is Verdict.REFUTED
+
+
+def test_inside_point_is_not_a_witness(monkeypatch):
+    g = module_globals("BEYOND:hull-witnesses")
+    bad = ((sympy.Integer(2), sympy.Integer(-21), sympy.Rational(3, 4), 0, -1),) + tuple(g["WITNESSES"][1:])
+    monkeypatch.setitem(g, "WITNESSES", bad)
+    assert run("BEYOND:hull-witnesses").verdict is Verdict.REFUTED
+
+
+def test_too_small_naive_constant_is_refuted(monkeypatch):
+    g = module_globals("BEYOND:naive-bound")
+    monkeypatch.setitem(g["STATED_UPPER"], "tension", sympy.Rational(1, 13))  # below kappa = 1/12
+    outcome = run("BEYOND:naive-bound")
+    assert outcome.verdict is Verdict.REFUTED
+    assert "tension" in outcome.summary
+
+
+def test_too_large_naive_lower_constant_is_refuted(monkeypatch):
+    g = module_globals("BEYOND:naive-bound-both")
+    monkeypatch.setitem(g["STATED_LOWER"], "both", sympy.Rational(3, 5))
+    assert run("BEYOND:naive-bound-both").verdict is Verdict.REFUTED
+
+
+# -- independent numeric cross-checks -----------------------------------------------------------
+
+
+def _hull_module():
+    return sys.modules[CLAIMS["BEYOND:hull-region"].check.__module__]
+
+
+@pytest.mark.parametrize("b1", [0.2, 0.5, 0.9, 1.0, 1.3, 2.0, 3.5, 7.0])
+def test_hull_boundary_numerically(b1):
+    """Just above F(beta1) every segment is >= 0 on a fine u-grid; just below, one is negative."""
+    hull = _hull_module()
+    f = hull.boundary(b1)
+    u = np.linspace(0.0, 1.0, 20001)
+
+    _, nums = hull.numerators()
+    b1s, b2s, us = sympy.symbols("beta1 beta2 u")
+    fns = [sympy.lambdify((b1s, b2s, us), nums[r], "numpy") for r in (-2, -1, 0, 1)]
+
+    def segments(b2):
+        return min(np.min(fn(b1, b2, u) * np.ones_like(u)) for fn in fns)
+
+    eps = 1e-3 * (1 + abs(f))
+    assert segments(f + eps) >= -1e-12
+    assert segments(f - eps) < 0
+
+
+def test_scheme_numeric_joint_continuity():
+    sys.path.insert(0, str(ROOT / "experiments"))
+    import figures_beyond as beyond_figures
+
+    res = beyond_figures.numeric_residuals()
+    assert max(res.values()) < 1e-11, res
+
+
+def test_hull_figure_is_deterministic():
+    sys.path.insert(0, str(ROOT / "experiments"))
+    import figures_beyond as beyond_figures
+    from betaverify.report.figures import render_png
+
+    first = render_png(beyond_figures.hull_region_figure.draw())
+    second = render_png(beyond_figures.hull_region_figure.draw())
+    assert first == second and first[:8] == b"\x89PNG\r\n\x1a\n"
