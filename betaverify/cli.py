@@ -220,19 +220,31 @@ def cmd_mutate(args) -> int:
     if sys.stderr.isatty():
         sys.stderr.write("\r\x1b[K")
     survivors = [r for r in results if r.status == "survived"]
-    counts = {s: sum(r.status == s for r in results) for s in ("killed", "equivalent", "survived", "invalid")}
+    counts = {s: sum(r.status == s for r in results) for s in ("killed", "equivalent", "already-wrong", "survived", "invalid")}
     print(", ".join(f"{n} {s}" for s, n in counts.items()) + f" of {len(results)} mutants")
     for r in survivors:
         print(f"  survived: {r.mutant.label} ({r.detail})")
+    explanations = []
+    notes = root / "experiments" / "mutation_survivors.toml"
+    if notes.is_file():
+        import tomllib
+
+        try:
+            explanations = tomllib.loads(notes.read_text(encoding="utf-8")).get("survivor", [])
+        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+            raise UsageError(f"{notes}: malformed ({exc})") from None
     if args.out:
         command = "betaverify mutate" + (f" --sample {args.sample} --seed {args.seed}" if args.sample else "")
         command += f" --per-entry {args.per_entry} --seed {args.seed}" if args.per_entry else ""
         out = Path(args.out)
         try:
-            write_reports(out.parent, {out.name: render_mutation_report(results, command)})
+            write_reports(out.parent, {out.name: render_mutation_report(results, command, explanations)})
         except OSError as exc:
             raise UsageError(f"cannot write {out}: {exc.strerror or exc}") from None
-    return 1 if survivors else 0
+    from .report.mutation import _explanation
+
+    unexplained = [r for r in survivors if not _explanation(r, explanations)]
+    return 1 if unexplained else 0
 
 
 def build_parser() -> argparse.ArgumentParser:

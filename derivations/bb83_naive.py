@@ -176,6 +176,8 @@ def e36(ctx):
             "rank test over QQ(alphas): printed minus generated normalisation lies in the span of the 15 joint rows",
             "E36 equals b_1(0) + b_0(0) + b_-1(0) + b_-2(0) = 1 given the joint equations (b_1(0) = 0)",
             printed={"norm": sympy.latex(sympy.Eq(printed, 0))},
+            derived={"normalisation": sympy.latex(sympy.Eq(generated, 0))},
+            evidence={"rank": f"{base} with and without the printed minus generated row"},
         )
     # The b-values of the generated solution violate the printed normalisation.
     values = {bsym(r, k, x): sympy.diff(b, u, k).subs(u, x) for r, b in derived_segments().items() for k in range(3) for x in (0, 1)}

@@ -214,5 +214,5 @@ def symmetry(ctx):
     method = "each printed symmetry substituted with b_r(u) and b_r(1-u) of the derived basis and of printed E12; residual cancelled exactly"
     if not failures:
         return holds(method, f"symmetry: {len(entry.equations)} identities hold exactly for the derived and the printed basis",
-                     printed=dict(entry.equations))
+                     printed=dict(entry.equations), evidence=residuals)
     return refuted(method, f"symmetry: {', '.join(failures)} fail", witness=failures, printed=dict(entry.equations))

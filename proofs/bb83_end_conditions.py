@@ -214,7 +214,8 @@ def joint_agreement(ctx):
     if not failures:
         return holds(method, f"all basis segments, hence Q and R for any vertices, agree in derivatives 0..{orders} at the joint "
                              "(the quintic interpolants have zero first and second derivatives there)",
-                     printed={"orders": orders})
+                     printed={"orders": orders},
+                     evidence={"derivative differences": f"0 exactly for all 4 segments, orders 0..{orders}, at u = 0 and u = 1"})
     (at, r, k), (q, rr) = min(failures.items())
     pt = {alpha1: sympy.Integer(1), alpha2: sympy.Integer(0), a_far1: sympy.Integer(2), a_far2: sympy.Integer(1)}
     return refuted(method, f"derivative {k} of b_{r} at u = {at} differs between Q and R", printed={"orders": orders},
@@ -446,7 +447,8 @@ def closed(ctx):
     results["continuous"] = _g2(segment_jet(vertices, last - 1, jl), segment_jet(vertices, 2, jr), alpha1, alpha2)
     if all(not bad for bad in results.values()):
         return holds(method, f"with {n} vertices repeated the wrap joint satisfies E13-E15 exactly, for uniformly- and "
-                             "continuously-shaped curves: closed and G2 there", printed={"repeated": n})
+                             "continuously-shaped curves: closed and G2 there", printed={"repeated": n},
+                        evidence={"E13-E15 residuals at the wrap": "0 exactly, uniformly- and continuously-shaped"})
     kind, bad = next((k, b) for k, b in results.items() if b)
     pt = generic_witness(bad[1])
     return refuted(method, f"with {n} vertices repeated the wrap joint violates E1{3 + bad[0]} ({kind})", printed={"repeated": n},

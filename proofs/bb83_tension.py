@@ -246,7 +246,8 @@ def pointwise_uniform(ctx):
     diff = [sympy.cancel(sympy.together(sympy.diff(q - r_curve, V(k)))) for k in range(-2, 3)]
     if all(d == 0 for d in diff):
         return holds(method, "Q_i(u) = R(u; beta1 = beta1(u), beta2 = beta2(u)) identically in u, the alphas and the vertices",
-                     printed={"beta1": entry.latex("beta1"), "beta2": entry.latex("beta2"), "shift": shift})
+                     printed={"beta1": entry.latex("beta1"), "beta2": entry.latex("beta2"), "shift": shift},
+                     evidence={"d(Q - R)/dV_k, k = -2..2": "each cancels to 0 exactly"})
     point = {a1s: sympy.Integer(1), a1e: sympy.Integer(2), a2s: sympy.Integer(0), a2e: sympy.Integer(3), u: sympy.Rational(1, 2),
              V(-2): 0, V(-1): 0, V(0): 1, V(1): 0, V(2): 0}
     point = {k: sympy.Integer(v) if isinstance(v, int) else v for k, v in point.items()}

@@ -68,7 +68,8 @@ def reversal(ctx):
     method = ("segment of the reversed polygon (V3, V2, V1, V0) at u minus the original segment at 1 - u, derived "
               "basis, symbolic vertices; segment i of the reversed curve is segment n - 3 - i of the original")
     if is_zero(residual):
-        return holds(method, "reversal: the reversed polygon traces each segment backwards, exactly")
+        return holds(method, "reversal: the reversed polygon traces each segment backwards, exactly",
+                     evidence={"residual": residual})
     return refuted(method, "reversal fails", witness={"residual": residual})
 
 

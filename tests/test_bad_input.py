@@ -798,7 +798,7 @@ def test_fit_api_rejects_bad_input_before_solving():
         (dict(weights=np.ones(3)), "weights has 3 values for 30 samples"),
         (dict(options=fit.FitOptions(mode="bogus")), "unknown mode 'bogus'"),
         (dict(options=fit.FitOptions(smooth=float("nan"))), "smooth must be finite"),
-        (dict(options=fit.FitOptions(alpha1_init=0.0)), "alpha1_init and alpha2_init must be > 0"),
+        (dict(options=fit.FitOptions(alpha1_init=0.0)), "alpha1_init and alpha2_init must be finite and > 0"),
         (dict(samples=p[:2], params=t[:2]), "underdetermined"),
         (dict(samples=np.zeros((30, 2)), params=None), "all samples coincide"),
     ]
@@ -809,9 +809,6 @@ def test_fit_api_rejects_bad_input_before_solving():
         assert isinstance(info.value, fit.FitError) and "\n" not in str(info.value), override
 
 
-@pytest.mark.xfail(strict=True, reason="betaverify/fit/core.py _finite: np.asarray(value, dtype=float64) casts "
-                   "complex samples to real with only a ComplexWarning, so the imaginary parts are silently dropped "
-                   "and the fit 'succeeds' on different data; should raise FitError('samples must be real')")
 def test_fit_rejects_complex_samples():
     fit = pytest.importorskip("betaverify.fit.core", reason="betaverify.fit.core is not written yet")
     t = np.linspace(0.0, 2.0, 30)
@@ -821,9 +818,6 @@ def test_fit_rejects_complex_samples():
         fit.fit_shape(VERTS, samples, t, weights=np.ones(3))
 
 
-@pytest.mark.xfail(strict=True, reason="betaverify/fit/core.py _validate checks alpha1_init > 0 but not finiteness: "
-                   "FitOptions(alpha1_init=inf) reaches the solver and fails with numpy.linalg.LinAlgError "
-                   "'SVD did not converge' (not a ValueError, so the CLI would report an internal error)")
 def test_fit_rejects_infinite_initial_alpha():
     fit = pytest.importorskip("betaverify.fit.core", reason="betaverify.fit.core is not written yet")
     t = np.linspace(0.0, 2.0, 30)
@@ -855,15 +849,8 @@ FIT_FILE_CASES = [
     pytest.param("s.npy", _npy_bytes(np.array([[0, np.inf], [1, 1.0]])), "not finite", id="npy inf"),
     pytest.param("s.npy", _npy_bytes(np.zeros((4, 2, 2))), "shape (N, d)", id="npy 3-d"),
     pytest.param("s.xyz", b"0,0\n", "unknown format .xyz", id="unknown suffix"),
-    pytest.param("s.json", b"[" * 100_000 + b"]" * 100_000, "", id="json nested 100000 deep",
-                 marks=pytest.mark.xfail(strict=True, raises=RecursionError, reason=(
-                     "betaverify/fit/io.py _read_json catches only UnicodeDecodeError/JSONDecodeError: "
-                     "json.loads raises RecursionError on deeply nested input, which escapes as a non-ValueError "
-                     "(the CLI would print 'internal error', exit 1)"))),
-    pytest.param("s.json", b"[[0, 1], [1, " + b"9" * 400 + b"]]", "", id="json integer too large for a float",
-                 marks=pytest.mark.xfail(strict=True, raises=OverflowError, reason=(
-                     "betaverify/fit/io.py _read_json check(): math.isfinite(x) on a JSON integer beyond the float "
-                     "range raises OverflowError ('int too large to convert to float') instead of FitError"))),
+    pytest.param("s.json", b"[" * 100_000 + b"]" * 100_000, "nested too deeply", id="json nested 100000 deep"),
+    pytest.param("s.json", b"[[0, 1], [1, " + b"9" * 400 + b"]]", "too large for a float", id="json integer too large for a float"),
 ]
 
 

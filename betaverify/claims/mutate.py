@@ -14,9 +14,13 @@ transcription (or the paper) could be wrong:
 
 Each mutant is run against the claims that use the mutated entry, in a
 temporary copy (the real files are never touched). It is *killed* when a
-verdict changes (or a check fails loudly). A survivor is either *equivalent*
-(the mutated formula has exactly the original value, proved by exact
-cancellation) or a weak check to fix. Mutants that no longer parse are
+verdict changes, when an erratum starts or stops correcting a part (the set of
+corrected parts is the verdict part by part), or when a check fails loudly.
+A mutant of a printed part that the claim already reports wrong, which it
+still reports wrong with a new witness, is *already-wrong*: no verdict can
+change there, and it is counted apart. A survivor is otherwise either
+*equivalent* (the mutated formula has exactly the original value, proved by
+exact cancellation) or a weak check to fix. Mutants that no longer parse are
 *invalid* and not counted: the loader's own error catches them.
 """
 
@@ -222,16 +226,28 @@ def run_mutants(
                 if not users:
                     results.append(MutantResult(mutant, "survived", "no claim uses this entry", ()))
                     continue
-                changed = []
+                changed, still_wrong = [], []
                 for c in users:
                     r = run_one(c, context)
+                    before = baseline[c.id].outcome
                     if r.outcome is None:
                         changed.append(f"{c.id}: check failed ({r.error})")
-                    elif baseline[c.id].outcome is None or r.verdict != baseline[c.id].verdict:
+                    elif before is None or r.verdict != baseline[c.id].verdict:
                         changed.append(f"{c.id}: {baseline[c.id].verdict} -> {r.verdict}")
+                    elif _wrong_parts(r.outcome) != _wrong_parts(before):
+                        changed.append(
+                            f"{c.id}: {r.verdict}, wrong parts {sorted(_wrong_parts(before))} -> {sorted(_wrong_parts(r.outcome))}"
+                        )
+                    elif r.outcome.verdict.value in ("erratum", "refuted") and r.outcome.digest != before.digest:
+                        still_wrong.append(c.id)
                 ids = tuple(c.id for c in users)
                 if changed:
                     results.append(MutantResult(mutant, "killed", "; ".join(changed), ids))
+                    continue
+                if still_wrong:
+                    results.append(MutantResult(
+                        mutant, "already-wrong",
+                        f"{', '.join(still_wrong)} already reported this printed part wrong and still does (new witness)", ids))
                     continue
                 before = _value_of(load_paper(papers_dir, mutant.paper), mutant.entry, mutant.location)
                 after = _value_of(transcription, mutant.entry, mutant.location)
@@ -246,6 +262,15 @@ def run_mutants(
 
 def _order(m: Mutant) -> tuple:
     return (m.paper, m.file, m.entry, m.location, m.operator, m.mutated)
+
+
+def _wrong_parts(outcome) -> frozenset[str]:
+    """The parts an erratum corrects (or a refutation witnesses): the fine-grained verdict."""
+    if outcome.verdict.value == "erratum":
+        return frozenset(label for label, _ in outcome.correction)
+    if outcome.verdict.value == "refuted":
+        return frozenset(label for label, _ in outcome.witness)
+    return frozenset()
 
 
 def sample(mutants: Sequence[Mutant], n: int, seed: int = 1983) -> list[Mutant]:

@@ -1,0 +1,73 @@
+"""Report figure: a continuously-shaped Beta-spline fitted to a real glyph outline.
+
+The outer contour of the letter "S" of DejaVu Sans (shipped with matplotlib) is
+taken from ``matplotlib.textpath.TextPath`` (its quadratic Béziers flattened to a
+polyline), resampled at equal arc length, with chord-length parameters. The control
+vertices are the linear least-squares fit of a uniform cubic B-spline
+(``beta1 = 1, beta2 = 0``, the basis weights taken from
+:class:`betaverify.numeric.UniformBetaSpline`), and
+:func:`betaverify.fit.fit_shape` then fits the per-joint alphas on those
+vertices: bias and tension move each span towards or away from its polygon. (Fitting the
+vertices and the parameters as well is supported but slow to settle on this
+shape, see the fitting notes in the report.) Deterministic: no randomness, fixed
+font and sizes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.font_manager import FontProperties
+from matplotlib.textpath import TextPath
+
+from betaverify.fit import FitOptions, chord_length_parameters, draw_fit, fit_shape
+from betaverify.numeric import UniformBetaSpline
+from betaverify.report.figures import figure
+
+GLYPH, SAMPLES, VERTICES = "S", 240, 22
+
+
+def glyph_outline(char: str = GLYPH, count: int = SAMPLES) -> np.ndarray:
+    """``count`` points at equal arc length along the longest contour of ``char``."""
+    path = TextPath((0, 0), char, size=10.0, prop=FontProperties(family="DejaVu Sans"))
+    contour = max(path.to_polygons(closed_only=False), key=len)
+    steps = np.linalg.norm(np.diff(contour, axis=0), axis=1)
+    s = np.concatenate([[0.0], np.cumsum(steps)])
+    target = np.linspace(0.0, s[-1], count)
+    return np.stack([np.interp(target, s, contour[:, k]) for k in range(2)], axis=1)
+
+
+def bspline_vertices(samples: np.ndarray, params: np.ndarray, count: int) -> np.ndarray:
+    """Vertices of the least-squares uniform cubic B-spline through ``samples`` at ``params``."""
+    probe = UniformBetaSpline(np.zeros((count, 2)), 1.0, 0.0)
+    segment, u = (np.asarray(x) for x in probe.locate(params))
+    weights = np.asarray(probe.basis(segment, u))  # (N, 4): weights of V_s .. V_{s+3}
+    design = np.zeros((len(params), count))
+    for r in range(4):
+        design[np.arange(len(params)), segment + r] = weights[:, r]
+    return np.linalg.lstsq(design, samples, rcond=None)[0]
+
+
+def fit_glyph():
+    samples = glyph_outline()
+    params = chord_length_parameters(samples, VERTICES - 3)
+    vertices = bspline_vertices(samples, params, VERTICES)
+    options = FitOptions(smooth=1e-3, rtol=1e-9, atol=1e-9, max_steps=100)
+    return fit_shape(vertices, samples, params, options=options), samples
+
+
+@figure(
+    "fit-glyph-outline",
+    paper="BB83",
+    section="5.2",
+    caption=(
+        "Paper: §5.2 varies the shape parameters locally, joint by joint. Here: the alphas (and the control "
+        "vertices) of a continuously-shaped Beta-spline are fitted with optimistix Levenberg-Marquardt to "
+        f"{SAMPLES} points of the outline of the glyph '{GLYPH}' (DejaVu Sans, matplotlib.textpath), chord-length "
+        "parameters, vertices from a least-squares cubic B-spline (beta1 = 1, beta2 = 0), then the alphas fitted; left: samples, fitted curve and control polygon; right: the fitted alpha1, alpha2 per joint."
+    ),
+)
+def glyph_fit_figure():
+    result, samples = fit_glyph()
+    state = "converged" if result.converged else result.status
+    title = f"glyph '{GLYPH}': RMS {result.rms:.2g}, max {result.max_residual:.2g} (font units), {state}"
+    return draw_fit(result, samples, title=title)

@@ -1,0 +1,177 @@
+"""betaverify.fit: recovery from noise-free data, noise level, far starts, the banded
+solver and the hand-assembled Jacobian against their dense/autodiff twins, and
+underdetermined / bad input detection.
+
+Problems share shapes (n = 8 vertices, 120 samples) so each solver compiles once.
+"""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+import lineax as lx
+import numpy as np
+import pytest
+
+from betaverify.fit import BandedCholesky, FitError, FitOptions, fit_shape
+from betaverify.fit import core as fit_core
+from betaverify.numeric import ContinuousBetaSpline, UniformBetaSpline
+
+N_VERTICES, N_SAMPLES = 8, 120
+
+
+def synthetic(seed: int, *, uniform: bool = False, beta2: bool = False):
+    rng = np.random.default_rng(seed)
+    n = N_VERTICES
+    v = np.cumsum(rng.normal(size=(n, 2)), axis=0) + np.stack([2.0 * np.arange(n), np.zeros(n)], axis=1)
+    a1 = np.exp(rng.uniform(-0.5, 0.5, n - 2))
+    a2 = rng.uniform(0.0, 3.0, n - 2)
+    if beta2:
+        a1 = np.ones(n - 2)
+    t = np.sort(rng.uniform(0.0, n - 3, N_SAMPLES))
+    if uniform:
+        a1, a2 = np.full(n - 2, a1[0]), np.full(n - 2, a2[0])
+        curve = UniformBetaSpline(v, a1[0], a2[0])
+    else:
+        curve = ContinuousBetaSpline(v, a1, a2)
+    return v, np.asarray(curve(t)), t, a1, a2
+
+
+def test_noise_free_continuous_known_t_recovers_alphas_to_1e8():
+    v, p, t, a1, a2 = synthetic(0)
+    r = fit_shape(v, p, t)
+    assert r.converged, r.status
+    np.testing.assert_allclose(r.alpha1, a1, atol=1e-8)
+    np.testing.assert_allclose(r.alpha2, a2, atol=1e-8)
+    assert r.rms < 1e-10 and r.max_residual < 1e-9
+    assert r.standard_errors is not None and r.standard_errors["alpha1"].shape == (N_VERTICES - 2,)
+
+
+def test_noise_free_continuous_unknown_t_recovers_alphas_and_params_to_1e8():
+    # True t uniform at random in [0, n - 3]; chord length alone is off by ~ a segment.
+    for seed in (1, 2):
+        v, p, t, a1, a2 = synthetic(seed)
+        r = fit_shape(v, p)
+        assert r.converged, r.status
+        np.testing.assert_allclose(r.alpha1, a1, atol=1e-8)
+        np.testing.assert_allclose(r.alpha2, a2, atol=1e-8)
+        np.testing.assert_allclose(r.params, t, atol=1e-8)
+        assert r.rms < 1e-10
+
+
+def test_noise_free_beta2_and_uniform_known_t():
+    v, p, t, a1, a2 = synthetic(3, beta2=True)
+    r = fit_shape(v, p, t, options=FitOptions(mode="beta2"))
+    assert r.converged and np.allclose(r.alpha2, a2, atol=1e-8) and np.all(r.alpha1 == 1.0)
+    v, p, t, a1, a2 = synthetic(4, uniform=True)
+    r = fit_shape(v, p, t, options=FitOptions(mode="uniform"))
+    assert r.converged and np.allclose(r.alpha1, a1, atol=1e-8) and np.allclose(r.alpha2, a2, atol=1e-8)
+
+
+def test_gaussian_noise_gives_rms_near_sigma_and_honest_standard_errors():
+    v, p, t, a1, a2 = synthetic(5)
+    sigma = 1e-3
+    noisy = p + np.random.default_rng(50).normal(scale=sigma, size=p.shape)
+    r = fit_shape(v, noisy, t)
+    assert r.converged
+    # |noise| in 2-D has mean square 2 sigma^2, less the p / m fraction absorbed by the fit.
+    expected = sigma * np.sqrt(2 * (1 - 2 * (N_VERTICES - 2) / p.size))
+    assert 0.8 < r.rms / expected < 1.2
+    z = np.abs(r.alpha1 - a1) / r.standard_errors["alpha1"]
+    assert np.median(z) < 2.0 and z.max() < 5.0
+
+
+def test_start_far_from_truth_converges_or_says_it_did_not():
+    v, p, t, a1, a2 = synthetic(0)
+    r = fit_shape(v, p, t, options=FitOptions(alpha1_init=6.0, alpha2_init=25.0))
+    if r.converged:
+        np.testing.assert_allclose(r.alpha1, a1, atol=1e-6)
+    else:
+        assert r.status != "successful"
+    starved = fit_shape(v, p, t, options=FitOptions(alpha1_init=6.0, alpha2_init=25.0, max_steps=2))
+    assert not starved.converged and "max steps" in starved.status
+
+
+def test_fit_vertices_recovers_perturbed_vertices():
+    v, p, t, a1, a2 = synthetic(6)
+    start = v + np.random.default_rng(60).normal(scale=0.05, size=v.shape)
+    r = fit_shape(start, p, t, options=FitOptions(fit_vertices=True, smooth=0.0))
+    assert r.converged
+    assert r.rms < 1e-8
+    np.testing.assert_allclose(r.vertices, v, atol=1e-6)
+
+
+def test_sparse_jacobian_matches_autodiff_through_the_numeric_curve():
+    rng = np.random.default_rng(7)
+    n, count = 7, 30
+    v = rng.normal(size=(n, 2))
+    for mode, fit_v, num_t in [("continuous", False, 0), ("continuous", True, count), ("beta2", True, 0), ("uniform", True, count)]:
+        problem = fit_core._Problem(mode, fit_v, n, 2, num_t=num_t)
+        with jax.enable_x64(True):
+            t = np.sort(rng.uniform(0, n - 3, count))
+            y = jnp.asarray(np.concatenate([rng.normal(size=problem.num_shape) * 0.3, t if num_t else []]))
+            seg, u = fit_core._locate(t, n - 3)
+            args = (jnp.asarray(v), jnp.zeros((count, 2)), jnp.asarray(seg), jnp.asarray(u), jnp.ones(count),
+                    jnp.asarray(0.0), jnp.asarray(1.0), jnp.asarray(t))
+            ours = jax.jacfwd(lambda z: problem.residuals(z, args)[: 2 * count])(y)
+
+            def reference(z):
+                curve = problem.curve(z, jnp.asarray(v))
+                return curve(z[problem.num_shape :] if num_t else jnp.asarray(t), check=False).reshape(-1)
+
+            np.testing.assert_allclose(np.asarray(ours), np.asarray(jax.jacfwd(reference)(y)), atol=1e-12)
+            np.testing.assert_allclose(np.asarray(problem.residuals(y, args)[: 2 * count]), np.asarray(reference(y)), atol=1e-13)
+
+
+@pytest.mark.parametrize("size,bandwidth,tail", [(10, 3, 0), (11, 1, 0), (23, 5, 7)])
+def test_banded_cholesky_matches_dense_solve(size, bandwidth, tail):
+    rng = np.random.default_rng(size)
+    n = size + tail
+    jac = np.zeros((3 * n, n))
+    for i in range(3 * size):  # rows touching a window of <= bandwidth + 1 banded columns
+        lo = min(i // 3, size - 1 - bandwidth) if size > bandwidth else 0
+        jac[i, lo : lo + bandwidth + 1] = rng.normal(size=min(bandwidth + 1, size - lo))
+    for k in range(tail):  # a tail column meets one window and itself only
+        lo = rng.integers(0, size - bandwidth)
+        rows = slice(3 * (size + k), 3 * (size + k) + 3)
+        jac[rows, lo : lo + bandwidth + 1] = rng.normal(size=(3, bandwidth + 1))
+        jac[rows, size + k] = rng.normal(size=3)
+    normal = jac.T @ jac + 0.1 * np.eye(n)
+    rhs = rng.normal(size=n)
+    with jax.enable_x64(True):
+        op = lx.TaggedLinearOperator(lx.MatrixLinearOperator(jnp.asarray(normal)), lx.positive_semidefinite_tag)
+        x = lx.linear_solve(op, jnp.asarray(rhs), BandedCholesky(size, bandwidth, tail)).value
+    np.testing.assert_allclose(np.asarray(x), np.linalg.solve(normal, rhs), atol=1e-10)
+
+
+def test_underdetermined_problems_are_reported_before_solving():
+    v, p, t, *_ = synthetic(0)
+    with pytest.raises(FitError, match="underdetermined: 4 residuals"):
+        fit_shape(v, p[:2], t[:2])
+    # No samples on segments 2 and 3: joint 3 touches only those.
+    keep = (t < 2) | (t >= 4)
+    with pytest.raises(FitError, match="joint 3 touches segments \\[2, 3\\]"):
+        fit_shape(v, p[keep], t[keep])
+    with pytest.raises(FitError, match="vertex"):
+        keep = t >= 1.0
+        fit_shape(v, p[keep], t[keep], options=FitOptions(fit_vertices=True, smooth=1.0))
+
+
+@pytest.mark.parametrize(
+    "kwargs,message",
+    [
+        ({"samples": np.full((5, 2), np.nan)}, "finite"),
+        ({"samples": np.zeros((5, 3))}, "dimension 3"),
+        ({"vertices": np.zeros((3, 2))}, "at least 4 control vertices"),
+        ({"params": np.full(120, 9.0)}, "must lie in \\[0, 5\\]"),
+        ({"params": np.zeros(7)}, "7 values for 120 samples"),
+        ({"options": FitOptions(smooth=-1.0)}, "smooth"),
+        ({"options": FitOptions(solver="newton")}, "unknown solver"),
+        ({"weights": np.zeros(120)}, "weights must be > 0"),
+    ],
+)
+def test_bad_input_is_rejected_with_a_precise_message(kwargs, message):
+    v, p, t, *_ = synthetic(0)
+    call = {"vertices": v, "samples": p, "params": t} | kwargs
+    with pytest.raises(FitError, match=message):
+        fit_shape(call.pop("vertices"), call.pop("samples"), call.pop("params"), **call)

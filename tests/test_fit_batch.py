@@ -1,0 +1,55 @@
+"""betaverify.fit.fit_batch: many same-shaped curves in one vmapped solve, sharded over
+4 forced CPU devices (in a subprocess, since the device count is fixed at JAX start-up)."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from betaverify.fit import FitError, fit_batch
+
+ROOT = Path(__file__).resolve().parents[1]
+
+SCRIPT = r"""
+import json, numpy as np, jax
+from betaverify.fit import fit_batch
+from betaverify.numeric import ContinuousBetaSpline
+rng = np.random.default_rng(0)
+B, n, N = 6, 7, 50
+vs, ps, ts, a1s, a2s = [], [], [], [], []
+for i in range(B):
+    v = np.cumsum(rng.normal(size=(n, 2)), axis=0) + np.stack([2.0 * np.arange(n), np.zeros(n)], 1)
+    a1 = np.exp(rng.uniform(-0.5, 0.5, n - 2)); a2 = rng.uniform(0, 3, n - 2)
+    t = np.sort(rng.uniform(0, n - 3, N))
+    vs.append(v); ps.append(np.asarray(ContinuousBetaSpline(v, a1, a2)(t))); ts.append(t); a1s.append(a1); a2s.append(a2)
+r = fit_batch(np.stack(vs), np.stack(ps), np.stack(ts))
+print(json.dumps({"devices": r.devices, "jax_devices": len(jax.devices()),
+                  "err1": float(np.abs(r.alpha1 - np.stack(a1s)).max()), "err2": float(np.abs(r.alpha2 - np.stack(a2s)).max()),
+                  "converged": r.converged.tolist(), "rms": r.rms.tolist()}))
+"""
+
+
+def test_batch_is_sharded_over_four_cpu_devices_and_recovers_every_curve():
+    env = dict(os.environ, XLA_FLAGS="--xla_force_host_platform_device_count=4", JAX_PLATFORMS="cpu")
+    out = subprocess.run([sys.executable, "-c", SCRIPT], capture_output=True, text=True, cwd=ROOT, env=env, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    data = json.loads(out.stdout.strip().splitlines()[-1])
+    assert data["jax_devices"] == 4 and data["devices"] == 4  # 6 problems padded to 8 over 4 devices
+    assert all(data["converged"]) and len(data["converged"]) == 6
+    assert data["err1"] < 1e-8 and data["err2"] < 1e-8 and max(data["rms"]) < 1e-10
+
+
+def test_batch_input_errors_name_the_problem():
+    v = np.zeros((2, 6, 2))
+    with pytest.raises(FitError, match="fit_batch needs"):
+        fit_batch(v, np.zeros((2, 10)), np.zeros((2, 10)))
+    p = np.zeros((2, 10, 2))
+    p[1, 3, 0] = np.nan
+    with pytest.raises(FitError, match="batch problem 1: samples must be finite"):
+        fit_batch(v + np.arange(6)[None, :, None], p, np.tile(np.linspace(0, 3, 10), (2, 1)))
