@@ -191,7 +191,7 @@ def cmd_report(args) -> int:
 def cmd_mutate(args) -> int:
     from .claims.mutate import generate_mutants, run_mutants, run_mutants_parallel, sample, sample_per_entry
     from .report import write_reports
-    from .report.mutation import render_mutation_report
+    from .report.mutation import explanation_for, load_explanations, render_mutation_report
 
     root, context, _ = _project(args)
     claims = _claims(root, args.only)
@@ -224,15 +224,7 @@ def cmd_mutate(args) -> int:
     print(", ".join(f"{n} {s}" for s, n in counts.items()) + f" of {len(results)} mutants")
     for r in survivors:
         print(f"  survived: {r.mutant.label} ({r.detail})")
-    explanations = []
-    notes = root / "experiments" / "mutation_survivors.toml"
-    if notes.is_file():
-        import tomllib
-
-        try:
-            explanations = tomllib.loads(notes.read_text(encoding="utf-8")).get("survivor", [])
-        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-            raise UsageError(f"{notes}: malformed ({exc})") from None
+    explanations = load_explanations(root)
     if args.out:
         command = "betaverify mutate" + (f" --sample {args.sample} --seed {args.seed}" if args.sample else "")
         command += f" --per-entry {args.per_entry} --seed {args.seed}" if args.per_entry else ""
@@ -241,9 +233,7 @@ def cmd_mutate(args) -> int:
             write_reports(out.parent, {out.name: render_mutation_report(results, command, explanations)})
         except OSError as exc:
             raise UsageError(f"cannot write {out}: {exc.strerror or exc}") from None
-    from .report.mutation import _explanation
-
-    unexplained = [r for r in survivors if not _explanation(r, explanations)]
+    unexplained = [r for r in survivors if not explanation_for(r, explanations)]
     return 1 if unexplained else 0
 
 

@@ -16,7 +16,6 @@ from betaverify.symbolic import (
 )
 
 u, beta1, beta2 = sympy.symbols("u beta1 beta2")
-DELTA_DERIVED_FROM = "the common denominator of the derived segments"
 
 
 def printed_segments(entry):

@@ -29,7 +29,7 @@ from sympy.polys.matrices import DomainMatrix
 from betaverify.claims import claim, erratum, holds, refuted
 from betaverify.claims.expr import parse_expr
 from betaverify.symbolic import SEGMENT_NAMES, SEGMENTS, JointRule, basis_system, find_witness, format_point
-from betaverify.symbolic.constraints import LEFT_TO_RIGHT
+from betaverify.symbolic.equations import NORMALISATION, end_values, joint_equations, linear_form, multiple_of
 
 u = sympy.Symbol("u")
 JOINTS = (-2, -1, 0, 1, 2)
@@ -71,46 +71,9 @@ def derived_segments() -> dict[int, sympy.Expr]:
     return {r: ku.to_sympy(b) for r, b in segments.items()}
 
 
-def bsym(r: int, k: int, x: int) -> sympy.Symbol:
-    return sympy.Symbol(f"b[{r},{k},{x}]")
-
-
-B_SYMBOLS = [bsym(r, k, x) for r in SEGMENTS for k in range(3) for x in (0, 1)]
-
-
 def generated_equations() -> list[tuple[str, sympy.Expr]]:
-    """The 15 joint equations in the ``b[r,k,x]`` symbols from the five rules,
-    labelled p/d/s (order 0/1/2) and joint 1..5 from the left."""
-    pieces = [None, *LEFT_TO_RIGHT, None]
-    zero = (sympy.Integer(0),) * 3
-    out = []
-    for joint, rule in enumerate(naive_rules()):
-        left, right = pieces[joint], pieces[joint + 1]
-        left_d = zero if left is None else tuple(bsym(left, k, 1) for k in range(3))
-        right_d = zero if right is None else tuple(bsym(right, k, 0) for k in range(3))
-        wanted = rule.right_from_left(left_d)
-        for k, letter in enumerate("pds"):
-            out.append((f"{letter}{joint + 1}", sympy.expand(right_d[k] - wanted[k])))
-    return out
-
-
-def _linear_form(expr):
-    poly = sympy.Poly(sympy.expand(expr), *B_SYMBOLS)
-    if poly.total_degree() > 1:
-        raise ValueError(f"not linear in the b symbols: {expr}")
-    return [poly.coeff_monomial(s) for s in B_SYMBOLS] + [poly.coeff_monomial(1)]
-
-
-def _factor_between(printed, generated):
-    """``lam != 0`` with ``printed = lam * generated`` as linear forms, or None."""
-    p, g = _linear_form(printed), _linear_form(generated)
-    pivot = next((k for k, c in enumerate(g) if c != 0), None)
-    if pivot is None:
-        return None
-    lam = sympy.cancel(p[pivot] / g[pivot])
-    if lam == 0 or any(sympy.expand(sympy.cancel(a - lam * b)) != 0 for a, b in zip(p, g)):
-        return None
-    return lam
+    """The 15 joint equations in the ``b[r,k,x]`` symbols from the five naive rules."""
+    return joint_equations(naive_rules())
 
 
 @claim("BB83:E34", section="6", label="E34", uses=["E34"],
@@ -122,7 +85,7 @@ def e34(ctx):
     matched, unmatched = {}, []
     free = dict(generated)
     for name in sorted(printed):
-        hit = next(((g, lam) for g, eq in free.items() if (lam := _factor_between(printed[name], eq)) is not None), None)
+        hit = next(((g, lam) for g, eq in free.items() if (lam := multiple_of(printed[name], eq)) is not None), None)
         if hit is None:
             unmatched.append(name)
         else:
@@ -163,15 +126,15 @@ def e34(ctx):
        title="the kept normalisation E36 is the generated normalisation modulo the joint equations")
 def e36(ctx):
     printed = ctx.entry("E36").equation("norm")
-    generated = sum(bsym(r, 0, 0) for r in SEGMENTS) - 1
-    rows = [_linear_form(e) for _, e in generated_equations()]
+    generated = NORMALISATION
+    rows = [linear_form(e) for _, e in generated_equations()]
     domain = sympy.QQ.frac_field(*A1.values(), *A2.values())
 
     def rank(extra):
         return DomainMatrix.from_Matrix(sympy.Matrix(rows + extra)).convert_to(domain).rank()
 
     base = rank([])
-    if rank([_linear_form(printed - generated)]) == base:
+    if rank([linear_form(printed - generated)]) == base:
         return holds(
             "rank test over QQ(alphas): printed minus generated normalisation lies in the span of the 15 joint rows",
             "E36 equals b_1(0) + b_0(0) + b_-1(0) + b_-2(0) = 1 given the joint equations (b_1(0) = 0)",
@@ -180,7 +143,7 @@ def e36(ctx):
             evidence={"rank": f"{base} with and without the printed minus generated row"},
         )
     # The b-values of the generated solution violate the printed normalisation.
-    values = {bsym(r, k, x): sympy.diff(b, u, k).subs(u, x) for r, b in derived_segments().items() for k in range(3) for x in (0, 1)}
+    values = end_values(derived_segments())
     residual = sympy.cancel(printed.subs(values))
     point = find_witness(residual, sympy.Integer(0), ctx.domains())
     return erratum(

@@ -25,75 +25,23 @@ from betaverify.symbolic import (
     is_zero,
     uniform_bspline_basis,
 )
-from betaverify.symbolic.constraints import LEFT_TO_RIGHT, SEGMENTS
+from betaverify.symbolic.equations import (
+    LEFT_TO_RIGHT,
+    NORMALISATION,
+    SEGMENTS,
+    bsym,
+    end_values,
+    joint_equations,
+    linear_form,
+    multiple_of,
+)
 
 u, beta1, beta2 = sympy.symbols("u beta1 beta2")
 
 
-def bsym(r: int, k: int, x: int) -> sympy.Symbol:
-    """The transcription symbol for ``b_r^{(k)}(x)``."""
-    return sympy.Symbol(f"b[{r},{k},{x}]")
-
-
-B_SYMBOLS = [bsym(r, k, x) for r in SEGMENTS for k in range(3) for x in (0, 1)]
-
-
-def rule_equations(rule: JointRule) -> list[tuple[str, sympy.Expr]]:
-    """The 15 joint equations in the ``b`` symbols, from ``rule`` at the five
-    joints of the pieces ``0, b_1, b_0, b_-1, b_-2, 0`` (left to right), labelled
-    ``p``/``d``/``s`` (order 0/1/2) and the joint number 1..5."""
-    zero = (sympy.Integer(0),) * 3
-    pieces = [None, *LEFT_TO_RIGHT, None]
-    out = []
-    for joint in range(5):
-        left, right = pieces[joint], pieces[joint + 1]
-        left_d = zero if left is None else tuple(bsym(left, k, 1) for k in range(3))
-        right_d = zero if right is None else tuple(bsym(right, k, 0) for k in range(3))
-        wanted = rule.right_from_left(left_d)
-        for k, letter in enumerate("pds"):
-            out.append((f"{letter}{joint + 1}", sympy.expand(right_d[k] - wanted[k])))
-    return out
-
-
-NORMALISATION = sum(bsym(r, 0, 0) for r in SEGMENTS) - 1
-
-
-def linear_form(expr: sympy.Expr) -> list[sympy.Expr]:
-    """Coefficients of ``expr`` in the ``b`` symbols, then its constant term."""
-    expr = sympy.expand(expr)
-    poly = sympy.Poly(expr, *B_SYMBOLS)
-    if poly.total_degree() > 1:
-        raise ValueError(f"not a linear equation in the b symbols: {expr}")
-    coeffs = [poly.coeff_monomial(s) for s in B_SYMBOLS]
-    return [*coeffs, poly.coeff_monomial(1)]
-
-
-def multiple_of(printed: sympy.Expr, generated: sympy.Expr) -> sympy.Expr | None:
-    """The factor ``lam`` with ``printed = lam * generated`` (``lam != 0``), or None."""
-    p, g = linear_form(printed), linear_form(generated)
-    pivot = next((k for k, c in enumerate(g) if c != 0), None)
-    if pivot is None:
-        return None
-    lam = sympy.cancel(p[pivot] / g[pivot])
-    if lam == 0 or not all(is_zero(a - lam * b) for a, b in zip(p, g)):
-        return None
-    return lam
-
-
 def generic_cubic_values(system) -> dict[sympy.Symbol, sympy.Expr]:
     """``b[r,k,x]`` as the derivative values of the generic cubics of ``system``."""
-    out = {}
-    for r in SEGMENTS:
-        seg = sum(system.unknowns[(r, g)] * u**g for g in range(4))
-        for k in range(3):
-            for x in (0, 1):
-                out[bsym(r, k, x)] = sympy.diff(seg, u, k).subs(u, x)
-    return out
-
-
-def basis_values(segments) -> dict[sympy.Symbol, sympy.Expr]:
-    """``b[r,k,x]`` evaluated on solved basis segments."""
-    return {bsym(r, k, x): sympy.diff(segments[r], u, k).subs(u, x) for r in SEGMENTS for k in range(3) for x in (0, 1)}
+    return end_values({r: sum(system.unknowns[(r, g)] * u**g for g in range(4)) for r in SEGMENTS})
 
 
 def _rank(rows: list[list[sympy.Expr]], params) -> int:
@@ -109,7 +57,7 @@ def compare_system(ctx, key: str, rule: JointRule, segments, norm_name: str = "n
     """Decide a printed 15+1 system against the one generated from ``rule``."""
     entry = ctx.entry(key)
     params = sorted(({rule.beta1, rule.beta2} - {sympy.Integer(0), sympy.Integer(1)}) & {beta1, beta2}, key=str)
-    generated = rule_equations(rule)
+    generated = joint_equations([rule] * 5)
     # The b-symbol equations must be the generated system itself once b[r,k,x] is read
     # as a derivative value of a generic cubic.
     system = basis_system([rule] * 5)
@@ -143,7 +91,7 @@ def compare_system(ctx, key: str, rule: JointRule, segments, norm_name: str = "n
     if "norm_chain" in entry.equations:
         chain_ok = _rank(joint_rows + [linear_form(entry.equation("norm_chain"))], params) == _rank(joint_rows, params)
 
-    values = basis_values(segments)
+    values = end_values(segments)
     printed_all = {**printed_joint, norm_name: printed_norm}
     if "norm_chain" in entry.equations:
         printed_all["norm_chain"] = entry.equation("norm_chain")
@@ -231,7 +179,7 @@ def e6_normalisation(ctx):
     entry = ctx.entry("E6-normalisation")
     first, simplified = entry.equation("first"), entry.equation("simplified")
     reduced = first.subs(bsym(1, 0, 0), 0)
-    rules = [e for _, e in rule_equations(JointRule())]
+    rules = [e for _, e in joint_equations([JointRule()] * 5)]
     consistent = is_zero(reduced - simplified) or is_zero(reduced + simplified)
     if consistent:
         return holds("substituted b_1(0) = 0 into the first form and compared as linear forms",
@@ -249,7 +197,7 @@ def e6_normalisation(ctx):
         outcomes[name] = segs
     first_zero = all(sympy.expand(b) == 0 for b in outcomes["first"].values())
     total = sum(outcomes["simplified"][r].subs(u, 0) for r in SEGMENTS)
-    first_at = sympy.expand(first.subs(basis_values(outcomes["simplified"])))
+    first_at = sympy.expand(first.subs(end_values(outcomes["simplified"])))
     return erratum(
         "the rules of E6 solved exactly with each printed normalisation in turn",
         "the first printed normalisation (= 0) contradicts its own simplification (= 1): with it E6 is homogeneous and B = 0",
@@ -388,7 +336,6 @@ def peak(ctx):
         weights[r] = next((s for s in range(-2, 2) if coeff == sympy.Symbol(f"seg[{s}]")), None)
     # B_0 on [u_{m-1}, u_m] is the segment weighting V_m-relative offset -m in Q_m.
     pieces = {m: weights.get(-m) for m in range(-1, 3)}  # interval [u_{m-1}, u_m]
-    t = sympy.Symbol("t")
     best, best_val, monotone = None, None, []
     for m, r in pieces.items():
         if r is None:

@@ -20,7 +20,6 @@ from betaverify.symbolic import (
     JointRule,
     basis_system,
     beta2_basis,
-    compare_forms,
     find_witness,
     format_point,
     is_zero,

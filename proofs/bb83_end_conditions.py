@@ -24,7 +24,6 @@ from betaverify.claims import claim, erratum, holds, refuted
 from betaverify.symbolic import beta_spline_basis, compare_forms, find_witness, format_point, is_zero
 from betaverify.symbolic.constraints import SEGMENTS
 from betaverify.symbolic.continuous import quintic_hermite
-from betaverify.symbolic.identity import display_form
 
 u, beta1, beta2 = sympy.symbols("u beta1 beta2")
 alpha1, alpha2 = sympy.symbols("alpha1 alpha2")

@@ -20,7 +20,7 @@ import sympy
 
 from betaverify.claims import claim, erratum, holds, refuted
 from betaverify.symbolic import SEGMENT_NAMES, beta_spline_basis, compare_forms, is_zero
-from betaverify.symbolic.constraints import LEFT_TO_RIGHT, SEGMENTS
+from betaverify.symbolic.equations import LEFT_TO_RIGHT, SEGMENTS
 
 u, beta1, beta2 = sympy.symbols("u beta1 beta2")
 

@@ -35,7 +35,6 @@ import sympy
 from betaverify.claims import claim, holds, refuted
 from betaverify.symbolic import beta_spline_basis, format_point
 from betaverify.symbolic.geometry import (
-    Interpolant,
     Rule,
     cross,
     dot,

@@ -44,7 +44,7 @@ import mpmath
 import sympy
 
 from betaverify.claims import claim, erratum, holds, refuted, undecided
-from betaverify.symbolic import compare_forms, format_point
+from betaverify.symbolic import compare_forms
 from betaverify.symbolic.continuous import hermite_interpolant
 from betaverify.symbolic.geometry import (
     cross,

@@ -216,7 +216,6 @@ def check_boundary(printed_beta, i: int, j: int, direction: str, orders: tuple[i
         _, delta = basis_fraction()
         zero = sympy.Poly(0, beta1, beta2, u if direction == "v" else v)
         ring = zero.gens
-        d0 = sympy.Poly(delta**2, *ring)
         b1, b2 = sympy.Poly(beta1, *ring), sympy.Poly(beta2, *ring)
         vertices = {}
         for (pi, pj, at), side in (((li, lj, lat), 0), ((hi_, hj, hat), 1)):

@@ -16,7 +16,7 @@ import sympy
 
 from betaverify.claims import claim, erratum, holds
 from betaverify.symbolic import JointRule, beta_spline_basis, is_zero
-from betaverify.symbolic.constraints import LEFT_TO_RIGHT, SEGMENTS
+from betaverify.symbolic.equations import LEFT_TO_RIGHT, SEGMENTS
 
 u, v, beta1, beta2 = sympy.symbols("u v beta1 beta2")
 

@@ -325,7 +325,6 @@ def upper_bound(family, h, cells=64):
     the pieces reading both; each is enclosed over the local box with outward-rounded interval
     arithmetic on a grid of sub-boxes (:func:`_local_hulls`).
     """
-    slots = _slots(family)
     grads = _global_gradient(family)
     hull = _local_hulls(family, h)
     edges_u = np.linspace(0.0, 1.0, cells + 1)  # binary fractions: exact

@@ -1,7 +1,6 @@
 """The command line end to end: exit codes and one-line errors."""
 
 import json
-import shutil
 
 import pytest
 

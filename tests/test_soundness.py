@@ -24,16 +24,15 @@ def test_order_and_parallelism_do_not_change_the_lock():
 
 
 def test_a_fixed_sample_of_mutants_is_killed_or_explained():
-    import tomllib
+    from betaverify.report.mutation import explanation_for, load_explanations
 
-    from betaverify.report.mutation import _explanation
-
-    explanations = tomllib.loads((ROOT / "experiments" / "mutation_survivors.toml").read_text())["survivor"]
+    explanations = load_explanations(ROOT)
+    assert explanations, "experiments/mutation_survivors.toml has no entries"
     mutants = sample(generate_mutants(ROOT / "papers"), 40)
     assert len(mutants) == 40
     results = run_mutants(mutants, CLAIMS, ROOT / "papers")
     survivors = [f"{r.mutant.label}: {r.detail}" for r in results
-                 if r.status == "survived" and not _explanation(r, explanations)]
+                 if r.status == "survived" and not explanation_for(r, explanations)]
     assert not survivors, "\n".join(survivors)
     assert sum(r.status == "killed" for r in results) >= 25
 

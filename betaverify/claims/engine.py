@@ -180,9 +180,7 @@ def tty_progress(stream=sys.stderr) -> Callable[[int, int, Claim], None] | None:
         return None
 
     def show(k: int, n: int, item: Claim) -> None:
-        stream.write(f"\r\x1b[K[{k + 1}/{n}] {item.id}")
-        if k + 1 == n:
-            stream.write("\r\x1b[K")
+        stream.write(f"\r\x1b[K[{k + 1}/{n}] {item.id}")  # the caller clears the line when done
         stream.flush()
 
     return show

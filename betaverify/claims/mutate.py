@@ -153,7 +153,6 @@ def _strings(entry: dict) -> Iterator[tuple[str, str, bool]]:
     for name, spec in (entry.get("procedures") or {}).items():
         for k, statement in enumerate((spec or {}).get("body", []) if isinstance(spec, dict) else []):
             if isinstance(statement, str) and ":=" in statement:
-                head, _, body = statement.partition(":=")
                 yield f"procedures.{name}.body[{k}]", statement, False
 
 

@@ -60,5 +60,6 @@ __all__ = [
     "sample_curves",
     "split_half",
     "surface_certificate",
+    "surface_to_bezier",
     "write",
 ]

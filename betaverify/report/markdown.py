@@ -23,7 +23,6 @@ __all__ = ["PAPER_REPORTS", "anchor", "render_index", "render_paper", "section_k
 PAPER_REPORTS = {"BB83": "BB83.md", "BD85": "BD85.md", "BEYOND": "beyond.md"}
 
 VERDICT_ORDER = (Verdict.HOLDS, Verdict.ERRATUM, Verdict.REFUTED, Verdict.OPEN)
-_MARK = {Verdict.HOLDS: "holds", Verdict.ERRATUM: "erratum", Verdict.REFUTED: "refuted", Verdict.OPEN: "open"}
 
 
 def anchor(claim_id: str) -> str:
@@ -63,7 +62,7 @@ def _claim_block(result: Result, transcription: Transcription | None) -> list[st
     claim, outcome = result.claim, result.outcome
     assert outcome is not None
     lines = [f'<a id="{anchor(claim.id)}"></a>', "", f"### {claim.id} — {claim.title}", ""]
-    lines.append(f"**Verdict: {_MARK[outcome.verdict]}** · {claim.source}  ")
+    lines.append(f"**Verdict: {outcome.verdict.value}** · {claim.source}  ")
     if outcome.method:
         lines.append(f"*Method:* {outcome.method}  ")
     lines.append(f"*Evidence:* {outcome.summary}")

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import tomllib
 from collections import Counter, defaultdict
 from collections.abc import Sequence
+from pathlib import Path
 
 from ..claims.mutate import MutantResult
 
-__all__ = ["render_mutation_report"]
+__all__ = ["explanation_for", "load_explanations", "render_mutation_report"]
 
 
 def _score(results: Sequence[MutantResult]) -> str:
@@ -19,7 +21,24 @@ def _score(results: Sequence[MutantResult]) -> str:
     return f"{killed} killed, {counts['equivalent']} equivalent, {counts['survived']} survived of {valid} ({percent:.1f}%){extra}"
 
 
-def _explanation(result: MutantResult, explanations: Sequence[dict]) -> str:
+def load_explanations(root: Path) -> list[dict]:
+    """The ``[[survivor]]`` entries of ``experiments/mutation_survivors.toml`` (none if absent).
+
+    Raises:
+        ValueError: if the file is malformed.
+    """
+    path = Path(root) / "experiments" / "mutation_survivors.toml"
+    if not path.is_file():
+        return []
+    try:
+        return list(tomllib.loads(path.read_text(encoding="utf-8")).get("survivor", []))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise ValueError(f"{path}: malformed ({exc})") from None
+
+
+def explanation_for(result: MutantResult, explanations: Sequence[dict]) -> str:
+    """Why ``result`` survives, from the first explanation naming one of its claims and a
+    prefix of its location; ``""`` when none does (a weak check to fix)."""
     for item in explanations:
         if item.get("claim") in result.claims and result.mutant.location.startswith(str(item.get("location", ""))):
             return str(item.get("reason", ""))
@@ -61,7 +80,7 @@ def render_mutation_report(
             by_claim[claim_id].append(r)
     lines += [f"| {cid} | {_score(rs)} |" for cid, rs in sorted(by_claim.items())]
     survivors = [r for r in results if r.status == "survived"]
-    unexplained = [r for r in survivors if not _explanation(r, explanations)]
+    unexplained = [r for r in survivors if not explanation_for(r, explanations)]
     lines += ["", "## Surviving mutants", ""]
     if survivors:
         lines.append(
@@ -71,7 +90,7 @@ def render_mutation_report(
         )
         lines.append("")
     for r in survivors:
-        why = _explanation(r, explanations)
+        why = explanation_for(r, explanations)
         lines.append(f"- `{r.mutant.label}`: {r.detail}" + (f". **Why it survives:** {why}" if why else ". **Unexplained.**"))
     if not survivors:
         lines.append("None.")

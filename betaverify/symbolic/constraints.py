@@ -43,10 +43,7 @@ __all__ = [
     "uniform_bspline_basis",
 ]
 
-#: Basis segment indices, in the order they weight V_{i-2}, V_{i-1}, V_i, V_{i+1}.
-SEGMENTS = (-2, -1, 0, 1)
-#: Left-to-right order of the nonzero pieces of a basis function.
-LEFT_TO_RIGHT = (1, 0, -1, -2)
+from .equations import NORMALISATION, SEGMENTS, bsym, joint_equations
 
 u, beta1, beta2 = sympy.symbols("u beta1 beta2")
 
@@ -95,10 +92,6 @@ class BasisSystem:
         return DomainMatrix.from_Matrix(a).convert_to(domain), DomainMatrix.from_Matrix(rhs).convert_to(domain)
 
 
-def _segment(unknowns, r: int) -> sympy.Expr:
-    return sum(unknowns[(r, g)] * u**g for g in range(4))
-
-
 def basis_system(rules: Sequence[JointRule], *, normalise: bool = True) -> BasisSystem:
     """The constraint system for joints ``u_{i-2}, ..., u_{i+2}`` with the given rules.
 
@@ -112,29 +105,19 @@ def basis_system(rules: Sequence[JointRule], *, normalise: bool = True) -> Basis
     Returns:
         The system; solve it with :func:`solve_basis`.
     """
-    if len(rules) != 5:
-        raise ValueError(f"a basis function of four segments has five joints; got {len(rules)} rules")
     unknowns = {(r, g): sympy.Symbol(f"c_{r}_{g}".replace("-", "m")) for r in SEGMENTS for g in range(4)}
-    zero = (sympy.Integer(0),) * 3
-    pieces = [None, *LEFT_TO_RIGHT, None]
 
-    def derivs(r, at):
-        """(b, b', b'') of segment r at u = at, read off the coefficients (no symbolic diff)."""
-        if r is None:
-            return zero
+    def ends(r):
+        """(b, b', b'') of segment r at u = 0 and u = 1, read off its coefficients (no symbolic diff)."""
         c = [unknowns[(r, g)] for g in range(4)]
-        if at == 0:
-            return c[0], c[1], 2 * c[2]
-        return c[0] + c[1] + c[2] + c[3], c[1] + 2 * c[2] + 3 * c[3], 2 * c[2] + 6 * c[3]
+        at0 = (c[0], c[1], 2 * c[2])
+        at1 = (c[0] + c[1] + c[2] + c[3], c[1] + 2 * c[2] + 3 * c[3], 2 * c[2] + 6 * c[3])
+        return {bsym(r, k, 0): at0[k] for k in range(3)} | {bsym(r, k, 1): at1[k] for k in range(3)}
 
-    equations = []
-    for joint, rule in enumerate(rules):
-        left, right = pieces[joint], pieces[joint + 1]
-        wanted = rule.right_from_left(derivs(left, 1))
-        have = derivs(right, 0)
-        equations.extend(sympy.expand(h - w) for h, w in zip(have, wanted))
+    values = {key: value for r in SEGMENTS for key, value in ends(r).items()}
+    equations = [sympy.expand(e.xreplace(values)) for _, e in joint_equations(rules)]
     if normalise:
-        equations.append(sum(_segment(unknowns, r).subs(u, 0) for r in SEGMENTS) - 1)
+        equations.append(NORMALISATION.xreplace(values))
     parameters = sorted(
         set().union(*(sympy.sympify(e).free_symbols for e in equations)) - set(unknowns.values()),
         key=lambda s: s.name,

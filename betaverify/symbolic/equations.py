@@ -1,0 +1,96 @@
+"""The joint equations of a basis function written in the end values of its segments.
+
+``b[r,k,x]`` (:func:`bsym`) stands for the ``k``-th derivative of the basis
+segment ``b_r`` at ``u = x`` (``x`` in ``{0, 1}``). At the five joints of the
+pieces ``0, b_1, b_0, b_-1, b_-2, 0`` (left to right) a :class:`JointRule`
+gives 15 linear equations in these symbols (BB83 E6, E16, E34; BD85 E8-E10);
+the normalisation is ``b_1(0) + b_0(0) + b_-1(0) + b_-2(0) = 1``. This is the
+form in which the papers print their constraint systems, so printed systems
+are compared here, and :func:`~betaverify.symbolic.constraints.basis_system`
+turns the same equations into equations in polynomial coefficients.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import sympy
+
+from .identity import is_zero
+
+__all__ = [
+    "B_SYMBOLS",
+    "LEFT_TO_RIGHT",
+    "NORMALISATION",
+    "SEGMENTS",
+    "bsym",
+    "end_values",
+    "joint_equations",
+    "linear_form",
+    "multiple_of",
+]
+
+#: Basis segment indices, in the order they weight V_{i-2}, V_{i-1}, V_i, V_{i+1}.
+SEGMENTS = (-2, -1, 0, 1)
+#: Left-to-right order of the nonzero pieces of a basis function.
+LEFT_TO_RIGHT = (1, 0, -1, -2)
+
+u = sympy.Symbol("u")
+
+
+def bsym(r: int, k: int, x: int) -> sympy.Symbol:
+    """``b[r,k,x]``: the ``k``-th derivative of ``b_r`` at ``u = x``."""
+    return sympy.Symbol(f"b[{r},{k},{x}]")
+
+
+B_SYMBOLS = [bsym(r, k, x) for r in SEGMENTS for k in range(3) for x in (0, 1)]
+NORMALISATION = sum(bsym(r, 0, 0) for r in SEGMENTS) - 1
+
+
+def joint_equations(rules: Sequence) -> list[tuple[str, sympy.Expr]]:
+    """The 15 joint equations (each ``= 0``) for five joint rules, left to right,
+    labelled ``p``/``d``/``s`` (order 0/1/2) and the joint number 1..5."""
+    if len(rules) != 5:
+        raise ValueError(f"a basis function of four segments has five joints; got {len(rules)} rules")
+    zero = (sympy.Integer(0),) * 3
+    pieces = [None, *LEFT_TO_RIGHT, None]
+    out = []
+    for joint, rule in enumerate(rules):
+        left, right = pieces[joint], pieces[joint + 1]
+        left_d = zero if left is None else tuple(bsym(left, k, 1) for k in range(3))
+        right_d = zero if right is None else tuple(bsym(right, k, 0) for k in range(3))
+        wanted = rule.right_from_left(left_d)
+        for k, letter in enumerate("pds"):
+            out.append((f"{letter}{joint + 1}", sympy.expand(right_d[k] - wanted[k])))
+    return out
+
+
+def end_values(segments: Mapping[int, sympy.Expr], var: sympy.Symbol = u) -> dict[sympy.Symbol, sympy.Expr]:
+    """``b[r,k,x]`` mapped to the derivative values of the given segments ``b_r(var)``."""
+    return {
+        bsym(r, k, x): sympy.diff(segments[r], var, k).subs(var, x) for r in SEGMENTS for k in range(3) for x in (0, 1)
+    }
+
+
+def linear_form(expr: sympy.Expr) -> list[sympy.Expr]:
+    """Coefficients of ``expr`` in :data:`B_SYMBOLS`, then its constant term.
+
+    Raises:
+        ValueError: if ``expr`` is not linear in the ``b`` symbols.
+    """
+    poly = sympy.Poly(sympy.expand(expr), *B_SYMBOLS)
+    if poly.total_degree() > 1:
+        raise ValueError(f"not a linear equation in the b symbols: {expr}")
+    return [poly.coeff_monomial(s) for s in B_SYMBOLS] + [poly.coeff_monomial(1)]
+
+
+def multiple_of(printed: sympy.Expr, generated: sympy.Expr) -> sympy.Expr | None:
+    """The factor ``lam != 0`` with ``printed = lam * generated`` as linear forms, or ``None``."""
+    p, g = linear_form(printed), linear_form(generated)
+    pivot = next((k for k, c in enumerate(g) if c != 0), None)
+    if pivot is None:
+        return None
+    lam = sympy.cancel(p[pivot] / g[pivot])
+    if lam == 0 or not all(is_zero(a - lam * b) for a, b in zip(p, g)):
+        return None
+    return lam
