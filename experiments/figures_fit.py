@@ -69,5 +69,7 @@ def fit_glyph():
 def glyph_fit_figure():
     result, samples = fit_glyph()
     state = "converged" if result.converged else result.status
+    if result.at_bound:
+        state += f", {len(result.at_bound)} tensions on their bound 0"
     title = f"glyph '{GLYPH}': RMS {result.rms:.2g}, max {result.max_residual:.2g} (font units), {state}"
     return draw_fit(result, samples, title=title)

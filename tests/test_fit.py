@@ -175,3 +175,70 @@ def test_bad_input_is_rejected_with_a_precise_message(kwargs, message):
     call = {"vertices": v, "samples": p, "params": t} | kwargs
     with pytest.raises(FitError, match=message):
         fit_shape(call.pop("vertices"), call.pop("samples"), call.pop("params"), **call)
+
+
+# -- tensions on their bound alpha2 = 0 (the active-set loop) -------------------
+
+AT_ZERO = [1, 3, 4]
+
+
+def synthetic_with_zero_tensions(seed: int):
+    v, _, t, a1, a2 = synthetic(seed)
+    a2[AT_ZERO] = 0.0
+    return v, np.asarray(ContinuousBetaSpline(v, a1, a2)(t)), t, a1, a2
+
+
+def test_tensions_on_the_bound_are_fixed_at_zero_and_the_fit_converges():
+    v, p, t, a1, a2 = synthetic_with_zero_tensions(8)
+    r = fit_shape(v, p, t)
+    assert r.converged, r.status
+    assert r.at_bound == AT_ZERO
+    assert np.all(r.alpha2[AT_ZERO] == 0.0)
+    np.testing.assert_allclose(r.alpha1, a1, atol=1e-8)
+    np.testing.assert_allclose(r.alpha2, a2, atol=1e-8)
+    se = r.standard_errors["alpha2"]
+    assert np.all(np.isnan(se[AT_ZERO])) and np.all(np.isfinite(np.delete(se, AT_ZERO)))
+    out = r.to_json()
+    assert out["alpha2_at_bound"] == AT_ZERO and out["standard_errors"]["alpha2"][AT_ZERO[0]] is None
+
+
+def test_without_the_active_set_a_zero_tension_does_not_converge(monkeypatch):
+    # The failure the active set exists for: z2 drifts to -inf and the Cauchy test on y never passes.
+    v, p, t, _, _ = synthetic_with_zero_tensions(8)
+    monkeypatch.setattr(fit_core, "BOUND_ROUNDS", 0)
+    r = fit_shape(v, p, t)
+    assert not r.converged and r.at_bound == []
+
+
+def test_noisy_data_from_negative_tensions_and_unknown_params_converges_on_the_bound():
+    # Data from alpha2 = -0.5 (allowed by delta > 0, outside the fit's domain) at AT_ZERO:
+    # the constrained optimum is on the bound there with a clearly positive gradient, noise or not.
+    v, _, t, a1, a2 = synthetic(9)
+    a2[AT_ZERO] = -0.5
+    p = np.asarray(ContinuousBetaSpline(v, a1, a2)(t))
+    noisy = p + np.random.default_rng(90).normal(scale=1e-3, size=p.shape)
+    r = fit_shape(v, noisy)
+    assert r.converged, r.status
+    assert r.at_bound == AT_ZERO and np.all(r.alpha2[AT_ZERO] == 0.0)
+    assert np.all(np.delete(r.alpha2, AT_ZERO) > 0)
+
+
+def test_bound_test_kkt_sign_frees_a_tension_wrongly_fixed():
+    # Joint 2 has true alpha2 > 0: fixed at 0, its Newton step points into the domain (KKT fails),
+    # while a joint whose true alpha2 is 0 shows no such step.
+    v, p, t, a1, a2 = synthetic_with_zero_tensions(8)
+    problem = fit_core._Problem("continuous", False, N_VERTICES, 2)
+    seg, u = fit_core._locate(t, N_VERTICES - 3)
+    with jax.enable_x64(True):
+        z1 = np.log(a1)
+        z2 = np.array([fit_core._softplus_inverse(a) if a > 0 else 0.0 for a in a2])
+        y = jnp.asarray(problem.pack(z1, z2, v))
+        for joint, should_free in ((2, True), (AT_ZERO[0], False)):
+            fixed = np.zeros(N_VERTICES - 2)
+            fixed[AT_ZERO] = 1.0
+            fixed[joint] = 1.0
+            args = (jnp.asarray(v), jnp.asarray(p), jnp.asarray(seg), jnp.asarray(u), jnp.ones(len(t)),
+                    jnp.asarray(0.0), jnp.asarray(1.0), jnp.zeros(0), jnp.asarray(fixed))
+            a2_now, newton, step = (np.asarray(x) for x in fit_core._bound_test(problem, y, args))
+            assert a2_now[joint] == 0.0 and newton[joint] == 0.0
+            assert (step[joint] > fit_core.BOUND_TOL) == should_free, step

@@ -21,6 +21,12 @@ after which ``jax.devices()`` lists the devices of all hosts and the mesh above
 spans them. Each process passes the *whole* batch (or builds its global array with
 ``jax.make_array_from_process_local_data`` from its local rows) and gets back the
 global results. No process pool is involved.
+
+Tensions on their bound. The batched solve has no active-set loop (it would need
+host-side decisions per problem between solves): a problem whose best ``alpha2``
+is 0 reports ``converged = False`` ("max steps") with settled values. Refit those
+problems with :func:`betaverify.fit.fit_shape`, which fixes such tensions at 0 and
+checks the KKT condition (see :mod:`betaverify.fit.core`).
 """
 
 from __future__ import annotations

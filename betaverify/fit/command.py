@@ -96,7 +96,10 @@ def run(args) -> int:
     se = result.standard_errors
     for j in range(result.alpha1.size):
         a1 = f"alpha1 {result.alpha1[j]:.10g}" + (f" +- {se['alpha1'][min(j, se['alpha1'].size - 1)]:.2g}" if se and "alpha1" in se else "")
-        a2 = f"alpha2 {result.alpha2[j]:.10g}" + (f" +- {se['alpha2'][min(j, se['alpha2'].size - 1)]:.2g}" if se else "")
+        if j in result.at_bound or (result.options.mode == "uniform" and result.at_bound):
+            a2 = "alpha2 0 (on its bound, KKT-checked)"
+        else:
+            a2 = f"alpha2 {result.alpha2[j]:.10g}" + (f" +- {se['alpha2'][min(j, se['alpha2'].size - 1)]:.2g}" if se else "")
         print(f"  joint {j}: {a1}, {a2}")
     if se is None and result.standard_error_note:
         print(f"  (no standard errors: {result.standard_error_note})")

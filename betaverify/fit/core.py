@@ -48,11 +48,22 @@ leave a residual (this, together with stopping alternation after a few rounds
 without a final quadratic phase, is what left noise-free fits at RMS ~ 5e-4).
 Samples are reported with ``t`` clipped to the domain only after the solve.
 
-Limitation: when the best tension is ``a2 = 0`` (on the boundary), ``z2``
-drifts to ``-inf`` with steps that do not shrink in ``z``, so optimistix's
-Cauchy test on ``y`` never passes and the solve ends with "max steps reached"
-although the alphas and the cost have settled (seen on real outlines, not on
-synthetic data with ``a2 > 0``). Fitting vertices together with unknown ``t``
+Tension at its bound: *active set*. When the best tension of a joint is
+``a2 = 0`` (on the boundary), ``z2`` drifts to ``-inf`` with steps that do not
+shrink in ``z``, so optimistix's Cauchy test on ``y`` cannot pass (seen on real
+outlines). After a solve, the Gauss-Newton step ``Delta a2`` of the free
+unknowns is computed. A free joint whose step would cross zero or land within
+``BOUND_CAPTURE a2_j`` of it (``a2_j + Delta a2_j <= BOUND_CAPTURE a2_j``) is
+fixed at ``a2_j = 0`` exactly (its ``z2`` is replaced
+by ``-inf`` inside the residuals, so ``softplus`` gives 0 and no gradient, and a
+pin row holds the unused ``z2``); a fixed joint is freed again when its
+one-coordinate Newton step ``s_j = -g_j / h_j`` (natural gradient ``g_j =
+dC/da2_j``, curvature ``h_j = (J_a^T J_a)_jj``) points into the domain
+(``s_j > BOUND_TOL``). The solve is repeated until the
+set is stable; the fit has converged when the last solve did and every fixed
+joint satisfies the KKT condition ``g_j >= 0`` (to ``BOUND_TOL`` in the step).
+The fixed joints are reported (``FitResult.at_bound``) and get no standard
+error (a parameter on its bound is not a free estimate). Fitting vertices together with unknown ``t``
 on real data is ill-conditioned (a vertex sliding along the curve trades off
 against the ``t_k``) and converges slowly; prefer known or chord-length ``t``
 there, or a smoothness weight.
@@ -93,6 +104,13 @@ NEAREST_WINDOW = 2.0
 ROUND_WINDOW = 0.5
 #: Standard errors are formed (dense covariance) up to this many unknowns.
 COVARIANCE_LIMIT = 4000
+#: A tension fixed at a2 = 0 is freed when its Newton step into the domain exceeds this.
+BOUND_TOL = 1e-9
+#: Re-solves of the active-set loop for tensions at their bound.
+BOUND_ROUNDS = 8
+#: A free tension is fixed at 0 when its Newton step would leave less than this fraction of it
+#: (at a degenerate minimum on the bound, g -> 0 too and the step lands just above 0).
+BOUND_CAPTURE = 1e-3
 
 
 def _message(result) -> str:
@@ -152,6 +170,9 @@ class FitResult:
         standard_errors: of the fitted alphas, from ``s^2 (J^T J)^{-1}`` at the
             solution, when the problem is well-determined; else ``None``.
         standard_error_note: why they are missing, if they are.
+        at_bound: joints whose tension is fixed at its bound ``alpha2 = 0``
+            (KKT-checked, see the module docstring); one entry ``0`` in
+            ``uniform`` mode when the single ``beta2`` is 0.
     """
 
     alpha1: np.ndarray
@@ -168,6 +189,7 @@ class FitResult:
     standard_errors: dict[str, np.ndarray] | None = None
     standard_error_note: str = ""
     options: FitOptions = field(default_factory=FitOptions)
+    at_bound: list[int] = field(default_factory=list)
 
     def to_json(self) -> dict[str, Any]:
         out: dict[str, Any] = {
@@ -186,9 +208,12 @@ class FitResult:
             "status": self.status,
             "smooth": self.options.smooth,
             "fit_vertices": self.options.fit_vertices,
+            "alpha2_at_bound": list(self.at_bound),
         }
+        # A tension on its bound has no standard error: NaN here, null in JSON.
         out["standard_errors"] = (
-            {k: v.tolist() for k, v in self.standard_errors.items()} if self.standard_errors is not None else None
+            {k: np.where(np.isnan(v), None, v).tolist() for k, v in self.standard_errors.items()}
+            if self.standard_errors is not None else None
         )
         if self.standard_error_note:
             out["standard_error_note"] = self.standard_error_note
@@ -414,25 +439,41 @@ class _Problem(eqx.Module):
             idx.append(self.num_shape + jnp.arange(count)[:, None])
         return q, jnp.concatenate(blocks, axis=-1), jnp.concatenate(idx, axis=-1)
 
+    def effective(self, y, args):
+        """``y`` with the ``z2`` of tensions fixed at their bound replaced by ``-inf``
+        (``softplus(-inf) = 0`` with derivative 0): ``args[8]`` is a 0/1 vector over
+        the joints' ``z2``; without it (8 arguments) nothing is fixed."""
+        if len(args) < 9:
+            return y
+        z2 = jnp.asarray(np.atleast_1d(self.layout()["z2"]))
+        return y.at[z2].set(jnp.where(args[8] > 0, -jnp.inf, y[z2]))
+
     def residuals(self, y, args):
         """``[sqrt(w_k) (Q(t_k) - P_k)]_k``, then ``sqrt(lambda)`` times the alpha differences,
-        then (unknown ``t``) the pins ``(1 - free) (t_k - anchor_k)``.
+        then (unknown ``t``) the pins ``(1 - free) (t_k - anchor_k)``, then (with
+        ``at_bound``) the pins ``at_bound_j z2_j``.
 
-        ``args = (vertices, samples, segment, u, sqrt_w, sqrt_smooth, free, anchor)``.
+        ``args = (vertices, samples, segment, u, sqrt_w, sqrt_smooth, free, anchor[, at_bound])``.
         With ``free = 0`` the pins hold ``t`` at ``anchor`` exactly (their Jacobian is
         the identity, the samples' ``t`` columns are zero, so the step in ``t`` is 0):
         the same compiled solver serves the alternation rounds and the joint solve.
+        ``at_bound`` (0/1 per joint) fixes those tensions at 0 (:meth:`effective`);
+        their unused ``z2`` are pinned at 0 so ``J^T J`` stays nonsingular, and the same
+        compiled solver serves every active set.
         """
-        vertices, samples, segment, u, sqrt_w, sqrt_smooth, free, anchor = args
-        q = _positions(self, y, vertices, segment, u, free)
+        vertices, samples, segment, u, sqrt_w, sqrt_smooth, free, anchor = args[:8]
+        x = self.effective(y, args)
+        q = _positions(self, x, vertices, segment, u, free)
         pieces = [(sqrt_w[:, None] * (q - samples)).reshape(-1)]
         if self.mode != "uniform":
-            a1, a2 = self.alphas(y)
+            a1, a2 = self.alphas(x)
             pieces.append(sqrt_smooth * jnp.diff(a2))
             if self.mode == "continuous":
                 pieces.append(sqrt_smooth * jnp.diff(a1))
         if self.num_t:
             pieces.append((1.0 - free) * (y[self.num_shape :] - anchor))
+        if len(args) > 8:
+            pieces.append(args[8] * y[jnp.asarray(np.atleast_1d(self.layout()["z2"]))])
         return jnp.concatenate(pieces)
 
     def linear_solver(self):
@@ -489,6 +530,42 @@ def _solve(problem: _Problem, solver, y0, args, max_steps: int):
 
 
 @eqx.filter_jit
+def _bound_test(problem: _Problem, y, args):
+    """Per joint: the tension ``a2_j`` (0 where fixed), the full Gauss-Newton step of
+    the free tensions ``Delta a2_j`` (0 where fixed), and for the fixed ones the
+    one-coordinate step ``s_j = -g_j / h_j``, ``g_j = dC/da2_j``, ``h_j = (J_a^T J_a)_jj``.
+
+    The Gauss-Newton step solves ``min |r + J_z dz|`` with the problem's own linear
+    solver; ``Delta a2 = sigmoid(z2) dz`` is the same step in the natural parameters
+    (a diagonal reparametrisation does not change it to first order). Coupled
+    neighbours make the one-coordinate step too short there (about half, measured),
+    so it is used only for the KKT sign test of the fixed joints: ``dC/dz2 = g
+    sigmoid(z2)`` is inverted at ``z2 = -40`` (``a2 = 4e-18``) with nothing fixed;
+    ``h_j`` sums the squared sample Jacobian entries of the joint's column (from
+    :meth:`_Problem.local`) and the smoothness rows' ``lambda`` per neighbour.
+    """
+    z2 = jnp.atleast_1d(jnp.asarray(problem.layout()["z2"]))
+    fixed = args[8]
+    probe = y.at[z2].set(jnp.where(fixed > 0, -40.0, y[z2]))
+    unfixed = (*args[:8], jnp.zeros_like(fixed))
+    sig = jax.nn.sigmoid(probe[z2])
+    g = jax.grad(lambda x: _cost(problem, x, unfixed))(probe)[z2] / sig
+    vertices, _, segment, u, sqrt_w, sqrt_smooth, free = args[:7]
+    _, jac, idx = problem.local(probe, vertices, segment, u, free, with_jacobian=True)
+    column = jnp.zeros(y.shape[0]).at[idx].add(jnp.sum(jac * jac, axis=1) * (sqrt_w * sqrt_w)[:, None])
+    h = column[z2] / (sig * sig)
+    if problem.mode != "uniform":
+        neighbours = jnp.full(z2.shape[0], 2.0).at[0].set(1.0).at[-1].set(1.0)
+        h = h + sqrt_smooth * sqrt_smooth * neighbours
+    step = jnp.where(h > 0, -g / jnp.where(h > 0, h, 1.0), -jnp.sign(g) * jnp.inf)
+    operator = lx.JacobianLinearOperator(problem.residuals, y, args)
+    dz = lx.linear_solve(operator, -problem.residuals(y, args), problem.linear_solver(), throw=False).value
+    newton = jnp.where(fixed > 0, 0.0, jax.nn.sigmoid(y[z2]) * dz[z2])
+    a2 = jnp.atleast_1d(problem.alphas(problem.effective(y, args))[1])
+    return a2, newton, step
+
+
+@eqx.filter_jit
 def _foot_points(problem: _Problem, y, vertices, samples, guess, window, per_segment: int = 32, iterations: int = 8):
     """Parameters of the points of the current curve nearest to the samples.
 
@@ -530,8 +607,8 @@ def _finish(problem: _Problem, y, args, with_normal: bool):
     band of ``J^T J`` over the sample rows (Schur-complemented over ``t``) with the
     ``d(natural)/dz`` scale, in one compiled call."""
     vertices, samples, segment, u = args[:4]
-    q = _positions(problem, y, vertices, segment, u, args[6])
-    a1, a2 = problem.alphas(y)
+    q = _positions(problem, problem.effective(y, args), vertices, segment, u, args[6])
+    a1, a2 = problem.alphas(problem.effective(y, args))
     out = (jnp.linalg.norm(q - samples, axis=-1), _cost(problem, y, args), a1, a2)
     if not with_normal:
         return out
@@ -663,10 +740,13 @@ def fit_shape(
         fixed = (jnp.asarray(v), jnp.asarray(p))
         sqrt_w = jnp.asarray(np.sqrt(w))
 
+        z2_index = np.atleast_1d(problem.layout()["z2"])
+        at_bound = np.zeros(z2_index.size)
+
         def arguments(t, smooth=opts.smooth, free=1.0):
             segment, u = _locate(np.clip(t, 0.0, num_segments), num_segments)
             return (*fixed, jnp.asarray(segment), jnp.asarray(u), sqrt_w, jnp.asarray(np.sqrt(smooth)),
-                    jnp.asarray(free), jnp.asarray(t))
+                    jnp.asarray(free), jnp.asarray(t), jnp.asarray(at_bound))
 
         def solve(y, args, steps_cap):
             nonlocal iterations, ok, status
@@ -676,9 +756,30 @@ def fit_shape(
             status = "successful" if ok else _message(result)
             return y, float(cost)
 
+        def solve_with_bounds(y, t, steps_cap):
+            """``solve``, then the active-set loop for tensions at ``a2 = 0`` (module docstring)."""
+            nonlocal at_bound, ok, status
+            y, cost = solve(y, arguments(t), steps_cap)
+            released = np.zeros(z2_index.size, dtype=int)
+            for rounds_left in range(BOUND_ROUNDS, -1, -1):
+                a2, newton, step = (np.asarray(x) for x in _bound_test(problem, y, arguments(t)))
+                free_up = (at_bound > 0) & (step > BOUND_TOL)
+                capture = (at_bound == 0) & (a2 + newton <= BOUND_CAPTURE * a2) & (released < 2)
+                if not (free_up.any() or capture.any()):
+                    return y, cost
+                if rounds_left == 0:
+                    ok, status = False, "the set of tensions at their bound alpha2 = 0 did not settle"
+                    return y, cost
+                released += free_up
+                y = y.at[z2_index[capture]].set(0.0)
+                y = y.at[z2_index[free_up]].set(np.array([_softplus_inverse(max(s_, 1e-6)) for s_ in step[free_up]]))
+                at_bound = np.where(capture, 1.0, np.where(free_up, 0.0, at_bound))
+                y, cost = solve(y, arguments(t), steps_cap)
+            return y, cost
+
         if given_params:
             rounds = 1
-            y, cost = solve(jnp.asarray(y), arguments(t), int(opts.max_steps))
+            y, cost = solve_with_bounds(jnp.asarray(y), t, int(opts.max_steps))
             if progress:
                 progress("solve", cost)
         else:
@@ -699,7 +800,7 @@ def fit_shape(
                 if np.max(np.abs(t - previous)) < 1e-12:
                     break
             y = y.at[problem.num_shape :].set(jnp.asarray(t))
-            y, cost = solve(y, arguments(t), int(opts.max_steps))
+            y, cost = solve_with_bounds(y, t, int(opts.max_steps))
             if progress:
                 progress("joint", cost)
             t = np.asarray(y[problem.num_shape :])
@@ -710,7 +811,7 @@ def fit_shape(
         finished = _finish(problem, y, args, want_normal)
         distances, cost, a1, a2 = (np.asarray(x) for x in finished[:4])
         cost = float(cost)
-        errors, note = _standard_errors(problem, finished, w, opts, want_normal)
+        errors, note = _standard_errors(problem, finished, w, opts, want_normal, z2_index[at_bound > 0])
         y_np = np.asarray(y)
         if not given_params:
             t = np.clip(t, 0.0, num_segments)
@@ -736,6 +837,7 @@ def fit_shape(
         standard_errors=errors,
         standard_error_note=note,
         options=opts,
+        at_bound=[int(j) for j in np.flatnonzero(at_bound)],
     )
 
 
@@ -777,8 +879,12 @@ def _band_to_dense(p: np.ndarray, size: int, bandwidth: int) -> np.ndarray:
     return 0.5 * (out + out.T)
 
 
-def _standard_errors(problem: _Problem, finished, weights: np.ndarray, opts: FitOptions, formed: bool):
+def _standard_errors(problem: _Problem, finished, weights: np.ndarray, opts: FitOptions, formed: bool,
+                     fixed: np.ndarray = np.zeros(0, dtype=int)):
     """``se = sqrt(diag(s^2 (J^T J)^{-1}))`` in the natural parameters, ``s^2 = SSR / (m - p)``.
+
+    Unknowns in ``fixed`` (tensions on their bound) are not estimated: their rows
+    and columns are removed (which keeps the band) and their error is NaN.
 
     ``J`` is taken in ``z`` and mapped to the natural alphas by the chain rule
     (``J_a = J_z diag(dz/da)``). With unknown ``t`` the shape block of the
@@ -786,7 +892,7 @@ def _standard_errors(problem: _Problem, finished, weights: np.ndarray, opts: Fit
     marginalised. Above ``COVARIANCE_LIMIT`` unknowns the dense covariance is
     not formed.
     """
-    unknowns = problem.num_shape + problem.num_t
+    unknowns = problem.num_shape + problem.num_t - fixed.size
     residual_count = weights.size * problem.d
     if residual_count <= unknowns:
         return None, "no degrees of freedom left for a variance estimate"
@@ -794,14 +900,16 @@ def _standard_errors(problem: _Problem, finished, weights: np.ndarray, opts: Fit
         return None, f"{unknowns} unknowns: the dense covariance is not formed"
     distances, _, _, _, band, scale = finished
     band = np.asarray(band)
+    kept = np.setdiff1d(np.arange(problem.num_shape), fixed)
     if problem.banded:
-        jtj = _band_to_dense(band, problem.num_shape, problem.bandwidth())
+        jtj = _band_to_dense(band, problem.num_shape, problem.bandwidth())[np.ix_(kept, kept)]
     else:
+        band = band[np.ix_(*[np.setdiff1d(np.arange(band.shape[0]), fixed)] * 2)]
         try:
-            jtj = np.linalg.inv(np.linalg.inv(band)[: problem.num_shape, : problem.num_shape]) if problem.num_t else band
+            jtj = np.linalg.inv(np.linalg.inv(band)[: kept.size, : kept.size]) if problem.num_t else band
         except np.linalg.LinAlgError:
             return None, "J^T J is singular"
-    scale = np.asarray(scale)
+    scale = np.asarray(scale)[kept]
     jtj = jtj / scale[:, None] / scale[None, :]
     # Residuals are sqrt(w) (Q - P); the weights enter through the distances.
     ssr = float(np.sum(np.asarray(distances) ** 2 * weights))
@@ -809,7 +917,8 @@ def _standard_errors(problem: _Problem, finished, weights: np.ndarray, opts: Fit
     variances = _inverse_diagonal(jtj, problem.bandwidth() if problem.banded else None)
     if isinstance(variances, str):
         return None, variances
-    se = np.sqrt(np.clip(s2 * variances, 0, None))
+    se = np.full(problem.num_shape, np.nan)
+    se[kept] = np.sqrt(np.clip(s2 * variances, 0, None))
     lay = problem.layout()
     out: dict[str, np.ndarray] = {}
     if "z1" in lay:
