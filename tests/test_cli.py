@@ -1,6 +1,8 @@
 """The command line end to end: exit codes and one-line errors."""
 
 import json
+import subprocess
+import sys
 
 import pytest
 
@@ -102,3 +104,9 @@ def test_committed_reports_are_what_the_code_generates(all_results):
 def test_list_shows_locked_verdicts(capsys):
     code, out, _ = run(capsys, "--root", str(ROOT), "list", "--only", "BB83:E17")
     assert code == 0 and "BB83:E17" in out and "holds" in out
+
+
+def test_cli_start_does_not_import_jax():
+    # Every command's parser is built at start; only `fit` (and claims that need it) may load JAX.
+    code = "import sys, betaverify.cli; sys.exit('jax' in sys.modules)"
+    assert subprocess.run([sys.executable, "-c", code], cwd=ROOT).returncode == 0

@@ -13,10 +13,32 @@ Public API:
   :func:`write_json`, :func:`plot_fit`, :func:`draw_fit`.
 """
 
-from .banded import BandedCholesky
-from .batch import BatchFitResult, fit_batch
-from .core import FitError, FitOptions, FitResult, chord_length_parameters, fit_shape
-from .io import draw_fit, load_params, load_points, plot_fit, write_json
+import importlib
+
+#: Public name -> submodule. Imported on first use (PEP 562), so that ``betaverify``
+#: commands other than ``fit`` do not pay for importing JAX.
+_HOME = {
+    "BandedCholesky": "banded",
+    "BatchFitResult": "batch",
+    "fit_batch": "batch",
+    "FitError": "core",
+    "FitOptions": "core",
+    "FitResult": "core",
+    "chord_length_parameters": "core",
+    "fit_shape": "core",
+    "draw_fit": "io",
+    "load_params": "io",
+    "load_points": "io",
+    "plot_fit": "io",
+    "write_json": "io",
+}
+
+
+def __getattr__(name: str):
+    if name in _HOME:
+        return getattr(importlib.import_module(f".{_HOME[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __all__ = [
     "BandedCholesky",

@@ -23,8 +23,6 @@ import os
 import sys
 from pathlib import Path
 
-from .core import FitError, FitOptions, fit_shape
-from .io import load_params, load_points, plot_fit, write_json
 
 __all__ = ["add_parser", "enable_compilation_cache", "run"]
 
@@ -68,6 +66,11 @@ def add_parser(subparsers):
 
 def run(args) -> int:
     """Run ``betaverify fit`` with parsed ``args``; see the module docstring."""
+    # Here, not at the top: importing the solver imports JAX (seconds), which the
+    # other commands, whose parsers include this one, should not pay for.
+    from .core import FitError, FitOptions, fit_shape
+    from .io import load_params, load_points, plot_fit, write_json
+
     if not (args.smooth >= 0) or args.smooth == float("inf"):
         raise FitError(f"--smooth must be finite and >= 0; got {args.smooth}")
     if args.max_steps < 1:
