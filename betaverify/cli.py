@@ -117,7 +117,7 @@ def cmd_show(args) -> int:
     if o.reason:
         print(f"open because: {o.reason}")
     for title, items in (("printed", o.printed), ("derived", o.derived), ("correction", o.correction),
-                         ("witness", o.witness), ("evidence", o.evidence)):
+                         ("witness", o.witness), ("unresolved", o.unresolved), ("evidence", o.evidence)):
         if items:
             print(f"{title}:")
             for name, text in items:

@@ -85,7 +85,7 @@ def e34(ctx):
     matched, unmatched = {}, []
     free = dict(generated)
     for name in sorted(printed):
-        hit = next(((g, lam) for g, eq in free.items() if (lam := multiple_of(printed[name], eq)) is not None), None)
+        hit = next(((g, lam) for g, eq in free.items() if (lam := multiple_of(printed[name], eq, ctx.domains())) is not None), None)
         if hit is None:
             unmatched.append(name)
         else:

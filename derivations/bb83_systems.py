@@ -5,12 +5,16 @@ The systems are compared with the ones generated from the joint rules by
 :func:`betaverify.symbolic.basis_system` (programs P1-P2). A printed equation is
 read over the 24 symbols ``b[r,k,x] = b_r^{(k)}(x)``; it *matches* a generated
 equation when the two linear forms (in the ``b`` symbols, with constant term)
-are nonzero multiples of each other, the factor being a rational function of
-the shape parameters. The normalisation is checked modulo the joint equations
+are multiples of each other by a rational function of the shape parameters
+that is certified nonzero on the whole domain beta1 > 0, beta2 >= 0
+(:func:`~betaverify.symbolic.equations.nonvanishing`): ``beta2 * b = 0`` is not
+``b = 0``, since at beta2 = 0 it says nothing. The normalisation is checked modulo the joint equations
 (the printed form drops ``b_1(0)``, which a joint equation sets to zero).
 """
 
 from __future__ import annotations
+
+import itertools
 
 import sympy
 from sympy.polys.matrices import DomainMatrix
@@ -34,7 +38,9 @@ from betaverify.symbolic.equations import (
     joint_equations,
     linear_form,
     multiple_of,
+    proportional_factor,
 )
+from betaverify.symbolic.identity import CANDIDATES
 
 u, beta1, beta2 = sympy.symbols("u beta1 beta2")
 
@@ -53,6 +59,17 @@ def _latex_eq(expr: sympy.Expr) -> str:
     return sympy.latex(sympy.Eq(expr, 0))
 
 
+def _zero_in_domain(factor: sympy.Expr, domains) -> dict[sympy.Symbol, sympy.Rational] | None:
+    """A candidate point of the domain where ``factor`` is defined and 0, or ``None``."""
+    numerator, denominator = sympy.fraction(sympy.cancel(factor))
+    symbols = sorted(factor.free_symbols, key=str)
+    for values in itertools.product(*(CANDIDATES[domains.get(x.name, "real")] for x in symbols)):
+        point = dict(zip(symbols, values))
+        if numerator.subs(point) == 0 and denominator.subs(point) != 0:
+            return point
+    return None
+
+
 def compare_system(ctx, key: str, rule: JointRule, segments, norm_name: str = "norm", witness_point=None):
     """Decide a printed 15+1 system against the one generated from ``rule``."""
     entry = ctx.entry(key)
@@ -68,12 +85,13 @@ def compare_system(ctx, key: str, rule: JointRule, segments, norm_name: str = "n
     printed_joint = {n: e for n, e in entry.equations.items() if n not in (norm_name, "norm_chain")}
     printed_norm = entry.equation(norm_name)
 
+    domains = ctx.domains()
     unmatched_generated = dict(generated)
     matches, unmatched_printed = {}, []
     for pname in sorted(printed_joint):
         hit = None
         for gname, geq in unmatched_generated.items():
-            lam = multiple_of(printed_joint[pname], geq)
+            lam = multiple_of(printed_joint[pname], geq, domains)
             if lam is not None:
                 hit = (gname, lam)
                 break
@@ -99,7 +117,7 @@ def compare_system(ctx, key: str, rule: JointRule, segments, norm_name: str = "n
     if not unmatched_printed and not unmatched_generated and norm_ok and chain_ok and len(printed_joint) == 15:
         return holds(
             "each printed joint equation matched to one equation generated from the joint rule "
-            "(equal up to a nonzero factor, as linear forms in the b symbols); normalisation equal "
+            "(equal up to a factor nonvanishing on the domain, as linear forms in the b symbols); normalisation equal "
             "modulo the joint equations (rank test over the fraction field)",
             f"{key}: the 15 printed joint equations are exactly the generated ones (up to sign/scale) and the normalisation agrees",
             derived={f"generated {g}": _latex_eq(generated_eq) for g, generated_eq in generated},
@@ -126,12 +144,23 @@ def compare_system(ctx, key: str, rule: JointRule, segments, norm_name: str = "n
             correction=correction or {"equations": "as generated"},
             witness=witness,
         )
+    witness = {"unmatched printed": ", ".join(unmatched_printed) or "none",
+               "generated equations not printed": ", ".join(sorted(unmatched_generated)) or "none"}
+    for pname in unmatched_printed:
+        for gname, geq in sorted(unmatched_generated.items()):
+            lam = proportional_factor(printed_joint[pname], geq)
+            if lam is not None:
+                zero = _zero_in_domain(lam, domains)
+                where = rf",\ 0 \text{{ at }} {format_point(zero)}" if zero else r"\text{, not certified nonzero on the domain}"
+                witness[pname] = (rf"{_latex_eq(printed_joint[pname])} \text{{ is }} {sympy.latex(lam)} \text{{ times generated {gname}}}"
+                                  rf"{where}\text{{: there it says nothing}}")
+                break
     return refuted(
-        "printed equations compared with the generated system as linear forms",
+        "printed equations compared with the generated system as linear forms (a match needs a factor nonvanishing "
+        "on the domain)",
         f"{key}: printed system is not the generated one (unmatched: {', '.join(unmatched_printed) or 'none'}; "
         f"missing: {', '.join(sorted(unmatched_generated)) or 'none'})",
-        witness={"unmatched printed": ", ".join(unmatched_printed) or "none",
-                 "generated equations not printed": ", ".join(sorted(unmatched_generated)) or "none"},
+        witness=witness,
         printed={n: _latex_eq(e) for n, e in sorted(printed_all.items())},
     )
 

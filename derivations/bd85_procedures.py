@@ -3,9 +3,13 @@ exactly and compared with the derived Beta2 basis, their printed operation count
 against a count of the statements as written, and the "roughly 50 percent"
 comparison with the general Beta-spline costs of BB83 §5.6.
 
-"Roughly 50 percent for small p" is decided as: for p = 0 and p = 1 (one or two
-parameter values per segment), BD85's cost divided by the general cost lies in
-[2/5, 3/5] both for multiplications+divisions and for additions+subtractions.
+"Roughly P percent for small p" is read at P's printed precision: its unit is
+the place of the last significant digit (``50``: one significant digit, unit
+10; ``51``: unit 1; ``50.5``: unit 0.1). Both ratios, BD85's cost over the
+general cost for multiplications+divisions and for additions+subtractions,
+must at p = 0 (one parameter value per segment) round to P at that precision,
+i.e. lie in [P - unit/2, P + unit/2) percent (50: [45, 55); 51: [50.5, 51.5)),
+and at p = 1 lie within one unit of P (50: [40, 60]).
 The general cost of tabulating only the basis at r = p + 1 values is taken from
 BB83's segment figures minus its vertex-combination cost (4d mult, 3d add per
 point); the 2D and 3D figures must give the same basis cost (checked).
@@ -14,12 +18,35 @@ point); the 2D and 3D figures must give the same basis cost (checked).
 import sympy
 
 from betaverify.claims import claim, erratum, holds, refuted, undecided
+from betaverify.claims.transcription import PrintedNumber
 from betaverify.symbolic import SEGMENTS, beta2_basis, compare_forms, find_witness, format_point, is_zero
 from betaverify.symbolic.opcount import count_procedure
 
 u, beta2, p, r, d = sympy.symbols("u beta2 p r d")
 SMALL_P = (0, 1)
-BAND = (sympy.Rational(2, 5), sympy.Rational(3, 5))
+
+
+def percent_bands(printed: str) -> dict[int, tuple[sympy.Rational, sympy.Rational, bool]]:
+    """``{p: (low, high, high included)}``, in percent, for "roughly ``printed`` percent".
+
+    With ``unit`` the place of the last significant digit of ``printed`` (an
+    integer's trailing zeros are not significant): p = 0 must round to the
+    printed value, ``[P - unit/2, P + unit/2)``; p = 1 be within one unit, ``[P - unit, P + unit]``.
+    """
+    number = PrintedNumber.parse(printed)
+    body = number.text.lstrip("+-")
+    if number.decimals:
+        unit = sympy.Rational(1, 10**number.decimals)
+    else:
+        significant = body.lstrip("0").rstrip("0")
+        unit = sympy.Integer(10) ** (len(body.lstrip("0")) - len(significant)) if significant else sympy.Integer(1)
+    value = number.value
+    return {0: (value - unit / 2, value + unit / 2, False), 1: (value - unit, value + unit, True)}
+
+
+def _in_band(percent: sympy.Rational, band: tuple[sympy.Rational, sympy.Rational, bool]) -> bool:
+    low, high, closed = band
+    return low <= percent and (percent <= high if closed else percent < high)
 
 
 def derived_coefficients() -> dict[str, sympy.Expr]:
@@ -95,7 +122,9 @@ def evaluation_count(ctx):
 def cost_50(ctx):
     ours = ctx.entry("evaluation-count")
     bb = ctx.entry("BB83-5-6")
-    target = ctx.entry("cost-50-percent").parameter("percent") / 100
+    entry = ctx.entry("cost-50-percent")
+    printed = entry.raw["given"]["percent"]
+    bands = percent_bands(printed)
     # general basis-only tabulation at r points: segment figure minus the vertex combination, in 2D and 3D
     basis_md = {dim: sympy.expand(bb.count(f"seg{dim}d_multdiv") - bb.count("point_mults").subs(d, dim) * r) for dim in (2, 3)}
     basis_as = {dim: sympy.expand(bb.count(f"seg{dim}d_addsub") - bb.count("point_adds").subs(d, dim) * r) for dim in (2, 3)}
@@ -111,7 +140,7 @@ def cost_50(ctx):
         rows[f"p = {pv}"] = (f"mult/div {our_md.subs(p, pv)}/{basis_md[2].subs(r, pv + 1)} = {float(q_md):.3f}, "
                              f"add/sub {our_as.subs(p, pv)}/{basis_as[2].subs(r, pv + 1)} = {float(q_as):.3f}")
         if pv in SMALL_P:
-            inside &= all(BAND[0] <= q <= BAND[1] for q in (q_md, q_as))
+            inside &= all(_in_band(100 * q, bands[pv]) for q in (q_md, q_as))
     limit_md = sympy.limit(our_md / basis_md[2].subs(r, p + 1), p, sympy.oo)
     limit_as = sympy.limit(our_as / basis_as[2].subs(r, p + 1), p, sympy.oo)
     rows["p -> oo"] = f"mult/div {limit_md}, add/sub {limit_as}"
@@ -119,10 +148,12 @@ def cost_50(ctx):
         f"${sympy.latex(basis_md[2])}$ mult/div, ${sympy.latex(basis_as[2])}$ add/sub"
         f"{'' if consistent else ' (2D and 3D figures disagree)'}")
     rows["at r = 1 equals BB83's single basis evaluation 28 / 21"] = "yes" if single_ok else "no"
+    shown = {pv: f"[{low}, {high}{']' if closed else ')'}" for pv, (low, high, closed) in bands.items()}
     method = (f"ratios of BD85's printed counts to BB83 §5.6's general Beta-spline basis costs at r = p + 1 points; "
-              f"'roughly {target * 100}%' read as every ratio in [{BAND[0]}, {BAND[1]}] for p in {SMALL_P}")
+              f"'roughly {printed} percent' read at its printed precision: at p = 0 both ratios round to {printed}% "
+              f"(in {shown[0]}%), at p = 1 both within one unit of it (in {shown[1]}%)")
     if inside and consistent and single_ok:
-        return holds(method, f"cost: for p = 0, 1 the ratios lie in [{BAND[0]}, {BAND[1]}] (p = 0: {rows['p = 0']})",
+        return holds(method, f"cost: the ratios lie in {shown[0]}% at p = 0 and {shown[1]}% at p = 1 (p = 0: {rows['p = 0']})",
                      evidence=rows)
     if not (consistent and single_ok):
         return undecided("BB83's figures are not consistent with one another (2D vs 3D segment costs, or the single "

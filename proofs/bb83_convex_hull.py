@@ -17,6 +17,12 @@ The argument, made exact:
 4. Hence, pointwise in ``u``, the weights of E27 are nonnegative and sum to 1:
    ``Q_i(u)`` is a convex combination of ``V_{i-2}..V_{i+1}``.
 
+The printed conclusion names a vertex range, read as: the segment lies in the
+hull of exactly that range, and the range is the set of vertices with a
+nonzero weight on the segment. A smaller range would not contain the segment;
+a larger one is a weaker hull that names a vertex with no influence, so both
+are errata with the range of nonzero weights as the correction.
+
 Certificates are re-verified by :func:`betaverify.symbolic.certificates.check_certificate`;
 the deciding functions take the certificates as arguments so a tampered
 certificate can be fed in (it must not verify).
@@ -29,7 +35,7 @@ from functools import lru_cache
 
 import sympy
 
-from betaverify.claims import claim, holds, refuted, undecided
+from betaverify.claims import claim, erratum, holds, refuted, undecided
 from betaverify.symbolic import SEGMENT_NAMES, SEGMENTS, beta_spline_basis, compare_forms, format_point
 from betaverify.symbolic.certificates import (
     BernsteinCertificate,
@@ -314,6 +320,29 @@ def hermite_nonnegative(ctx):
     )
 
 
+def _hull_range_erratum(weights, influential, first, last, segs, basis):
+    """Erratum for a printed hull range other than the vertices of nonzero weight (the weights proved convex)."""
+    if influential == list(range(influential[0], influential[-1] + 1)):
+        right = f"V[{influential[0]}]..V[{influential[-1]}]"
+    else:
+        right = ", ".join(f"V[{k}]" for k in influential)
+    point = {beta1: 1, beta2: 0, u: sympy.Rational(1, 2)}
+    witness = {}
+    for k in sorted(set(influential) - set(range(first, last + 1))):
+        value = sympy.cancel(weights[k].subs({segs[r]: basis[r] for r in SEGMENTS}).subs(point))
+        witness[f"V[{k}]"] = (f"weight {value} at {format_point(point)}: with V[{k}] = 1 and the other vertices 0, "
+                              f"Q_i = {value}, outside the hull of the printed vertices (all at 0)")
+    for k in sorted(set(range(first, last + 1)) - set(influential)):
+        witness[f"V[{k}]"] = "printed among the hull vertices but has weight 0 in E27: it has no influence on the segment"
+    return erratum(
+        "E27 weights certified nonnegative with sum 1 (as for the printed statement); the printed hull range compared "
+        "with the set of vertices of nonzero weight",
+        f"the printed hull vertices V[{first}]..V[{last}] are not the vertices the segment depends on, {right}",
+        correction={"hull vertices": right},
+        witness=witness,
+    )
+
+
 @claim("BB83:5.4-hull", section="5.4", label="E27 and 5.4 (conclusion)",
        uses=["5.4-hull", "5.4-partition", "5.4-segments-nonnegative", "5.4-hermite"],
        title="Q_i(u) lies in the convex hull of V_{i-2}..V_{i+1} when the alphas are nonnegative (combining the certified pieces)")
@@ -347,24 +376,20 @@ def hull(ctx):
                     witness={"point": format_point(point), "all vertices": "1 (one coordinate)", "Q_i": value},
                 )
         return undecided("the weights do not sum to 1 identically, but no small witness was found")
-    outside = sorted(k for k, w in weights.items() if w != 0 and not first <= k <= last)
-    if outside:
-        k = outside[0]
-        point = {beta1: 1, beta2: 0, u: sympy.Rational(1, 2)}
-        value = sympy.cancel(weights[k].subs({segs[r]: basis[r] for r in SEGMENTS}).subs(point))
-        return refuted(
-            "exact evaluation of E27 at a rational point",
-            f"V[{k}] has a nonzero weight but is not among the printed hull vertices V[{first}]..V[{last}]",
-            witness={"point": format_point(point), f"V[{k}]": 1, "other vertices": 0, "Q_i": value},
-        )
     seg_outcome = decide_segments_nonnegative(segment_certificates())
     hermite_ok, hermite_evidence = decide_hermite(hermite_certificates())
     if seg_outcome.verdict.value != "holds" or not hermite_ok:
         return undecided("a certified piece does not verify (segments or interpolant)", evidence=dict(seg_outcome.evidence))
+    # The printed range must be exactly the vertices of nonzero weight: a smaller one misses a vertex
+    # the segment depends on, a larger one names a vertex with no influence (both misstate the locality).
+    influential = sorted(k for k, w in weights.items() if w != 0)
+    if list(range(first, last + 1)) != influential:
+        return _hull_range_erratum(weights, influential, first, last, segs, basis)
     return holds(
         "composition of exact certificates: E27 weights are nonnegative combinations of the segments; the segments sum "
         "to 1 identically; each delta*b_r has Bernstein coefficients with nonnegative coefficients in beta1, beta2 and "
-        "delta > 0; E26 keeps beta1(u), beta2(u) >= 0 for nonnegative alphas",
+        "delta > 0; E26 keeps beta1(u), beta2(u) >= 0 for nonnegative alphas; the printed range is exactly the "
+        "vertices of nonzero weight",
         f"for nonnegative alphas Q_i(u) is a convex combination of V[{first}]..V[{last}] for every u in [0, 1]",
         printed={"Q": entry.latex("Q")},
         evidence={

@@ -418,7 +418,7 @@ for _key, _title in (
     ("5.5-phantom-second-derivative", "choosing V_(-1) for a prescribed Q_1''(0) leaves generally nonzero curvature"),
     ("5.5-phantom-zero-second-derivative", "choosing V_(-1) so that Q_1''(0) = 0 gives zero curvature at Q_1(0)"),
 ):
-    CLAIMS.append(claim(f"BB83:{_key}", section="5.5", label=f"§5.5 {_key[5:]}", uses=[_key], title=_title)(
+    CLAIMS.append(claim(f"BB83:{_key}", section="5.5", label=f"§5.5 {_key.removeprefix('5.5-')}", uses=[_key], title=_title)(
         (lambda key: lambda ctx: _phantom(ctx, key))(_key)))
 
 

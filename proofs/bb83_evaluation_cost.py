@@ -22,6 +22,29 @@ proof is attempted).
 The exhibited procedures use the partition of unity ``b_{-1} = 1 - b_1 - b_0 -
 b_{-2}`` (proved for the basis solved from E16; see the BB83 §5.4 claims) and
 ``2/delta`` scaling of the nonzero coefficients.
+
+*Relations among the printed counts.* Achievability alone accepts any larger
+count, so each printed ``A + B r`` is also held to what the paper's own
+description of the method implies, exactly (each side counted with opcount or
+read from another printed entry the claim uses):
+
+* repeated evaluation: ``A + B`` at ``r = 1`` is the printed single-point total;
+* dimension step: 3D minus 2D of a per-point ``B`` (or a per-segment ``A``) is
+  what one more coordinate costs in that part of the method: one E9 row (printed
+  E9 cost) per point and nothing per segment for repeated evaluation; one
+  coordinate of the E10 sum into power coefficients (``c_j = sum_r V_{i+r}
+  a_{jr}``, the dense 4x4 coefficient-times-vertex sum, exhibited and verified
+  below) per segment for uniform Horner, and that sum plus one Horner
+  coordinate per point for continuous Horner;
+* Horner per point: Horner's rule on ``d`` cubics;
+* continuous shape: the per-segment constant ``A`` is the parameter-free part of
+  the printed E26 factorisation for both betas (the operations of the
+  transcribed procedure whose operands do not depend on ``u``; found by
+  executing it), the rest being redone at every point.
+
+A printed count that violates a relation is left open, with every violated
+relation (and every count the exhibited procedure does not reach) named by a
+stable label in ``unresolved``: the fine-grained verdict.
 """
 
 from __future__ import annotations
@@ -29,10 +52,11 @@ from __future__ import annotations
 import sympy
 
 from betaverify.claims import claim, erratum, holds, undecided
+from betaverify.claims.expr import parse_assignment
 from betaverify.claims.transcription import Procedure
 from betaverify.symbolic import beta_spline_basis, is_zero
 from betaverify.symbolic.continuous import quintic_hermite
-from betaverify.symbolic.opcount import D, OpCount, count_procedure
+from betaverify.symbolic.opcount import D, OpCount, count_expression, count_procedure
 
 u, beta1, beta2 = sympy.symbols("u beta1 beta2")
 R = sympy.Symbol("r")
@@ -89,6 +113,12 @@ HORNER_COEFFICIENTS = (
     "c3 := D1*t - D0*e3 - g",
 )
 HORNER_AT_U = ("X := c0 + (c1 + (c2 + c3*u)*u)*u",)
+#: E10 summed into the coefficients of X(u) as the paper describes it: c_j = sum_r V_{i+r} a_{j,r},
+#: a_{j,r} the coefficient of u^j in b_r (the dense 4x4 sum; HORNER_COEFFICIENTS is our cheaper one).
+BASIS_INDEX = {"Vm2": "m2", "Vm1": "m1", "V0": "0", "V1": "1"}
+E10_COEFFICIENTS = tuple(
+    f"c{j} := " + " + ".join(f"{v}*a{j}_{BASIS_INDEX[v]}" for v in VERTICES) for j in range(4)
+)
 #: One forward-difference step of a cubic (differences f1, f2, f3 of step h).
 FORWARD_STEP = ("x := x + f1", "f1 := f1 + f2", "f2 := f2 + f3")
 
@@ -153,6 +183,52 @@ def verify_e9_and_horner() -> bool:
     return is_zero(point["Q"] - target) and is_zero(horner["X"] - target)
 
 
+def verify_e10_coefficients() -> bool:
+    """E10_COEFFICIENTS with a_{j,r} = [u^j] b_r, then Horner, give sum_r V_{i+r} b_r(u) (one coordinate)."""
+    vs = sympy.symbols("v_m2 v_m1 v_0 v_1")
+    basis = beta_spline_basis()
+    inputs = dict(zip(VERTICES, vs))
+    for v, r in zip(VERTICES, (-2, -1, 0, 1)):
+        numerator, denominator = sympy.fraction(sympy.cancel(basis[r]))
+        poly = sympy.Poly(numerator, u)
+        for j in range(4):
+            inputs[f"a{j}_{BASIS_INDEX[v]}"] = poly.coeff_monomial(u**j) / denominator
+    out = run(E10_COEFFICIENTS, HORNER_AT_U, u=u, **inputs)
+    target = sum(v * basis[r] for v, r in zip(vs, (-2, -1, 0, 1)))
+    return is_zero(out["X"] - target)
+
+
+def one_more_coordinate(*bodies) -> dict[str, sympy.Expr]:
+    """{"mult_div", "add_sub"}: what a further coordinate adds to the statements (count at d = 3 minus d = 2)."""
+    c = count(*bodies)
+    return {"mult_div": c.mult_div.subs(D, 3) - c.mult_div.subs(D, 2), "add_sub": c.adds.subs(D, 3) - c.adds.subs(D, 2)}
+
+
+def split_by_parameter(procedure: Procedure, parameter: str = "u") -> tuple[OpCount, OpCount]:
+    """(per segment, per point) operations of a scalar procedure evaluated at many values of ``parameter``.
+
+    A value is per segment when it does not depend on ``parameter`` (decided by
+    executing the statements exactly on symbolic inputs); every operation whose
+    operands are all such values is done once per segment. The per-point count
+    is the count with those values declared constants (opcount folds operations
+    on constants); the per-segment count is the rest of the total.
+    """
+    p = sympy.Symbol(parameter)
+    scope = {name: sympy.Symbol(name) for name in procedure.inputs}
+    kinds = {name: "const" for name in procedure.inputs if name != parameter}
+    total, per_point = OpCount(), OpCount()
+    for statement in procedure.body:
+        target, value = parse_assignment(statement, scope)
+        formula = statement.partition(":=")[2]
+        total = total + count_expression(formula)[0]
+        per_point = per_point + count_expression(formula, kinds=kinds)[0]
+        scope[target] = value
+        kinds[target] = "scalar" if value.has(p) else "const"
+    hoisted = OpCount(sympy.expand(total.adds - per_point.adds), sympy.expand(total.mults - per_point.mults),
+                      sympy.expand(total.divs - per_point.divs))
+    return hoisted, per_point
+
+
 def verify_forward(steps: int = 4) -> bool:
     """FORWARD_STEP from the standard initial differences reproduces a cubic at u = k h."""
     c = sympy.symbols("c0:4")
@@ -205,18 +281,11 @@ METHOD = ("exhibited procedure (ours; the paper cites but does not print the fac
 
 def _achievable_claim(ctx, key, scheme, per_point: bool, what, consistency=None):
     entry = ctx.entry(key)
-    facts = {}
-    if consistency:
-        problems, facts = consistency(ctx, entry)
-        if problems:
-            return undecided(
-                f"{what}: the printed counts contradict the paper's own statements ({'; '.join(problems)}), so "
-                "they cannot all be counts of the described method", evidence=facts)
+    problems, facts = consistency(ctx, entry) if consistency else ({}, {})
     checked_what, verify = VERIFIED[scheme]
     if not verify():
         raise AssertionError(f"exhibited procedure {scheme} does not compute what it claims")
-    rows = {}
-    ok = True
+    rows, unreached = {}, {}
     for dim, suffix in ((2, "_2d"), (3, "_3d")):
         names = [n for n in ("mult_div" + suffix, "add_sub" + suffix) if n in entry.counts]
         if not names:
@@ -229,17 +298,25 @@ def _achievable_claim(ctx, key, scheme, per_point: bool, what, consistency=None)
         for name, (a, b) in zip(names, ((s_md, p_md), (s_as, p_as))):
             printed = entry.count(name)
             good = achievable((a, b), printed)
-            ok &= good
             rows[name] = f"exhibited {fmt(a, b)} vs printed {printed}: {'achievable' if good else 'NOT reached'}"
+            if not good:
+                unreached[f"{name} not reached"] = rows[name]
     method = METHOD.format(what=checked_what)
-    if ok:
+    if not problems and not unreached:
         return holds(method, f"{what}: achievable (exhibited counts at or below every printed count)",
                      derived={k: v for k, v in rows.items()},
                      evidence={**facts, "procedure": "; ".join(s for part in SCHEMES[scheme] for s in part)})
-    return undecided(
-        f"{what}: the exhibited procedure does not reach every printed count and the paper's factorisation is not "
-        "printed, so the count can be neither reproduced nor refuted (no lower-bound proof)",
-        printed={k: str(entry.count(k)) for k in entry.counts}, evidence=rows)
+    reasons = []
+    if problems:
+        reasons.append(f"the printed counts contradict the paper's own statements ({'; '.join(problems.values())}), "
+                       "so they cannot all be counts of the described method")
+    if unreached:
+        reasons.append("the exhibited procedure does not reach every printed count and the paper's factorisation is "
+                       "not printed, so the count can be neither reproduced nor refuted (no lower-bound proof)")
+    unresolved = {**problems, **unreached}
+    return undecided(f"{what}: " + "; and ".join(reasons), f"{what}: unresolved {', '.join(unresolved)}",
+                     printed={k: str(entry.count(k)) for k in entry.counts}, evidence={**facts, **rows},
+                     unresolved=unresolved)
 
 
 @claim("BB83:5.6-basis-cost", section="5.6", label="§5.6 (E17 cost)", uses=["5.6-basis-cost"],
@@ -350,41 +427,100 @@ def overhead(ctx):
                    witness=bad, derived=shown)
 
 
-def _dimension_step(entry, cls, per_coordinate):
-    """Per-point 3D - 2D difference of a printed count, and what one more coordinate costs."""
-    step = linear_in_r(entry.count(cls + "_3d"))[1] - linear_in_r(entry.count(cls + "_2d"))[1]
-    return step, per_coordinate
+CLASSES = ("mult_div", "add_sub")
+
+
+def _classes(c: OpCount) -> dict[str, sympy.Expr]:
+    return {"mult_div": c.mult_div, "add_sub": c.adds}
+
+
+class _Relations:
+    """Exact equalities a printed count must satisfy: stable label -> why it fails, and every comparison made."""
+
+    def __init__(self):
+        self.problems: dict[str, str] = {}
+        self.facts: dict[str, str] = {}
+
+    def __call__(self, label: str, printed, expected, source: str) -> None:
+        self.facts[label] = f"printed {printed}, {source}: {expected}"
+        if sympy.expand(printed - expected) != 0:
+            self.problems[label] = f"{label} is {printed} in the printed counts, {source} gives {expected}"
+
+    def result(self) -> tuple[dict[str, str], dict[str, str]]:
+        return self.problems, self.facts
+
+
+def _step(entry, cls: str, part: int) -> sympy.Expr:
+    """3D minus 2D of the printed count of ``cls``: per segment (``part`` 0) or per point (``part`` 1)."""
+    return linear_in_r(entry.count(cls + "_3d"))[part] - linear_in_r(entry.count(cls + "_2d"))[part]
+
+
+def _e9_row(ctx) -> dict[str, sympy.Expr]:
+    """One more E9 coordinate, from the printed E9 cost."""
+    e9 = ctx.entry("5.6-E9-cost")
+    return {cls: e9.count(cls).subs(D, 3) - e9.count(cls).subs(D, 2) for cls in CLASSES}
+
+
+def _e10_row() -> dict[str, sympy.Expr]:
+    """One more coordinate of the E10 sum into power coefficients (the dense 4x4 sum), verified exactly."""
+    if not verify_e10_coefficients():
+        raise AssertionError("the E10 coefficient sum does not compute the power coefficients of X(u)")
+    return one_more_coordinate(E10_COEFFICIENTS)
+
+
+def _interpolation_per_segment(ctx) -> dict[str, sympy.Expr]:
+    """The u-independent part of the printed E26 factorisation for both betas."""
+    return _classes(split_by_parameter(ctx.entry("5.6-hermite-cost").procedure("both"), "u")[0])
 
 
 def _uniform_r_consistency(ctx, entry):
-    """Repeated evaluation at r = 1 is the single-point evaluation; a third coordinate adds one E9 row."""
-    totals, e9 = ctx.entry("5.6-point-totals"), ctx.entry("5.6-E9-cost")
-    problems, facts = [], {}
-    for suffix, dim in (("_2d", 2), ("_3d", 3)):
-        for cls in ("mult_div", "add_sub"):
-            at1 = sum(linear_in_r(entry.count(cls + suffix)))
-            facts[f"{cls}{suffix} at r = 1"] = f"{at1} (single point: {totals.count(cls + suffix)})"
-            if at1 != totals.count(cls + suffix):
-                problems.append(f"{cls}{suffix} at r = 1 is {at1}, the single-point total is {totals.count(cls + suffix)}")
-    for cls in ("mult_div", "add_sub"):
-        per = e9.count(cls).subs(D, 3) - e9.count(cls).subs(D, 2)
-        step, _ = _dimension_step(entry, cls, per)
-        facts[f"{cls} per point, 3D - 2D"] = f"{step} (one more E9 coordinate: {per})"
-        if step != per:
-            problems.append(f"{cls} per point grows by {step} from 2D to 3D, one more E9 coordinate costs {per}")
-    return problems, facts
+    """Repeated evaluation at r = 1 is the single-point evaluation; a third coordinate adds one E9 row per
+    point and nothing per segment (the per-segment basis setup reads no vertex)."""
+    totals = ctx.entry("5.6-point-totals")
+    check = _Relations()
+    for suffix in ("_2d", "_3d"):
+        for cls in CLASSES:
+            check(f"{cls}{suffix} at r = 1", sum(linear_in_r(entry.count(cls + suffix))), totals.count(cls + suffix),
+                  "the printed single-point total")
+    e9, setup = _e9_row(ctx), one_more_coordinate(BASIS_SETUP)
+    for cls in CLASSES:
+        check(f"{cls} 3D - 2D per point", _step(entry, cls, 1), e9[cls], "one more E9 coordinate (printed E9 cost)")
+        check(f"{cls} 3D - 2D per segment", _step(entry, cls, 0), setup[cls],
+              "one more coordinate of the basis setup (it reads no vertex)")
+    return check.result()
 
 
 def _horner_uniform_consistency(ctx, entry):
-    """Horner's rule on a cubic costs 3 mult and 3 add per coordinate and point."""
-    problems, facts = [], {}
+    """Horner's rule per point on d cubics; a third coordinate adds one coordinate of the E10 sum per segment."""
+    check = _Relations()
+    horner = _classes(count(HORNER_AT_U))
     for suffix, dim in (("_2d", 2), ("_3d", 3)):
-        for cls in ("mult_div", "add_sub"):
-            per = linear_in_r(entry.count(cls + suffix))[1]
-            facts[f"{cls}{suffix} per point"] = f"{per} (Horner on {dim} cubics: {3 * dim})"
-            if per != 3 * dim:
-                problems.append(f"{cls}{suffix} per point is {per}, Horner on {dim} cubics costs {3 * dim}")
-    return problems, facts
+        for cls in CLASSES:
+            check(f"{cls}{suffix} per point", linear_in_r(entry.count(cls + suffix))[1], horner[cls].subs(D, dim),
+                  f"Horner's rule on {dim} cubics")
+    e10 = _e10_row()
+    for cls in CLASSES:
+        check(f"{cls} 3D - 2D per segment", _step(entry, cls, 0), e10[cls],
+              "one more coordinate of the E10 sum into power coefficients")
+    return check.result()
+
+
+def _continuous_consistency(per_point_row, source: str):
+    """Per segment only the alpha-only part of E26; a third coordinate adds ``per_point_row(ctx)`` per point."""
+
+    def consistency(ctx, entry):
+        check = _Relations()
+        segment = _interpolation_per_segment(ctx)
+        for suffix in ("_2d", "_3d"):
+            for cls in CLASSES:
+                check(f"{cls}{suffix} per segment", linear_in_r(entry.count(cls + suffix))[0], segment[cls],
+                      "the u-independent part of the printed E26 factorisation (both betas)")
+        row = per_point_row(ctx)
+        for cls in CLASSES:
+            check(f"{cls} 3D - 2D per point", _step(entry, cls, 1), row[cls], source)
+        return check.result()
+
+    return consistency
 
 
 @claim("BB83:5.6-uniform-r", section="5.6", label="§5.6 (uniform, r points)",
@@ -395,10 +531,12 @@ def uniform_r(ctx):
                              consistency=_uniform_r_consistency)
 
 
-@claim("BB83:5.6-continuous-r", section="5.6", label="§5.6 (continuous, r points)", uses=["5.6-continuous-r"],
+@claim("BB83:5.6-continuous-r", section="5.6", label="§5.6 (continuous, r points)",
+       uses=["5.6-continuous-r", "5.6-E9-cost", "5.6-hermite-cost"],
        title="a continuously-shaped segment at r points: 36r / 2 + 31r (2D), 41r / 2 + 34r (3D)")
 def continuous_r(ctx):
-    return _achievable_claim(ctx, "5.6-continuous-r", "continuous-r", True, "continuous shape, r points")
+    return _achievable_claim(ctx, "5.6-continuous-r", "continuous-r", True, "continuous shape, r points",
+                             consistency=_continuous_consistency(_e9_row, "one more E9 coordinate (printed E9 cost)"))
 
 
 @claim("BB83:5.6-horner-uniform", section="5.6", label="§5.6 (uniform, Horner)", uses=["5.6-horner-uniform"],
@@ -408,10 +546,17 @@ def horner_uniform(ctx):
                              consistency=_horner_uniform_consistency)
 
 
-@claim("BB83:5.6-horner-continuous", section="5.6", label="§5.6 (continuous, Horner)", uses=["5.6-horner-continuous"],
+@claim("BB83:5.6-horner-continuous", section="5.6", label="§5.6 (continuous, Horner)",
+       uses=["5.6-horner-continuous", "5.6-hermite-cost"],
        title="the modified Horner algorithm, continuous shape: 55r / 2 + 48r (2D), 75r / 2 + 63r (3D)")
 def horner_continuous(ctx):
-    return _achievable_claim(ctx, "5.6-horner-continuous", "horner-continuous", True, "continuous shape, Horner")
+    def row(ctx):
+        e10, horner = _e10_row(), one_more_coordinate(HORNER_AT_U)
+        return {cls: e10[cls] + horner[cls] for cls in CLASSES}
+
+    return _achievable_claim(
+        ctx, "5.6-horner-continuous", "horner-continuous", True, "continuous shape, Horner",
+        consistency=_continuous_consistency(row, "one more coordinate of the E10 coefficient sum plus one of Horner's rule"))
 
 
 @claim("BB83:5.6-continuous-accounting", section="5.6", label="§5.6 (continuous counts from components)",
@@ -422,24 +567,27 @@ def continuous_accounting(ctx):
     totals, herm, e9 = ctx.entry("5.6-point-totals"), ctx.entry("5.6-hermite-cost"), ctx.entry("5.6-E9-cost")
     cont, hu, hc = ctx.entry("5.6-continuous-r"), ctx.entry("5.6-horner-uniform"), ctx.entry("5.6-horner-continuous")
     im, ia = herm.count("both_mult_div"), herm.count("both_add_sub")
-    # u^2, u^3 (2 mults) are the only products the interpolation could share with a basis evaluation;
-    # the two alpha differences (2 adds) are per segment.
-    shared = 2
-    rows, mism, adds_ok = {}, [], True
+    # u^2, u^3 are the only products the interpolation could share with a basis evaluation.
+    shared = count(POWERS).mult_div
+    segment = _interpolation_per_segment(ctx)
+    seg_md, seg_as = segment["mult_div"], segment["add_sub"]
+    rows, unresolved = {}, {}
     for dim, suffix in ((2, "_2d"), (3, "_3d")):
         for label, base_md, base_as, entry, share in (
             ("repeated basis", totals.count("mult_div" + suffix), totals.count("add_sub" + suffix), cont, shared),
             ("Horner", sum(linear_in_r(hu.count("mult_div" + suffix))), sum(linear_in_r(hu.count("add_sub" + suffix))), hc, 0),
         ):
-            lo, hi = base_md + im - share, base_md + im
+            lo, hi = base_md + im - seg_md - share, base_md + im - seg_md
             pm = linear_in_r(entry.count("mult_div" + suffix))
             pa = linear_in_r(entry.count("add_sub" + suffix))
-            want_add = (ia - 2, base_as + ia - 2)
-            rows[f"{label} {dim}D mult/div per point"] = f"components give {lo}..{hi}, printed {pm[1]}"
-            rows[f"{label} {dim}D add/sub"] = f"components give 2 + {want_add[1]} r, printed {pa[0]} + {pa[1]} r"
-            if not lo <= pm[1] <= hi:
-                mism.append(f"{label} {dim}D")
-            adds_ok &= (pa == (2, want_add[1]))
+            want_add = (seg_as, base_as + ia - seg_as)
+            md_part, as_part = f"{label} {dim}D mult/div per point", f"{label} {dim}D add/sub"
+            rows[md_part] = f"components give {lo}..{hi}, printed {pm[1]}"
+            rows[as_part] = f"components give {fmt(*want_add)}, printed {fmt(*pa)}"
+            if not (pm[0] == seg_md and lo <= pm[1] <= hi):
+                unresolved[md_part] = f"printed {fmt(*pm)}, components give {fmt(seg_md, lo)}..{fmt(seg_md, hi)}"
+            if pa != want_add:
+                unresolved[as_part] = rows[as_part]
     step = {k: linear_in_r(entry.count("mult_div_3d"))[1] - linear_in_r(entry.count("mult_div_2d"))[1]
             for k, entry in (("repeated basis", cont), ("Horner", hc))}
     e9_step = e9.count("mult_div").subs(D, 3) - e9.count("mult_div").subs(D, 2)
@@ -447,16 +595,15 @@ def continuous_accounting(ctx):
         linear_in_r(hu.count("mult_div_2d")))
     rows["3D - 2D mult/div per point"] = (f"printed {step['repeated basis']} (repeated basis), {step['Horner']} (Horner); "
                                          f"one more coordinate costs {e9_step} (E9) and {hu_step} (uniform Horner)")
-    if not mism and adds_ok:
+    if not unresolved:
         return holds("printed component counts summed exactly", "continuous counts = uniform counts + interpolation",
                      evidence=rows)
     return undecided(
         "the paper does not print the continuously-shaped algorithm; its stated components (uniform cost per point "
-        "plus 7 mult / 4 + 2 add for the interpolation, at most u^2 and u^3 shared) reproduce the printed add/sub "
-        f"counts{' exactly' if adds_ok else ' only partly'} but not the mult/div counts of {', '.join(mism)}; the "
-        "3D - 2D difference of the printed mult/div counts is also one more than a further coordinate costs",
-        "printed continuously-shaped mult/div counts are not reproduced from the paper's own components",
-        evidence=rows)
+        f"plus {im} mult / {ia - seg_as} + {seg_as} add for the interpolation, at most u^2 and u^3 shared) do not "
+        f"reproduce the printed counts {', '.join(unresolved)}",
+        "printed continuously-shaped counts are not all reproduced from the paper's own components",
+        evidence=rows, unresolved=unresolved)
 
 
 @claim("BB83:5.6-forward-differencing", section="5.6", label="§5.6 (forward differencing)",

@@ -585,8 +585,21 @@ def typical_term(ctx):
                             "term": r"$V_{3,4}\,b_1(u)\,b_1(v) = 4u^3v^3/\delta^2$"})
 
 
+#: Where the printed first partials are taken: ``Q_top`` at v = 0, ``Q_bot`` at v = 1.
+BORDER_SIDES = {"exprs.top": 0, "exprs.bot": 1}
+
+
+def boundary_reading(entry_key: str, location: str) -> dict[sympy.Symbol, sympy.Expr]:
+    """How the printed partials are read: ``dbv[r]`` is ``b_r'(0)`` in ``Q_top`` and
+    ``b_r'(1)`` in ``Q_bot``, with beta1, beta2 the border values; the ``W[k]`` stay symbols."""
+    if entry_key != "5.7-boundary-derivatives" or location not in BORDER_SIDES:
+        return {}
+    at = BORDER_SIDES[location]
+    return {sympy.Symbol(f"dbv[{r}]"): sympy.diff(basis_at(r, beta1, beta2, v), v).subs(v, at) for r in SEGMENTS}
+
+
 @claim("BB83:5.7-boundary-derivatives", section="5.7", label="§5.7 (first partials at the border)",
-       uses=["E28", "5.7-boundary-derivatives"],
+       uses=["E28", "5.7-boundary-derivatives"], reading=boundary_reading,
        title="at the common border the first v-partials of E29 and E30 are those of two uniformly-shaped segments with control points W")
 def boundary_derivatives(ctx):
     beta = ctx.entry("E28").expr("beta")
@@ -604,11 +617,12 @@ def boundary_derivatives(ctx):
                             for r in SEGMENTS for s_ in SEGMENTS) / delta**2
     rows = {**derived_rows(i, jb), **derived_rows(i, jt)}
     at_u = {bu(r): basis_at(r, beta1, beta2, u) for r in SEGMENTS}
+    wsub = {W(k): w.xreplace(at_u) for k, w in rows.items()}
     printed = {}
-    for name, at in (("top", 0), ("bot", 1)):
-        dsub = {sympy.Symbol(f"dbv[{r}]"): sympy.diff(basis_at(r, beta1, beta2, v), v).subs(v, at) for r in SEGMENTS}
-        wsub = {W(k): w.xreplace(at_u) for k, w in rows.items()}
-        printed[name] = entry.expr(name).xreplace({**wsub, **dsub})
+    for name in ("top", "bot"):
+        # The reading's values hold only beta1, beta2, so the W's substituted after it do not touch them.
+        read = ctx.claim.read("5.7-boundary-derivatives", f"exprs.{name}", entry.expr(name))
+        printed[name] = read.xreplace(wsub)
     wrong = [n for n in printed if not is_zero(printed[n] - derived[n])]
     method = ("chain rule: the v-partials of the E28 betas vanish identically on the border, so the v-partial of E20 "
               "is taken at frozen border betas; printed sums evaluated with the derived rows W_k and b_r'(v); exact "

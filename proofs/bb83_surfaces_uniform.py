@@ -132,10 +132,18 @@ def _cellwise(ctx, printed: sympy.Expr, derived: sympy.Expr, cells, label: str, 
                    correction=correction, witness=witness, derived={label: derived})
 
 
-@claim("BB83:E21", section="4.1", label="E21", uses=["E21"],
+def e21_reading(entry_key: str, location: str) -> dict[sympy.Symbol, sympy.Expr]:
+    """How E21 is read: the printed ``b_2(u)`` (``su[2]``) is 0, the basis function
+    vanishing outside its segments ``b_-2..b_1``; every other symbol as printed."""
+    if (entry_key, location) == ("E21", "exprs.Q"):
+        return {sympy.Symbol("su[2]"): seg(2, u)}
+    return {}
+
+
+@claim("BB83:E21", section="4.1", label="E21", uses=["E21"], reading=e21_reading,
        title="the printed expansion E21 of E20 (rows of u-sums times b_s(v))")
 def e21(ctx):
-    printed = ctx.entry("E21").expr("Q").subs(segment_values())
+    printed = ctx.claim.read("E21", "exprs.Q", ctx.entry("E21").expr("Q"))
     return _cellwise(ctx, printed, patch(), _cells(), "E21",
                      "printed expansion with the derived segments substituted; coefficient of each of the 16 vertices compared with E20",
                      "E21 equals E20 vertex by vertex")

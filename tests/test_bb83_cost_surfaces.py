@@ -9,6 +9,7 @@ import sympy
 
 from betaverify.claims import Context, collect
 from betaverify.claims.engine import run_one
+from betaverify.claims.mutate import _wrong_parts
 
 from .conftest import ROOT
 
@@ -19,6 +20,13 @@ def verdict(claim_id: str, papers: Path = ROOT / "papers") -> str:
     result = run_one(CLAIMS[claim_id], Context(papers))
     assert result.outcome is not None, result.error
     return result.outcome.verdict.value
+
+
+def fine_verdict(claim_id: str, papers: Path = ROOT / "papers") -> tuple[str, frozenset[str]]:
+    """The verdict and the parts it names wrong or unresolved, as mutation testing compares them."""
+    result = run_one(CLAIMS[claim_id], Context(papers))
+    assert result.outcome is not None, result.error
+    return result.outcome.verdict.value, _wrong_parts(result.outcome)
 
 
 def edit_entry(papers: Path, file: str, entry: str, old: str, new: str) -> None:
@@ -64,9 +72,9 @@ EXPECTED = {
     "BB83:5.6-hermite-cost": "holds",
     "BB83:5.6-overhead": "holds",
     "BB83:5.6-uniform-r": "holds",
-    "BB83:5.6-continuous-r": "holds",
+    "BB83:5.6-continuous-r": "open",
     "BB83:5.6-horner-uniform": "holds",
-    "BB83:5.6-horner-continuous": "holds",
+    "BB83:5.6-horner-continuous": "open",
     "BB83:5.6-continuous-accounting": "open",
     "BB83:5.6-forward-differencing": "holds",
 }
@@ -176,16 +184,63 @@ def test_a_wrong_degree_is_an_erratum(papers_copy, key, old, new, claim_id):
     ('"5.6-overhead"', 'percent = "20"', 'percent = "30"', "BB83:5.6-overhead", "erratum"),
     ('"5.6-uniform-r"', '"16 + 20*r"', '"16 + 21*r"', "BB83:5.6-uniform-r", "open"),
     ('"5.6-uniform-r"', '"14 + 13*r"', '"15 + 13*r"', "BB83:5.6-uniform-r", "open"),
-    ('"5.6-continuous-r"', '"36*r"', '"30*r"', "BB83:5.6-continuous-r", "open"),
-    ('"5.6-continuous-r"', '"2 + 31*r"', '"2 + 21*r"', "BB83:5.6-continuous-r", "open"),
     ('"5.6-horner-uniform"', '"49 + 6*r"', '"49 + 5*r"', "BB83:5.6-horner-uniform", "open"),
-    ('"5.6-horner-continuous"', '"75*r"', '"45*r"', "BB83:5.6-horner-continuous", "open"),
     ('"5.6-forward-differencing"', 'factor = "17"', 'factor = "12"', "BB83:5.6-forward-differencing", "erratum"),
 ])
 def test_a_changed_count_changes_the_verdict(papers_copy, key, old, new, claim_id, expected):
     assert verdict(claim_id) != expected
     edit_entry(papers_copy, S56, key, old, new)
     assert verdict(claim_id, papers_copy) == expected
+
+
+MULT_STEP = "mult_div 3D - 2D per point"  # violated by the printed continuous counts (41 - 36, 75 - 55)
+
+
+def test_printed_continuous_counts_violate_only_the_mult_div_dimension_step():
+    # one more coordinate costs 4 mult (an E9 row) and 16 + 3 = 19 (E10 sum and Horner); printed 5 and 20
+    assert fine_verdict("BB83:5.6-continuous-r") == ("open", {MULT_STEP})
+    assert fine_verdict("BB83:5.6-horner-continuous") == ("open", {MULT_STEP})
+
+
+@pytest.mark.parametrize("key, old, new, claim_id, expected", [
+    # per-segment constant of the continuous counts: the two alpha differences of E26
+    ('"5.6-continuous-r"', '"2 + 31*r"', '"3 + 31*r"', "BB83:5.6-continuous-r", ("open", {MULT_STEP, "add_sub_2d per segment"})),
+    ('"5.6-continuous-r"', '"2 + 34*r"', '"3 + 34*r"', "BB83:5.6-continuous-r", ("open", {MULT_STEP, "add_sub_3d per segment"})),
+    ('"5.6-horner-continuous"', '"2 + 48*r"', '"3 + 48*r"', "BB83:5.6-horner-continuous", ("open", {MULT_STEP, "add_sub_2d per segment"})),
+    ('"5.6-horner-continuous"', '"2 + 63*r"', '"3 + 63*r"', "BB83:5.6-horner-continuous", ("open", {MULT_STEP, "add_sub_3d per segment"})),
+    # per-point dimension step: an E9 row, or the E10 coordinate sum plus Horner
+    ('"5.6-continuous-r"', '"2 + 31*r"', '"2 + 32*r"', "BB83:5.6-continuous-r", ("open", {MULT_STEP, "add_sub 3D - 2D per point"})),
+    ('"5.6-continuous-r"', '"2 + 34*r"', '"2 + 35*r"', "BB83:5.6-continuous-r", ("open", {MULT_STEP, "add_sub 3D - 2D per point"})),
+    ('"5.6-horner-continuous"', '"2 + 48*r"', '"2 + 49*r"', "BB83:5.6-horner-continuous", ("open", {MULT_STEP, "add_sub 3D - 2D per point"})),
+    ('"5.6-horner-continuous"', '"2 + 63*r"', '"2 + 64*r"', "BB83:5.6-horner-continuous", ("open", {MULT_STEP, "add_sub 3D - 2D per point"})),
+    # a 2D count one larger makes the mult/div step consistent: nothing is left unresolved
+    ('"5.6-continuous-r"', '"36*r"', '"37*r"', "BB83:5.6-continuous-r", ("holds", set())),
+    ('"5.6-horner-continuous"', '"55*r"', '"56*r"', "BB83:5.6-horner-continuous", ("holds", set())),
+    # uniform Horner setup: 3D - 2D is one coordinate of the dense E10 sum (16 mult, 12 add)
+    ('"5.6-horner-uniform"', '"38 + 6*r"', '"39 + 6*r"', "BB83:5.6-horner-uniform", ("open", {"add_sub 3D - 2D per segment"})),
+    ('"5.6-horner-uniform"', '"50 + 9*r"', '"51 + 9*r"', "BB83:5.6-horner-uniform", ("open", {"add_sub 3D - 2D per segment"})),
+    ('"5.6-horner-uniform"', '"49 + 6*r"', '"50 + 6*r"', "BB83:5.6-horner-uniform", ("open", {"mult_div 3D - 2D per segment"})),
+    ('"5.6-horner-uniform"', '"65 + 9*r"', '"66 + 9*r"', "BB83:5.6-horner-uniform", ("open", {"mult_div 3D - 2D per segment"})),
+    # below the exhibited count: not reached, as well as inconsistent
+    ('"5.6-continuous-r"', '"36*r"', '"30*r"', "BB83:5.6-continuous-r", ("open", {MULT_STEP, "mult_div_2d not reached"})),
+    ('"5.6-continuous-r"', '"2 + 31*r"', '"2 + 21*r"', "BB83:5.6-continuous-r",
+     ("open", {MULT_STEP, "add_sub 3D - 2D per point", "add_sub_2d not reached"})),
+    ('"5.6-horner-continuous"', '"75*r"', '"45*r"', "BB83:5.6-horner-continuous", ("open", {MULT_STEP, "mult_div_3d not reached"})),
+    ('"5.6-horner-uniform"', '"49 + 6*r"', '"49 + 5*r"', "BB83:5.6-horner-uniform",
+     ("open", {"mult_div_2d per point", "mult_div_2d not reached"})),
+])
+def test_a_larger_or_smaller_count_changes_the_fine_verdict(papers_copy, key, old, new, claim_id, expected):
+    assert fine_verdict(claim_id) != expected
+    edit_entry(papers_copy, S56, key, old, new)
+    assert fine_verdict(claim_id, papers_copy) == (expected[0], frozenset(expected[1]))
+
+
+def test_a_u_dependent_alpha_difference_changes_the_per_segment_constant(papers_copy):
+    # the per-segment constant is read off the transcribed E26 procedure, not typed into the check
+    edit_entry(papers_copy, S56, '"5.6-hermite-cost"', '"H2 := alpha2_im1 + (alpha2_i - alpha2_im1)*p"',
+               '"H2 := alpha2_im1 + (alpha2_i - alpha2_im1*u)*p"')
+    for claim_id in ("BB83:5.6-continuous-r", "BB83:5.6-horner-continuous"):
+        assert fine_verdict(claim_id, papers_copy) == ("open", {MULT_STEP, "add_sub_2d per segment", "add_sub_3d per segment"})
 
 
 def test_continuous_accounting_holds_when_counts_follow_the_components(papers_copy):
@@ -221,6 +276,51 @@ def test_exhibited_procedures_are_verified_exactly_and_counted():
     from betaverify.symbolic import beta_spline_basis, is_zero
 
     assert not is_zero(out["b0"] - beta_spline_basis()[0])
+
+
+def test_e10_coefficient_sum_is_verified_and_costs_16_mult_12_add_per_coordinate():
+    cost = _load("bb83_evaluation_cost")
+    assert cost.verify_e10_coefficients()
+    assert cost.one_more_coordinate(cost.E10_COEFFICIENTS) == {"mult_div": 16, "add_sub": 12}
+    # a swapped coefficient is caught by the exact verification (this module instance is the test's own)
+    swapped = tuple(s.replace("V0*a1_0", "V0*a2_0") for s in cost.E10_COEFFICIENTS)
+    assert swapped != cost.E10_COEFFICIENTS
+    cost.E10_COEFFICIENTS = swapped
+    assert not cost.verify_e10_coefficients()
+
+
+def test_split_by_parameter_hoists_exactly_the_u_independent_operations():
+    from betaverify.claims.transcription import Procedure
+
+    cost = _load("bb83_evaluation_cost")
+    both = Context(ROOT / "papers").paper("BB83").entry("5.6-hermite-cost").procedure("both")
+    segment, point = cost.split_by_parameter(both, "u")
+    assert (segment.mult_div, segment.adds) == (0, 2)  # alpha1_i - alpha1_im1, alpha2_i - alpha2_im1
+    assert (point.mult_div, point.adds) == (7, 4)
+    # a whole u-free statement, and a u-free factor inside a u-dependent product, are hoisted too
+    proc = Procedure("t", ("u", "a", "b"), ("k := a*b + 1", "y := (a + b)*u*k"))
+    segment, point = cost.split_by_parameter(proc, "u")
+    assert (segment.mult_div, segment.adds) == (1, 2) and (point.mult_div, point.adds) == (2, 0)
+
+
+def test_an_open_outcome_carries_its_unresolved_parts_into_the_lock_and_report():
+    import json
+
+    from betaverify.claims import holds, undecided
+    from betaverify.claims.lock import compare, lock_json
+    from betaverify.report.markdown import _claim_block
+
+    result = run_one(CLAIMS["BB83:5.6-continuous-r"], Context(ROOT / "papers"))
+    assert json.loads(lock_json([result]))["claims"]["BB83:5.6-continuous-r"]["unresolved"] == [MULT_STEP]
+    assert f"- {MULT_STEP}: " in "\n".join(_claim_block(result, None))
+    locked = json.loads(lock_json([result]))["claims"]
+    locked["BB83:5.6-continuous-r"]["unresolved"] = []
+    (drift,) = compare([result], locked, partial=True)
+    assert "unresolved parts" in drift.detail
+    # outcomes without unresolved parts keep the JSON (and so the digests) they had before the field
+    assert "unresolved" not in undecided("no reason").to_json()
+    with pytest.raises(ValueError):
+        type(result.outcome)(**{**holds("m", "s").__dict__, "unresolved": (("part", "why"),)})
 
 
 def test_boundary_check_refutes_a_linearly_blended_beta():

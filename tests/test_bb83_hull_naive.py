@@ -94,12 +94,25 @@ def test_tampered_segment_certificate_does_not_prove(tmp_path):
     ("bb83.s5_4.toml", 'given.u_max = "1"', 'given.u_max = "2"', "BB83:5.4-segments-nonnegative", "refuted"),
     ("bb83.s5_4.toml", 'given.beta1_min = "0"', 'given.beta1_min = "-1"', "BB83:5.4-segments-nonnegative", "refuted"),
     ("bb83.s5_4.toml", "V[1]*seg[1]", "V[1]*seg[0]", "BB83:5.4-hull", "refuted"),
-    ("bb83.s5_4.toml", 'given.last_vertex = "1"', 'given.last_vertex = "0"', "BB83:5.4-hull", "refuted"),
+    ("bb83.s5_4.toml", 'given.last_vertex = "1"', 'given.last_vertex = "0"', "BB83:5.4-hull", "erratum"),
     ("bb83.s5_4.toml", 'exprs.sum = "1"', 'exprs.sum = "2"', "BB83:5.4-partition-of-unity", "erratum"),
     ("bb83.s5_4.toml", 'exprs.p2 = "u^3 - 3*u + 2"', 'exprs.p2 = "u^3 - 3*u + 3"', "BB83:5.4-b-1-terms-nonnegative", "erratum"),
 ])
 def test_hull_mutations(tmp_path, file, old, new, claim_id, expected):
     assert verdict(claim_id, mutated(tmp_path, file, old, new)).verdict.value == expected
+
+
+@pytest.mark.parametrize("old,new,named", [
+    # a larger range is a weaker hull, still true: the issue #8 survivor; it names V[-3], of weight 0
+    ('given.first_vertex = "-2"', 'given.first_vertex = "-3"', "V[-3]"),
+    # a smaller range misses V[1], which the segment depends on
+    ('given.last_vertex = "1"', 'given.last_vertex = "0"', "V[1]"),
+])
+def test_hull_range_must_be_the_vertices_of_nonzero_weight(tmp_path, old, new, named):
+    out = verdict("BB83:5.4-hull", mutated(tmp_path, "bb83.s5_4.toml", old, new))
+    assert out.verdict.value == "erratum"
+    assert dict(out.correction) == {"hull vertices": "V[-2]..V[1]"}
+    assert set(dict(out.witness)) == {named}
 
 
 # -- §6 -----------------------------------------------------------------------

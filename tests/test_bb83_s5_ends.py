@@ -160,3 +160,9 @@ def test_end_derivatives_match_direct_differentiation_at_a_rational_point():
     series = module.end_derivatives(b, h1, h2, 1, 3)
     for k in range(4):
         assert sympy.cancel(sympy.diff(composite, u, k).subs(u, 1) - series[k]) == 0
+
+
+def test_phantom_labels_keep_the_whole_key():
+    labels = {c.id: c.label for c in CLAIMS.values() if c.id.startswith("BB83:5.5-phantom-") and c.id != "BB83:5.5-phantom-segment"}
+    assert labels and all(label == f"§5.5 {cid.removeprefix('BB83:5.5-')}" for cid, label in labels.items())
+    assert labels["BB83:5.5-phantom-first-derivative"] == "§5.5 phantom-first-derivative"

@@ -136,3 +136,35 @@ def test_e3_e5_correction_is_the_shared_knot():
     result = run_one(CLAIMS["BB83:E3-E5"], Context(ROOT / "papers"))
     correction = dict(result.outcome.correction)
     assert correction["knot"] == "u_{i-1}" and correction["check"] == "all differences vanish there"
+
+
+def test_e16_factor_vanishing_on_the_domain_is_no_match(papers_copy):
+    # beta2*b = 0 is not b = 0 at beta2 = 0, which the domain beta2 >= 0 admits (issue #8 survivor).
+    replace_once(papers_copy / PART, 'equations.d5 = "beta1*b[-2,1,1] = 0"', 'equations.d5 = "beta2*b[-2,1,1] = 0"')
+    result = run_one(CLAIMS["BB83:E16"], Context(papers_copy))
+    assert result.outcome.verdict.value == "refuted"
+    witness = dict(result.outcome.witness)
+    assert witness["unmatched printed"] == "d5"
+    assert r"\beta_{2} = 0" in witness["d5"]
+
+
+def test_e16_factor_positive_on_the_domain_still_matches(papers_copy):
+    # (beta1 + beta2) > 0 for beta1 > 0, beta2 >= 0: the same constraint.
+    replace_once(papers_copy / PART, 'equations.d5 = "beta1*b[-2,1,1] = 0"', 'equations.d5 = "beta1*(beta1 + beta2)*b[-2,1,1] = 0"')
+    assert verdict("BB83:E16", papers_copy) == "holds"
+
+
+def test_nonvanishing_factors():
+    import sympy
+
+    from betaverify.symbolic.equations import bsym, multiple_of, nonvanishing
+
+    b1, b2 = sympy.symbols("beta1 beta2")
+    x = bsym(-2, 1, 1)
+    domains = {"beta1": "positive", "beta2": "nonnegative"}
+    assert nonvanishing(-b2 - 2 * b1**3 - 1, domains) and nonvanishing(b1 / (b2 + 12), domains)
+    assert not nonvanishing(b2, domains) and not nonvanishing(b1 - 1, domains) and not nonvanishing(b1 / b2, domains)
+    # Without declared domains only constants are certified.
+    assert not nonvanishing(b1) and nonvanishing(sympy.Rational(-3, 2))
+    assert multiple_of(b2 * x, b1 * x, domains) is None
+    assert multiple_of(-2 * b1 * x, b1 * x, domains) == -2

@@ -91,6 +91,8 @@ MUTATIONS = [
     ("bd85.procedures.toml", '"b[-1] := c[-1,0] + u_squared*(c[-1,2] + u*c[-1,3])"', '"b[-1] := c[-1,0] + u*(c[-1,2] + u*c[-1,3])"', "BD85:compute_b"),
     ("bd85.procedures.toml", 'counts.mults = "5 + 8*(p + 1)"', 'counts.mults = "5 + 7*(p + 1)"', "BD85:evaluation-count"),
     ("bd85.procedures.toml", 'counts.basis_multdiv = "28"', 'counts.basis_multdiv = "14"', "BD85:cost-50-percent"),
+    # issue #8 survivor: "roughly 51 percent" asks for 50.5-51.5% at p = 0, where add/sub is 10/21 = 47.6%
+    ("bd85.procedures.toml", 'given.percent = "50"', 'given.percent = "51"', "BD85:cost-50-percent"),
     ("bd85.subdivision.toml", '["3", "-6", "3", "0"]', '["3", "-6", "2", "0"]', "BD85:E18"),
     ("bd85.subdivision.toml", '["0", "tau2", "2*tau1", "0"]', '["0", "tau2", "tau1", "0"]', "BD85:E21"),
     ("bd85.subdivision.toml", '["1/4", "1/2", "1/4", "0"]', '["1/4", "1/4", "1/2", "0"]', "BD85:E22"),
@@ -135,3 +137,14 @@ def test_surface_map_fixed_entries_hold(tmp_path):
     text = text.replace("tau3*(V[2,2] + V[1,3] + V[0,2])", "tau3*(V[2,2] + V[1,3] + V[1,1] + V[0,2])")
     path.write_text(text)
     assert verdict("BD85:Map_Beta2_Surface_To_Bezier", papers) == "holds"
+
+
+@pytest.mark.parametrize("percent,expected", [("50", "holds"), ("51", "refuted"), ("50.0", "refuted"), ("60", "refuted")])
+def test_roughly_reads_the_printed_precision(tmp_path, percent, expected):
+    # 50 (unit 10): 47.6% and 50.0% round to 50, p = 1 gives 55.0% and 57.1%, within 10 of it.
+    # 50.0 (unit 0.1) and 51 (unit 1) need 47.6% to round to them; 60 needs 55-65% at p = 0.
+    papers = tmp_path / "papers"
+    shutil.copytree(ROOT / "papers", papers)
+    path = papers / "bd85.procedures.toml"
+    path.write_text(path.read_text().replace('given.percent = "50"', f'given.percent = "{percent}"'))
+    assert verdict("BD85:cost-50-percent", papers) == expected

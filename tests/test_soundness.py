@@ -27,7 +27,6 @@ def test_a_fixed_sample_of_mutants_is_killed_or_explained():
     from betaverify.report.mutation import explanation_for, load_explanations
 
     explanations = load_explanations(ROOT)
-    assert explanations, "experiments/mutation_survivors.toml has no entries"
     mutants = sample(generate_mutants(ROOT / "papers"), 40)
     assert len(mutants) == 40
     results = run_mutants(mutants, CLAIMS, ROOT / "papers")

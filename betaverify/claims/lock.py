@@ -48,6 +48,9 @@ def lock_json(results: Sequence[Result]) -> str:
             "summary": r.outcome.summary,
             "digest": r.outcome.digest,
         }
+        # Only when present: the entries of all other claims keep their bytes.
+        if r.outcome.unresolved:
+            claims[r.claim.id]["unresolved"] = [label for label, _ in r.outcome.unresolved]
     return json.dumps({"format": FORMAT, "claims": claims}, indent=2, ensure_ascii=False) + "\n"
 
 
@@ -82,6 +85,8 @@ def compare(results: Sequence[Result], locked: dict[str, dict], *, partial: bool
             drifts.append(Drift(r.claim.id, "absent", r.verdict, "new claim, not in the lock"))
         elif entry.get("verdict") != r.verdict:
             drifts.append(Drift(r.claim.id, entry.get("verdict", "?"), r.verdict, r.outcome.summary))
+        elif (was := entry.get("unresolved", [])) != (now := [label for label, _ in r.outcome.unresolved]):
+            drifts.append(Drift(r.claim.id, entry["verdict"], r.verdict, f"same verdict, unresolved parts {was} -> {now}"))
         elif entry.get("digest") != r.outcome.digest:
             drifts.append(Drift(r.claim.id, entry["verdict"], r.verdict, "same verdict, evidence changed"))
     if not partial:

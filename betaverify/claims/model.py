@@ -84,6 +84,10 @@ class Outcome:
         evidence: further labelled items (residuals, certificates, digits), as
             Markdown text that may contain ``$...$`` math.
         reason: for ``open``, why the toolkit does not decide the claim.
+        unresolved: for ``open``, the printed parts the check could not
+            reconcile, labelled by a stable part name (the text says why):
+            the fine-grained verdict of an open claim, as ``correction`` is
+            for an erratum.
     """
 
     verdict: Verdict
@@ -95,6 +99,7 @@ class Outcome:
     witness: Items = ()
     evidence: Items = ()
     reason: str = ""
+    unresolved: Items = ()
 
     def __post_init__(self) -> None:
         if not self.summary.strip():
@@ -110,9 +115,11 @@ class Outcome:
             raise ValueError("an erratum needs the correction and a witness")
         if self.verdict is Verdict.REFUTED and not self.witness:
             raise ValueError("a refutation needs a witness")
+        if self.unresolved and self.verdict is not Verdict.OPEN:
+            raise ValueError(f"a {self.verdict} verdict has no unresolved parts")
 
     def to_json(self) -> dict[str, Any]:
-        return {
+        out = {
             "verdict": self.verdict.value,
             "method": self.method,
             "summary": self.summary,
@@ -123,6 +130,11 @@ class Outcome:
             "evidence": [list(i) for i in self.evidence],
             "reason": self.reason,
         }
+        # Only when present, so that the digests of every outcome without
+        # unresolved parts (all that existed before the field) stay the same.
+        if self.unresolved:
+            out["unresolved"] = [list(i) for i in self.unresolved]
+        return out
 
     @property
     def digest(self) -> str:
@@ -193,8 +205,14 @@ def undecided(
     *,
     printed: Mapping[str, Any] | None = None,
     evidence: Mapping[str, Any] | None = None,
+    unresolved: Mapping[str, str] | None = None,
 ) -> Outcome:
-    """The toolkit does not decide the claim, for ``reason``."""
+    """The toolkit does not decide the claim, for ``reason``.
+
+    ``unresolved`` maps each printed part the check could not reconcile to why;
+    its labels must be stable (no printed numbers in them), so that the set
+    changes exactly when the set of failed relations does.
+    """
     return Outcome(
         Verdict.OPEN,
         "",
@@ -202,10 +220,14 @@ def undecided(
         _items(printed),
         evidence=_items(evidence),
         reason=reason,
+        unresolved=_items(unresolved),
     )
 
 
 Check = Callable[["ClaimContext"], Outcome]
+#: ``(entry_key, location) -> {printed symbol: value}``: how a check reads a printed formula.
+Reading = Callable[[str, str], Mapping[sympy.Symbol, sympy.Expr]]
+_READING = "_betaverify_reading"
 
 
 @dataclass(frozen=True)
@@ -223,6 +245,17 @@ class Claim:
             check reads; a check can read no others.
         check: the function deciding the claim.
         module: the file that registered the claim.
+        reading: ``(entry_key, location) -> {symbol: value}``, the substitution
+            the check applies to a printed formula (``location`` as in
+            :class:`~betaverify.claims.mutate.Mutant`, e.g. ``"exprs.Q"``)
+            before anything else, through :meth:`read`; ``None`` (the default)
+            reads every formula as printed. The mutation run relies on it: a
+            mutant whose read formula equals the original's, ``R(mutated) -
+            R(original) = 0`` exactly, gives the check the same input and is
+            equivalent. Sound only if the check reads the formula through
+            :meth:`read` (so declaration and use cannot drift) and the values
+            contain no symbol the check substitutes later (then "read, then
+            the rest" is the check's whole computation).
     """
 
     id: str
@@ -232,12 +265,17 @@ class Claim:
     uses: tuple[str, ...]
     check: Check = field(repr=False, compare=False)
     module: str = ""
+    reading: Reading | None = field(default=None, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if not _ID.match(self.id):
             raise ValueError(
                 f"claim id {self.id!r} must look like 'BB83:E17' (paper BB83, BD85 or BEYOND, then a label)"
             )
+        if self.reading is None:
+            # The reading travels with the check: the collector (and tests)
+            # rebuild a Claim from its fields, and the check relies on it.
+            object.__setattr__(self, "reading", getattr(self.check, _READING, None))
 
     @property
     def paper(self) -> str:
@@ -249,9 +287,23 @@ class Claim:
             return f"{self.paper} {self.label}"
         return f"{self.paper} §{self.section} {self.label}"
 
+    def substitution(self, entry_key: str, location: str) -> Mapping[sympy.Symbol, sympy.Expr]:
+        """The :attr:`reading` of the printed formula at ``location`` of ``entry_key`` (empty without one)."""
+        return {} if self.reading is None else self.reading(entry_key, location)
+
+    def read(self, entry_key: str, location: str, printed: sympy.Expr) -> sympy.Expr:
+        """``printed`` with the claim's reading applied: ``printed.xreplace(R)``, ``R`` the :attr:`reading`."""
+        return printed.xreplace(dict(self.substitution(entry_key, location)))
+
 
 def claim(
-    id: str, *, section: str, label: str, title: str, uses: tuple[str, ...] | list[str] = ()
+    id: str,
+    *,
+    section: str,
+    label: str,
+    title: str,
+    uses: tuple[str, ...] | list[str] = (),
+    reading: Reading | None = None,
 ) -> Callable[[Check], Claim]:
     """Register a check as a claim. Use in ``derivations/`` and ``proofs/``::
 
@@ -263,10 +315,14 @@ def claim(
 
     The decorated name becomes a :class:`Claim`; the collector finds every
     module-level :class:`Claim` (and every :class:`Claim` in a module-level
-    list named ``CLAIMS``, for claims made in a loop).
+    list named ``CLAIMS``, for claims made in a loop). ``reading`` declares
+    the substitution the check applies first to printed formulas (see
+    :attr:`Claim.reading`); the check must then read them with ``ctx.claim.read``.
     """
 
     def wrap(check: Check) -> Claim:
-        return Claim(id, section, label, title, tuple(uses), check, getattr(check, "__module__", ""))
+        if reading is not None:
+            setattr(check, _READING, reading)
+        return Claim(id, section, label, title, tuple(uses), check, getattr(check, "__module__", ""), reading)
 
     return wrap

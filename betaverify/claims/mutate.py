@@ -16,12 +16,22 @@ Each mutant is run against the claims that use the mutated entry, in a
 temporary copy (the real files are never touched). It is *killed* when a
 verdict changes, when an erratum starts or stops correcting a part (the set of
 corrected parts is the verdict part by part), or when a check fails loudly.
-A mutant of a printed part that the claim already reports wrong, which it
-still reports wrong with a new witness, is *already-wrong*: no verdict can
-change there, and it is counted apart. A survivor is otherwise either
-*equivalent* (the mutated formula has exactly the original value, proved by
-exact cancellation) or a weak check to fix. Mutants that no longer parse are
-*invalid* and not counted: the loader's own error catches them.
+A mutant of a printed part that the claim already reports wrong (or, for an
+open claim, already lists among the parts it cannot reconcile), which it still
+reports so with a new witness, is *already-wrong*: no verdict can change
+there, and it is counted apart. A survivor is otherwise either
+*equivalent*, with a machine-checked proof in its detail, or a weak check to
+fix. Two proofs are tried, only once no verdict changed:
+
+* *the claims' reading* (:func:`reading_proof`): for every claim ``c`` using
+  the entry, ``R_c(mutated) - R_c(original) = 0`` exactly, ``R_c`` the
+  substitution the check declares it applies first (:attr:`Claim.reading`,
+  the identity by default, when this is plain equality of values);
+* *renaming* (:func:`renaming_proof`): the mutated entry is the original with
+  one free variable renamed throughout.
+
+Mutants that no longer parse are *invalid* and not counted: the loader's own
+error catches them.
 """
 
 from __future__ import annotations
@@ -31,7 +41,7 @@ import re
 import shutil
 import tempfile
 import tomllib
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -197,6 +207,111 @@ def _value_of(transcription, entry_key: str, location: str):
     return getattr(entry, table)[rest]
 
 
+def _formula_texts(entry) -> dict[str, str]:
+    """``{location: printed text}`` of every formula of a transcribed entry."""
+    return {location: text for location, text, _ in _strings(entry.raw)}
+
+
+def _names(text: str) -> set[str]:
+    return {tok for kind, tok, _ in _tokens(text) if kind == "name"}
+
+
+def reading_proof(
+    before: sympy.Expr | None, after: sympy.Expr | None, users: Sequence[Claim], entry_key: str, location: str
+) -> str | None:
+    """Why the mutant is equivalent when every claim using the entry reads it as the original, or ``None``.
+
+    With ``R_c`` the reading of claim ``c`` (:attr:`Claim.reading`, empty by
+    default) the condition is ``R_c(after) - R_c(before) = 0`` exactly (after
+    ``together`` and ``expand``) for every ``c``: each check's input is then the
+    same as for the original, so no verdict can change.
+    """
+    if before is None or after is None:
+        return None
+    before, after = sympy.sympify(before), sympy.sympify(after)
+    printed_diff = sympy.expand(sympy.together(after - before))
+    read_as = []
+    for c in users:
+        substitution = dict(c.substitution(entry_key, location))
+        if sympy.expand(sympy.together(after.xreplace(substitution) - before.xreplace(substitution))) != 0:
+            return None
+        used = sorted((k for k in substitution if k in printed_diff.free_symbols), key=str)
+        if used:
+            read_as.append(f"{c.id} reads " + ", ".join(f"{k} as {sympy.sstr(sympy.factor(substitution[k]))}" for k in used))
+    if printed_diff == 0:
+        return "mutated formula has exactly the original value (mutated - original = 0 exactly)"
+    return (f"equal as read by the checks: mutated - original = {sympy.sstr(printed_diff)} as printed; "
+            f"{'; '.join(read_as)} (declared reading, applied first by the check), so the read difference is 0 exactly "
+            "and every check gets the original input")
+
+
+def renaming_proof(
+    mutant: Mutant, before, after, domains: Mapping[str, str], others: Iterable, read: Iterable[tuple[str, str]] = ()
+) -> str | None:
+    """Why the mutant is equivalent when it renames a free variable, or ``None``.
+
+    The mutant is a renaming when the mutated entry ``after`` is the original
+    entry ``before`` with every occurrence of one name ``x`` replaced by ``y``:
+    the mutated formula is the original with ``x -> y`` token by token, the
+    other formulas are unchanged, ``x`` occurs nowhere in the mutated entry (no
+    formula still refers to the old name) and ``y`` nowhere in the original
+    entry (no two variables are merged). The entry then states of ``y`` what it
+    stated of ``x``. That is the same statement only if both names are free
+    variables, placeholders whose meaning the entry alone gives: declared
+    symbols of the paper with the same domain (``domains``), ``x`` occurring in
+    no formula of ``others`` (every other entry of the paper and every entry
+    the claims using this one read) and ``y`` in at most one, which those
+    claims do not ``read`` (``(paper, key)`` pairs). A name printed in several
+    entries (a vertex ``V1``, a shape parameter) has a meaning across the paper
+    and is never renamed.
+    """
+    old, new = _tokens(mutant.original), _tokens(mutant.mutated)
+    if len(old) != len(new):
+        return None
+    changed = [(a, b) for a, b in zip(old, new) if a[:2] != b[:2]]
+    if not changed or any(a[0] != "name" or b[0] != "name" for a, b in changed):
+        return None
+    pairs = {(a[1], b[1]) for a, b in changed}
+    if len(pairs) != 1:
+        return None
+    (x, y), = pairs
+    texts_before, texts_after = _formula_texts(before), _formula_texts(after)
+    if set(texts_before) != set(texts_after) or texts_after.get(mutant.location) != mutant.mutated:
+        return None
+    if any(texts_before[loc] != texts_after[loc] for loc in texts_before if loc != mutant.location):
+        return None
+    if any(x in _names(t) for t in texts_after.values()) or any(y in _names(t) for t in texts_before.values()):
+        return None
+    if domains.get(x) is None or domains.get(x) != domains.get(y):
+        return None
+    printed_in = {name: [e for e in others if any(name in _names(t) for t in _formula_texts(e).values())] for name in (x, y)}
+    read, elsewhere = set(read), printed_in[y]
+    if printed_in[x] or len(elsewhere) > 1 or any((e.paper, e.key) in read for e in elsewhere):
+        return None
+    where_y = f"; {y} is otherwise printed only in the unrelated entry {elsewhere[0].key}" if elsewhere else ""
+    return (f"renaming of a free variable: the mutated entry is the original with {x} renamed {y} throughout; "
+            f"{y} occurs in no formula of the original entry, {x} in none of the mutated one, both are declared "
+            f"'{domains[x]}', {x} is printed in no other entry{where_y}, and the claims read no entry printing either")
+
+
+def _equivalence(mutant: Mutant, users: Sequence[Claim], original, mutated, context: Context) -> str | None:
+    """A machine-checked proof that ``mutant`` is equivalent (by the claims' readings,
+    or as a renaming of a free variable), or ``None``."""
+    proof = reading_proof(_value_of(original, mutant.entry, mutant.location),
+                          _value_of(mutated, mutant.entry, mutant.location), users, mutant.entry, mutant.location)
+    if proof:
+        return proof
+    read = set()
+    for c in users:
+        for use in c.uses:
+            paper, _, key = use.rpartition(":")
+            read.add((paper or (c.paper if c.paper != "BEYOND" else "BB83"), key))
+    others = [e for e in mutated.entries.values() if e.key != mutant.entry]
+    others += [context.paper(paper).entry(key) for paper, key in sorted(read) if paper != mutant.paper]
+    return renaming_proof(mutant, original.entry(mutant.entry), mutated.entry(mutant.entry), mutated.domains,
+                          others, read)
+
+
 def run_mutants(
     mutants: Sequence[Mutant], claims: Sequence[Claim], papers_dir: Path, progress=None
 ) -> list[MutantResult]:
@@ -237,7 +352,10 @@ def run_mutants(
                         changed.append(
                             f"{c.id}: {r.verdict}, wrong parts {sorted(_wrong_parts(before))} -> {sorted(_wrong_parts(r.outcome))}"
                         )
-                    elif r.outcome.verdict.value in ("erratum", "refuted") and r.outcome.digest != before.digest:
+                    elif (r.outcome.verdict.value in ("erratum", "refuted") or r.outcome.unresolved) \
+                            and r.outcome.digest != before.digest:
+                        # Same wrong (or unreconciled) parts, new witness: the mutant changed a part
+                        # the claim already rejects, where no finer verdict exists to change.
                         still_wrong.append(c.id)
                 ids = tuple(c.id for c in users)
                 if changed:
@@ -248,10 +366,9 @@ def run_mutants(
                         mutant, "already-wrong",
                         f"{', '.join(still_wrong)} already reported this printed part wrong and still does (new witness)", ids))
                     continue
-                before = _value_of(load_paper(papers_dir, mutant.paper), mutant.entry, mutant.location)
-                after = _value_of(transcription, mutant.entry, mutant.location)
-                if before is not None and after is not None and sympy.expand(sympy.together(before - after)) == 0:
-                    results.append(MutantResult(mutant, "equivalent", "mutated formula has exactly the original value", ids))
+                proof = _equivalence(mutant, users, baseline_context.paper(mutant.paper), transcription, context)
+                if proof:
+                    results.append(MutantResult(mutant, "equivalent", proof, ids))
                 else:
                     results.append(MutantResult(mutant, "survived", "no verdict changed", ids))
             finally:
@@ -264,11 +381,14 @@ def _order(m: Mutant) -> tuple:
 
 
 def _wrong_parts(outcome) -> frozenset[str]:
-    """The parts an erratum corrects (or a refutation witnesses): the fine-grained verdict."""
+    """The parts an erratum corrects, a refutation witnesses, or an open claim
+    could not reconcile: the fine-grained verdict."""
     if outcome.verdict.value == "erratum":
         return frozenset(label for label, _ in outcome.correction)
     if outcome.verdict.value == "refuted":
         return frozenset(label for label, _ in outcome.witness)
+    if outcome.verdict.value == "open":
+        return frozenset(label for label, _ in outcome.unresolved)
     return frozenset()
 
 

@@ -9,6 +9,7 @@ an error naming both files.
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.util
 import re
 import sys
@@ -101,7 +102,7 @@ def collect(root: Path, folders: Sequence[str | Path] = CLAIM_FOLDERS) -> list[C
                 continue
             module = _import(path, root)
             for item in _claims_in(module):
-                item = Claim(item.id, item.section, item.label, item.title, item.uses, item.check, str(path))
+                item = dataclasses.replace(item, module=str(path))
                 if item.id in by_id:
                     raise RegistryError(
                         f"claim {item.id} is registered twice: in {by_id[item.id].module} and in {path}"

@@ -80,6 +80,10 @@ def _claim_block(result: Result, transcription: Transcription | None) -> list[st
         lines.append("")
     if outcome.reason:
         lines += ["*Why open:* " + outcome.reason, ""]
+    if outcome.unresolved:
+        lines += ["**Unresolved parts:**", ""]
+        lines += [f"- {name}: {text}" for name, text in outcome.unresolved]
+        lines.append("")
 
     printed, derived = dict(outcome.printed), dict(outcome.derived)
     correction = dict(outcome.correction)

@@ -16,6 +16,7 @@ from collections.abc import Mapping, Sequence
 
 import sympy
 
+from .certificates import is_positive_on_orthant
 from .identity import is_zero
 
 __all__ = [
@@ -28,6 +29,8 @@ __all__ = [
     "joint_equations",
     "linear_form",
     "multiple_of",
+    "nonvanishing",
+    "proportional_factor",
 ]
 
 #: Basis segment indices, in the order they weight V_{i-2}, V_{i-1}, V_i, V_{i+1}.
@@ -84,13 +87,58 @@ def linear_form(expr: sympy.Expr) -> list[sympy.Expr]:
     return [poly.coeff_monomial(s) for s in B_SYMBOLS] + [poly.coeff_monomial(1)]
 
 
-def multiple_of(printed: sympy.Expr, generated: sympy.Expr) -> sympy.Expr | None:
-    """The factor ``lam != 0`` with ``printed = lam * generated`` as linear forms, or ``None``."""
+def proportional_factor(printed: sympy.Expr, generated: sympy.Expr) -> sympy.Expr | None:
+    """The rational function ``lam`` with ``printed = lam * generated`` as linear forms, or ``None``.
+
+    ``lam`` may vanish at some parameter values; :func:`multiple_of` requires it not to."""
     p, g = linear_form(printed), linear_form(generated)
     pivot = next((k for k, c in enumerate(g) if c != 0), None)
     if pivot is None:
         return None
     lam = sympy.cancel(p[pivot] / g[pivot])
-    if lam == 0 or not all(is_zero(a - lam * b) for a, b in zip(p, g)):
+    if not all(is_zero(a - lam * b) for a, b in zip(p, g)):
+        return None
+    return lam
+
+
+def nonvanishing(factor: sympy.Expr, domains: Mapping[str, str] | None = None) -> bool:
+    """A sufficient exact test that ``factor`` is defined and nonzero on the whole domain.
+
+    Every irreducible factor of the numerator and of the denominator must be a
+    nonzero constant or ``± f`` with ``f`` certified positive by
+    :func:`~betaverify.symbolic.certificates.is_positive_on_orthant`: all its
+    symbols declared ``positive`` or ``nonnegative`` in ``domains`` (symbol
+    name -> domain; ``natural`` counts as nonnegative), all coefficients of one
+    sign and some monomial in the ``positive`` symbols alone (a nonzero
+    constant term, or e.g. ``beta1``). Such an ``f`` is ``>= c > 0`` or
+    ``> 0`` at every point. Without ``domains`` only nonzero constants pass.
+    """
+    domains = domains or {}
+    numerator, denominator = sympy.fraction(sympy.cancel(sympy.together(factor)))
+    for part in (numerator, denominator):
+        constant, factors = sympy.factor_list(sympy.expand(part))
+        if constant == 0:
+            return False
+        for f, _ in factors:
+            symbols = sorted(f.free_symbols, key=str)
+            positive = [x for x in symbols if domains.get(x.name) == "positive"]
+            nonnegative = [x for x in symbols if domains.get(x.name) in ("nonnegative", "natural")]
+            if len(positive) + len(nonnegative) != len(symbols):
+                return False
+            if not (is_positive_on_orthant(f, positive, nonnegative) or is_positive_on_orthant(-f, positive, nonnegative)):
+                return False
+    return True
+
+
+def multiple_of(
+    printed: sympy.Expr, generated: sympy.Expr, domains: Mapping[str, str] | None = None
+) -> sympy.Expr | None:
+    """The factor ``lam`` with ``printed = lam * generated`` as linear forms and ``lam``
+    nonvanishing on the domain (:func:`nonvanishing`, ``domains`` as there), or ``None``.
+
+    Only such a factor makes the two the same equation at every admissible
+    parameter value: ``beta2 * b = 0`` says nothing where ``beta2 = 0``."""
+    lam = proportional_factor(printed, generated)
+    if lam is None or not nonvanishing(lam, domains):
         return None
     return lam

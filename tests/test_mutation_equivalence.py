@@ -1,0 +1,137 @@
+"""Machine-checked equivalent mutants (issue #8): a surviving mutant counts as
+equivalent only with a proof, either that every check reads it exactly as the
+original (the claim's declared reading) or that it renames a free variable."""
+
+import dataclasses
+import shutil
+
+import pytest
+import sympy
+
+from betaverify.claims import Context, collect
+from betaverify.claims.engine import run_one
+from betaverify.claims.mutate import Mutant, MutantResult, generate_mutants, reading_proof, renaming_proof, run_mutants
+from betaverify.claims.transcription import load_paper
+from betaverify.report.mutation import render_mutation_report
+
+from .conftest import ROOT, replace_once
+
+CLAIMS = {c.id: c for c in collect(ROOT)}
+MUTANTS = generate_mutants(ROOT / "papers")
+
+
+def mutant(entry: str, location: str, operator: str, mutated_contains: str = "") -> Mutant:
+    (m,) = [m for m in MUTANTS if m.entry == entry and m.location == location and m.operator == operator
+            and (not mutated_contains or mutated_contains in m.mutated and mutated_contains not in m.original)]
+    return m
+
+
+def run(m: Mutant, claim_id: str, papers=ROOT / "papers") -> MutantResult:
+    (result,) = run_mutants([m], [CLAIMS[claim_id]], papers)
+    return result
+
+
+# -- renaming ---------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("entry,old,new", [
+    ("5.5-phantom-first-derivative", "D1", "D2"),
+    ("5.5-phantom-second-derivative", "D2", "D1"),
+])
+def test_renaming_a_free_variable_is_equivalent(entry, old, new):
+    result = run(mutant(entry, "exprs.target", "index"), f"BB83:{entry}")
+    assert result.status == "equivalent"
+    assert result.detail.startswith(f"renaming of a free variable: the mutated entry is the original with {old} renamed {new}")
+
+
+def test_renaming_onto_a_name_used_elsewhere_in_the_entry_is_not_equivalent(papers_copy):
+    # Once the entry also prints D2, D1 -> D2 merges two variables: a different statement.
+    replace_once(papers_copy / "bb83.s5_5.toml", 'exprs.target = "D1"\n', 'exprs.target = "D1"\nexprs.other = "D2"\n')
+    (m,) = [m for m in generate_mutants(papers_copy) if m.entry == "5.5-phantom-first-derivative"
+            and m.location == "exprs.target" and m.mutated == "D2"]
+    result = run(m, "BB83:5.5-phantom-first-derivative", papers_copy)
+    assert result.status == "survived", result.detail
+
+
+def _transcriptions(m: Mutant, tmp_path):
+    """The paper of ``m`` before and after the mutation."""
+    papers = tmp_path / "papers"
+    shutil.copytree(ROOT / "papers", papers)
+    replace_once(papers / m.file, f'"{m.original}"', f'"{m.mutated}"')
+    return load_paper(ROOT / "papers", m.paper), load_paper(papers, m.paper)
+
+
+def test_renaming_a_name_printed_in_other_entries_is_not_equivalent(tmp_path):
+    # V1 is a vertex throughout BD85, not a placeholder of this entry: V1 -> V0 changes the statement.
+    m = mutant("tension-curve", "exprs.start", "index")
+    before, after = _transcriptions(m, tmp_path)
+    others = [e for e in after.entries.values() if e.key != m.entry]
+    assert renaming_proof(m, before.entry(m.entry), after.entry(m.entry), after.domains, others) is None
+    # The same entries without the rest of the paper would pass: the other entries are what decide it.
+    assert renaming_proof(m, before.entry(m.entry), after.entry(m.entry), after.domains, []) is not None
+
+
+def test_renaming_needs_the_same_declared_domain(tmp_path):
+    m = mutant("5.5-phantom-first-derivative", "exprs.target", "index")
+    before, after = _transcriptions(m, tmp_path)
+    entry_before, entry_after = before.entry(m.entry), after.entry(m.entry)
+    assert renaming_proof(m, entry_before, entry_after, after.domains, []) is not None
+    assert renaming_proof(m, entry_before, entry_after, {**after.domains, "D2": "positive"}, []) is None
+    # An entry the claims read that prints the new name gives it a meaning.
+    second = after.entry("5.5-phantom-second-derivative")
+    assert renaming_proof(m, entry_before, entry_after, after.domains, [second], {("BB83", second.key)}) is None
+
+
+# -- the claim's reading ----------------------------------------------------------------------
+
+
+def test_e21_term_of_the_printed_b2_is_equivalent_by_the_reading():
+    result = run(mutant("E21", "exprs.Q", "drop-term", "VV[0,1]*su[0] )*sv[1]"), "BB83:E21")
+    assert result.status == "equivalent"
+    assert "mutated - original = -VV[1,1]*su[2]*sv[1] as printed; BB83:E21 reads su[2] as 0" in result.detail
+
+
+@pytest.mark.parametrize("operator,change", [("drop-term", "W[1]*dbv[0]'"), ("sign", "- W[2]*dbv[1]'")])
+def test_boundary_term_of_a_vanishing_derivative_is_equivalent_by_the_reading(operator, change):
+    (m,) = [m for m in MUTANTS if m.entry == "5.7-boundary-derivatives" and m.location == "exprs.top"
+            and m.operator == operator and m.label.endswith(change)]
+    result = run(m, "BB83:5.7-boundary-derivatives")
+    assert result.status == "equivalent"
+    assert "BB83:5.7-boundary-derivatives reads dbv[1] as 0" in result.detail
+
+
+def test_the_reading_must_cancel_for_every_claim():
+    e21 = CLAIMS["BB83:E21"]
+    q = load_paper(ROOT / "papers", "BB83").entry("E21").expr("Q")
+    su = {r: sympy.Symbol(f"su[{r}]") for r in (1, 2)}
+    x = sympy.Symbol("VV[1,1]")
+    assert reading_proof(q, q + x * su[2], [e21], "E21", "exprs.Q") is not None
+    assert reading_proof(q, q + x * su[1], [e21], "E21", "exprs.Q") is None
+    # The reading is declared for exprs.Q of E21 only.
+    assert reading_proof(q, q + x * su[2], [e21], "E21", "exprs.other") is None
+    # A second claim reading the same formula as printed sees the difference.
+    plain = dataclasses.replace(CLAIMS["BB83:4.1-W"], uses=("E21",))
+    assert reading_proof(q, q + x * su[2], [e21, plain], "E21", "exprs.Q") is None
+
+
+def test_the_check_reads_through_its_declared_reading():
+    # The check must apply exactly the declared reading: replacing it changes what the check sees.
+    e21 = CLAIMS["BB83:E21"]
+    assert e21.reading is not None  # kept by the collector, which rebuilds every Claim
+    context = Context(ROOT / "papers")
+    as_declared = run_one(e21, context).outcome
+    as_printed = run_one(dataclasses.replace(e21, reading=lambda key, location: {}), context).outcome
+    assert as_declared.digest != as_printed.digest
+    assert "printed 0," in str(as_declared.witness) and "su[2]" in str(as_printed.witness)
+
+
+# -- report ------------------------------------------------------------------------------------
+
+
+def test_report_lists_equivalent_mutants_with_their_proof():
+    m = mutant("5.5-phantom-first-derivative", "exprs.target", "index")
+    results = [MutantResult(m, "equivalent", "renaming of a free variable: D1 renamed D2", ("BB83:x",))]
+    text = render_mutation_report(results, "betaverify mutate")
+    section = text.split("## Equivalent mutants", 1)[1]
+    assert f"- `{m.label}`: **Proof:** renaming of a free variable: D1 renamed D2" in section
+    assert "1 equivalent, 0 survived of 1 (100.0%)" in text
