@@ -343,5 +343,77 @@ def test_blocked_evaluation_matches_unblocked():
     with jax.enable_x64(True):
         blocked = _eval_t(c, jax.numpy.asarray(t), 1, 1000)
     direct = c.derivatives(t, 1)
+    # Same arithmetic, but LLVM contracts a*b+c into FMAs differently in the two fusion
+    # contexts, so only agreement to rounding (not bitwise) is guaranteed.
     for a, b in zip(blocked, direct):
-        np.testing.assert_array_equal(np.asarray(a), np.asarray(b))
+        rel_close(a, b, 1e-14)
+
+
+def _pointwise(c, order):
+    from betaverify.numeric.curves import _one_fusion, taylor
+
+    def fn(tt):
+        seg, u = c.locate(tt)
+        return _one_fusion(taylor(lambda x: c._kernel(seg, x), u, order))
+
+    return fn
+
+
+def _orderings(ns, count=203, seed=11):
+    rng = np.random.default_rng(seed)
+    t = np.sort(rng.uniform(0, ns, count))
+    t[[5, 40, 41]] = [1.0, 2.0, 2.0]  # points exactly on joints, and a tie
+    t.sort()
+    shifted = t.copy()
+    shifted[1::4] = np.minimum(shifted[1::4] + 1.0, ns)  # block firsts stay sorted, every block of 4 mixes
+    return {"ascending": t, "descending": t[::-1].copy(), "ends": np.r_[0.0, t[1:-1], float(ns)],
+            "shifted": shifted, "random": rng.uniform(0, ns, count)}
+
+
+@pytest.mark.parametrize("kind", ["uniform", "continuous", "naive"])
+def test_run_path_matches_pointwise_evaluation(kind):
+    from betaverify.numeric.curves import _eval_t
+
+    c = make(kind, [(1.0 + 0.3 * k, 0.5 * k) for k in range(N_VERT - 2)])
+    for name, t in _orderings(c.num_segments).items():
+        with jax.enable_x64(True):
+            tj = jax.numpy.asarray(t)
+            # block 4, two blocks per segment: 203 points take the run path
+            runs = _eval_t(c, tj, 2, None, 4, 2)
+            points = _eval_t(c, tj, 2, None, 4, 10**9)
+        for a, b in zip(runs, points):
+            rel_close(a, b, 1e-13)
+
+
+def test_run_path_takes_runs_only_where_blocks_stay_on_one_segment():
+    """With a pointwise stand-in returning zeros, exactly the blocks that mix segments (and
+    block 0, the fill of the fixed-size redo list) are zero on the run path, and everything
+    is zero when it falls back."""
+    from betaverify.numeric.curves import _eval_runs
+
+    c = make("continuous", [(1.0 + 0.3 * k, 0.5 * k) for k in range(N_VERT - 2)])
+    block, ns = 4, c.num_segments
+    real = _pointwise(c, 0)
+
+    def zeros(tt):
+        return tuple(jax.numpy.zeros_like(o) for o in real(tt))
+
+    for name, t in _orderings(ns).items():
+        with jax.enable_x64(True):
+            tj = jax.numpy.asarray(t)
+            got = np.asarray(_eval_runs(c, c._segment_table(), tj, 0, block, zeros)[0])
+            want = np.asarray(real(tj)[0])
+        nb = -(-t.size // block)
+        tb = np.concatenate([t, np.full(nb * block - t.size, t[-1])]).reshape(nb, block)
+        seg = np.clip(np.floor(tb), 0, ns - 1)
+        mixed = (seg != seg[:, :1]).any(axis=1)
+        firsts = np.diff(seg[:, 0])
+        fallback = not ((firsts >= 0).all() or (firsts <= 0).all()) or mixed.sum() > min(nb, ns)
+        assert fallback == (name in ("random", "shifted")), name
+        redo = mixed | fallback
+        redo[0] |= mixed.sum() < min(nb, ns)
+        zero = np.repeat(redo, block)[: t.size]
+        assert (got[zero] == 0).all(), name
+        assert fallback or (~zero).sum() > t.size // 2, name
+        if not fallback:
+            rel_close(got[~zero], want[~zero], 1e-13)

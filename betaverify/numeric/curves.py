@@ -13,6 +13,17 @@ parameter ``t`` in ``[0, n - 3]`` selects segment ``floor(t)`` (the last segment
 Derivatives of any order are taken by forward-mode autodiff along ``u``
 (nested ``jax.jvp``); no derivative formula is written out.
 
+Evaluation at ``t`` (``__call__``, ``derivatives``) gathers per-segment coefficients
+(:meth:`AbstractBetaSpline._segment_table`): power coefficients for uniformly-shaped and
+naive curves, and for a continuously-shaped curve with an interpolant
+``H(a, b; u) = a + (b - a) sigma(u)`` (E26) the coefficients of ``Q_s`` as a polynomial in
+``(u, sigma)`` over ``delta`` as a polynomial in ``sigma``
+(:meth:`ContinuousBetaSpline.sigma_polynomials`). Each output array is one XLA loop over
+the points, which XLA:CPU splits over the cores. Sorted ``t`` (ascending or descending) is
+detected and evaluated in blocks of :data:`RUN_BLOCK` points that share one segment's
+coefficients, a loop XLA vectorises (:func:`_eval_runs`); other ``t`` costs one extra look
+at every :data:`RUN_BLOCK`-th point. Results agree with the exact twins to rounding either way.
+
 Geometry (BB83 E11, E12):
 
     T = Q' / |Q'|,      K = (Q' x Q'') x Q' / |Q'|^4 = (|Q'|^2 Q'' - (Q'.Q'') Q') / |Q'|^4,
@@ -26,11 +37,14 @@ See :mod:`betaverify.numeric._util` for the float64 policy.
 from __future__ import annotations
 
 import abc
+import functools
+from functools import lru_cache
 
 import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
+import sympy
 from jaxtyping import Array, Float, Int
 
 from . import basis as _basis
@@ -123,10 +137,23 @@ class AbstractBetaSpline(eqx.Module):
 
     def _kernel(self, segment, u):
         """Position of segment ``segment`` at ``u`` (pointwise in ``u``)."""
+        table = self._segment_table()
+        if table is not None:
+            return self._eval_columns(_gather_columns(table.T, segment), u)
         w = self.basis(segment, u)
         idx = segment[..., None] + jnp.arange(4)
         v = self.vertices[idx]
         return jnp.sum(w[..., None] * v, axis=-2)
+
+    def _segment_table(self) -> Float[Array, "s k"] | None:
+        """Per-segment coefficients from which :meth:`_eval_columns` evaluates a segment,
+        or ``None`` when the kernel has no such form."""
+        return None
+
+    def _eval_columns(self, columns, u):
+        """Position at ``u`` from the ``k`` columns of :meth:`_segment_table`, each one value
+        per point (or per block of points, broadcasting against ``u``)."""
+        raise NotImplementedError
 
     # -- locating
     @x64
@@ -263,16 +290,19 @@ def _curvature_vector(d1, d2):
     return (s2 * d2 - jnp.sum(d1 * d2, axis=-1, keepdims=True) * d1) / (s2 * s2)
 
 
-#: Points per block of the blocked evaluation: intermediates of one block stay in
-#: L2 cache, so throughput does not drop once N outgrows the cache.
-CHUNK = 1 << 16
+#: Points per block of the blocked evaluation, or ``None`` for one block. Evaluation
+#: keeps no per-point temporaries but the segment index (each output loop recomputes
+#: what it needs), so blocking only costs: XLA:CPU splits each loop fusion over both
+#: cores, but not the in-place update that ``lax.map`` writes every block with
+#: (measured in ``experiments/bench_eval.py``).
+CHUNK: int | None = None
 
 
-def _blocked(fn, arrays, chunk: int):
+def _blocked(fn, arrays, chunk: int | None):
     """Apply pointwise ``fn`` to flat ``arrays`` block by block (``lax.map``), padding the
     tail block with the first entry; returns ``fn``'s tuple of outputs, unpadded."""
     n = arrays[0].shape[0]
-    if n <= chunk:
+    if chunk is None or n <= chunk:
         return fn(*arrays)
     blocks = -(-n // chunk)
     pad = blocks * chunk - n
@@ -281,21 +311,94 @@ def _blocked(fn, arrays, chunk: int):
     return tuple(o.reshape((blocks * chunk,) + o.shape[2:])[:n] for o in out)
 
 
+def _one_fusion(outs):
+    """``outs`` computed by one XLA loop fusion and split afterwards.
+
+    As separate outputs, every value and derivative would be its own fusion, and XLA
+    would materialise the gathered per-segment columns they share (hundreds of bytes per
+    point); stacked behind a barrier they are recomputed in each output loop instead,
+    and the split costs one copy of the outputs.
+    """
+    if len(outs) == 1:
+        return tuple(outs)
+    both = jax.lax.optimization_barrier(jnp.stack(outs))
+    return tuple(both[i] for i in range(len(outs)))
+
+
+#: Points per block of the run path (see :func:`_eval_runs`).
+RUN_BLOCK = 64
+
+#: The run path is tried when there are at least this many blocks per segment, so that
+#: re-evaluating up to one block per segment costs little.
+RUN_MIN_BLOCKS_PER_SEGMENT = 8
+
+
 @eqx.filter_jit
-def _eval_t(curve: AbstractBetaSpline, t, order: int, chunk: int = CHUNK):
+def _eval_t(
+    curve: AbstractBetaSpline,
+    t,
+    order: int,
+    chunk: int | None = CHUNK,
+    block: int = RUN_BLOCK,
+    min_blocks: int = RUN_MIN_BLOCKS_PER_SEGMENT,
+):
     shape = t.shape
+    flat = t.reshape(-1)
 
     def fn(tt):
         seg, u = curve.locate(tt)
-        return tuple(taylor(lambda x: curve._kernel(seg, x), u, order))
+        return _one_fusion(taylor(lambda x: curve._kernel(seg, x), u, order))
 
-    out = _blocked(fn, (t.reshape(-1),), chunk)
+    table = curve._segment_table()
+    if table is not None and flat.shape[0] >= min_blocks * block * curve.num_segments:
+        out = _eval_runs(curve, table, flat, order, block, fn)
+    else:
+        out = _blocked(fn, (flat,), chunk)
     return tuple(o.reshape(shape + o.shape[1:]) for o in out)
+
+
+def _eval_runs(curve: AbstractBetaSpline, table, t, order: int, block: int, pointwise):
+    """Evaluation of sorted ``t`` (ascending or descending), with the results of
+    ``pointwise`` up to rounding for any ``t``.
+
+    ``t`` is cut into blocks of ``block`` points. A block whose points all lie on the
+    segment of its first point is evaluated with that segment's coefficients broadcast over
+    the block: no per-point gather, so XLA vectorises the loop. The other blocks (at most
+    one per segment boundary for sorted ``t``) are re-evaluated by ``pointwise`` and
+    scattered back. Everything goes through ``pointwise`` (``lax.cond``) when the blocks'
+    first segments are not monotone, which costs one look at every ``block``-th point, or
+    when more blocks than segments are mixed.
+    """
+    n = t.shape[0]
+    nb = -(-n // block)
+    pad = nb * block - n
+    tb = (jnp.concatenate([t, jnp.broadcast_to(t[-1:], (pad,))]) if pad else t).reshape(nb, block)
+    first = curve.locate(tb[:, 0])[0]
+    step = first[1:] - first[:-1]
+    monotone = jnp.all(step >= 0) | jnp.all(step <= 0)
+    cap = min(nb, curve.num_segments)
+
+    def points(tb):
+        return tuple(o.reshape((nb, block) + o.shape[1:]) for o in pointwise(tb.reshape(-1)))
+
+    def runs(tb, mixed):
+        columns = [c[:, None] for c in _gather_columns(table.T, first)]
+        outs = _one_fusion(taylor(lambda x: curve._eval_columns(columns, x), tb - first[:, None], order))
+        redo = jnp.nonzero(mixed, size=cap, fill_value=0)[0]
+        fixed = pointwise(tb[redo].reshape(-1))
+        return tuple(o.at[redo].set(f.reshape((cap, block) + f.shape[1:])) for o, f in zip(outs, fixed))
+
+    def checked(tb):
+        mixed = jnp.any(curve.locate(tb)[0] != first[:, None], axis=1)
+        return jax.lax.cond(jnp.sum(mixed) <= cap, runs, lambda tb, _: points(tb), tb, mixed)
+
+    out = jax.lax.cond(monotone, checked, points, tb)
+    return tuple(o.reshape((nb * block,) + o.shape[2:])[:n] for o in out)
 
 
 @eqx.filter_jit
 def _eval_su(curve: AbstractBetaSpline, seg, u, order: int):
-    return tuple(taylor(lambda x: curve._kernel(seg, x), u, order))
+    return _one_fusion(taylor(lambda x: curve._kernel(seg, x), u, order))
 
 
 @eqx.filter_jit
@@ -330,10 +433,71 @@ def _stack(columns):
     return jnp.stack(jax.lax.optimization_barrier(tuple(columns)), axis=-1)
 
 
-def _power_kernel(power, segment, u):
-    """Horner in ``u`` on per-segment power coefficients ``power[s, g, :]``."""
-    ns, _, d = power.shape
-    cols = _gather_columns(power.reshape(ns, 4 * d).T, segment)
+def _horner(coeffs, x):
+    """``sum_g coeffs[g] x^g`` by Horner's rule; coefficients are arrays or floats, and
+    zero float coefficients cost no addition (XLA may not drop ``+ 0.0`` itself)."""
+    out = None
+    for c in reversed(list(coeffs)):
+        if out is None:
+            if isinstance(c, float) and c == 0.0:
+                continue
+            out = c
+        else:
+            out = out * x if isinstance(c, float) and c == 0.0 else out * x + c
+    if out is None:
+        return jnp.zeros_like(x)
+    return out + jnp.zeros_like(x) if isinstance(out, float) else out
+
+
+def _sigma_weights(h: _basis.Interpolant) -> tuple[float, ...] | None:
+    """``wb`` (the coefficients of ``sigma(u)``) when ``H(a, b; u) = a + (b - a) sigma(u)``,
+    i.e. ``wa + wb = (1, 0, ..)`` and ``w1 = 0``; otherwise ``None``."""
+    unity = all(x + y == (1.0 if g == 0 else 0.0) for g, (x, y) in enumerate(zip(h.wa, h.wb)))
+    return tuple(float(x) for x in h.wb) if unity and not any(h.w1) else None
+
+
+@lru_cache(maxsize=None)
+def _sigma_functions():
+    """``(fn, J)``: ``fn(a1, e1, a2, e2)`` stacks ``[sigma^j] delta`` (``j = 0..J``) and then
+    ``[sigma^j] N_{r,g}`` (order ``r, g, j``) at ``beta_k = a_k + e_k sigma``, expanded exactly
+    from the E17 numerators of :mod:`betaverify.numeric.basis`.
+
+    Each coefficient is a polynomial in ``(a1, e1, a2, e2)``; ``fn`` evaluates all of them
+    as ``monomials @ K`` with the exact integer matrix ``K``: a handful of XLA ops, where
+    the lambdified expressions were dozens of tiny kernels per call.
+    """
+    x = sympy.symbols("a1 e1 a2 e2")
+    sig = sympy.Symbol("sigma")
+    common, numerators = _basis._uniform_exact()
+    sub = {_basis._b1: x[0] + x[1] * sig, _basis._b2: x[2] + x[3] * sig}
+    exprs = [common] + [numerators[r][g] for r in range(4) for g in range(4)]
+    polys = [sympy.Poly(sympy.expand(e.subs(sub, simultaneous=True)), sig) for e in exprs]
+    degree = max(p.degree() for p in polys)
+    flat = [sympy.Poly(p.coeff_monomial(sig**j), *x) for p in polys for j in range(degree + 1)]
+    monomials = sorted({m for p in flat for m in p.monoms()})
+    k = np.zeros((len(monomials), len(flat)))
+    for col, p in enumerate(flat):
+        for m, c in p.terms():
+            if not c.is_Integer:
+                raise AssertionError("sigma coefficients of the E17 numerators must be integer polynomials")
+            k[monomials.index(m), col] = int(c)
+    top = max(max(m) for m in monomials)
+
+    def fn(*args):
+        powers = [[jnp.ones_like(a)] + [a**q for q in range(1, top + 1)] for a in args]
+        mono = []
+        for m in monomials:
+            factors = [powers[v][q] for v, q in enumerate(m) if q]
+            mono.append(functools.reduce(jnp.multiply, factors) if factors else powers[0][0])
+        # The barrier keeps XLA from fusing the product into its consumers, which would
+        # recompute every monomial for every output entry.
+        return jax.lax.optimization_barrier(jnp.stack(mono, axis=-1)) @ jnp.asarray(k)
+
+    return fn, degree
+
+
+def _power_columns(cols, d: int, u):
+    """Horner in ``u`` on power coefficients, column ``g d + k`` holding ``P[s, g, k]``."""
     out = []
     for k in range(d):
         p0, p1, p2, p3 = (cols[g * d + k] for g in range(4))
@@ -392,8 +556,11 @@ class UniformBetaSpline(AbstractBetaSpline):
         v = self.vertices[_windows(self.num_segments)]  # (s, 4, d)
         return jnp.einsum("rg,srd->sgd", self.coefficients(), v)
 
-    def _kernel(self, segment, u):
-        return _power_kernel(self.power_coefficients(), segment, u)
+    def _segment_table(self):
+        return self.power_coefficients().reshape(self.num_segments, 4 * self.dim)
+
+    def _eval_columns(self, columns, u):
+        return _power_columns(columns, self.dim, u)
 
     @x64
     def joint_shape(self):
@@ -511,7 +678,63 @@ class ContinuousBetaSpline(AbstractBetaSpline):
         a = jnp.stack([self.alpha1[:-1], self.alpha1[1:], self.alpha2[:-1], self.alpha2[1:]], axis=-1)
         return jnp.concatenate([v, a], axis=-1)
 
+    @x64
+    def sigma_polynomials(self) -> tuple[Float[Array, "s j"], Float[Array, "s d j g"]]:
+        """Per-segment coefficients ``(D, C)`` of ``Q_s`` as a rational function of ``u`` and ``sigma(u)``.
+
+        For an interpolant of the form ``H(a, b; u) = a + (b - a) sigma(u)`` (E26 and every
+        :meth:`~betaverify.numeric.basis.Interpolant.hermite` with zero end derivatives),
+        ``beta_k(u) = alpha_k[s] + (alpha_k[s+1] - alpha_k[s]) sigma(u)`` is affine in ``sigma``,
+        so the E17 numerators ``N_{r,g}(beta1, beta2)`` and ``delta(beta1, beta2)`` are
+        polynomials in ``sigma`` of the degree ``J`` of ``N`` and ``delta`` in ``(beta1, beta2)``
+        (3 for E17), and
+
+            Q_s(u) = sum_{j,g} C[s, :, j, g] sigma^j u^g / sum_j D[s, j] sigma^j,
+            C[s, :, j, g] = sum_r V_{s+r} [sigma^j] N_{r,g},    D[s, j] = [sigma^j] delta,
+
+        with ``j = 0 .. J`` and ``g = 0 .. 3``.
+
+        Raises:
+            ValueError: if the interpolant is not of that form.
+        """
+        if _sigma_weights(self.interpolant) is None:
+            raise ValueError(f"interpolant {self.interpolant.name} is not of the form a + (b - a) sigma(u)")
+        fn, degree = _sigma_functions()
+        ns, nj = self.num_segments, degree + 1
+        a1, a2 = self.alpha1, self.alpha2
+        coeffs = fn(a1[:-1], a1[1:] - a1[:-1], a2[:-1], a2[1:] - a2[:-1])
+        den = coeffs[:, :nj]
+        w = jnp.swapaxes(coeffs[:, nj:].reshape(ns, 4, 4, nj), 2, 3)  # (s, r, j, g)
+        v = self.vertices[_windows(ns)]  # (s, r, d)
+        # A fixed sum over r, not einsum: a dot's summation order depends on how XLA
+        # lowers it in context, and evaluation should round the same under any jit.
+        num = sum(v[:, r, :, None, None] * w[:, r, None, :, :] for r in range(4))
+        return den, num
+
+    def _segment_table(self):
+        if _sigma_weights(self.interpolant) is None:
+            return None
+        den, num = self.sigma_polynomials()
+        return jnp.concatenate([den, num.reshape(num.shape[0], -1)], axis=1)
+
+    def _eval_columns(self, columns, u):
+        nj, d, ng = _sigma_functions()[1] + 1, self.dim, 4
+        sigma = _horner(_sigma_weights(self.interpolant), u)
+        inv = 1.0 / _horner(columns[:nj], sigma)
+        out = []
+        for k in range(d):
+            c = columns[nj + k * nj * ng : nj + (k + 1) * nj * ng]
+            out.append(_horner([_horner(c[j * ng : (j + 1) * ng], u) for j in range(nj)], sigma) * inv)
+        # No barrier (unlike _stack): nothing but sigma and 1/delta is shared between the
+        # coordinates, and recomputing those is cheaper than storing them.
+        return jnp.stack(out, axis=-1)
+
     def _kernel(self, segment, u):
+        if _sigma_weights(self.interpolant) is None:
+            return self._kernel_general(segment, u)
+        return super()._kernel(segment, u)
+
+    def _kernel_general(self, segment, u):
         d = self.dim
         col = _gather_columns(self.table().T, segment)
         h = self.interpolant
@@ -601,8 +824,11 @@ class NaiveBetaSpline(AbstractBetaSpline):
         v = self.vertices[_windows(self.num_segments)]
         return jnp.einsum("sig,sid->sgd", self.segment_coefficients(), v)
 
-    def _kernel(self, segment, u):
-        return _power_kernel(self.power_coefficients(), segment, u)
+    def _segment_table(self):
+        return self.power_coefficients().reshape(self.num_segments, 4 * self.dim)
+
+    def _eval_columns(self, columns, u):
+        return _power_columns(columns, self.dim, u)
 
     @x64
     def joint_shape(self):
