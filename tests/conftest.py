@@ -1,4 +1,5 @@
-"""Shared fixtures: the project root and a scratch copy of the transcriptions."""
+"""Shared fixtures and helpers: the project root, scratch copies of the transcriptions
+(whole or with one printed item changed), and checking one claim on them."""
 
 import shutil
 from pathlib import Path
@@ -21,6 +22,36 @@ def replace_once(path: Path, old: str, new: str) -> None:
     text = path.read_text()
     assert text.count(old) == 1, f"{old!r} occurs {text.count(old)} times in {path}"
     path.write_text(text.replace(old, new))
+
+
+def mutated_papers(tmp_path: Path, file: str, old: str, new: str, *, entry: str | None = None) -> Path:
+    """A copy of papers/ under ``tmp_path`` with ``old`` replaced by ``new`` exactly once in
+    ``file`` (inside the table ``[entry.<entry>]`` when ``entry`` is given)."""
+    target = tmp_path / "papers"
+    shutil.copytree(ROOT / "papers", target)
+    path = target / file
+    if entry is None:
+        replace_once(path, old, new)
+        return target
+    text = path.read_text()
+    header = f"[entry.{entry}]"
+    start = text.index(header)
+    end = text.find("\n[entry.", start + len(header))
+    end = len(text) if end < 0 else end
+    segment = text[start:end]
+    assert segment.count(old) == 1, f"{old!r} must occur once in {header}"
+    path.write_text(text[:start] + segment.replace(old, new) + text[end:])
+    return target
+
+
+def outcome_of(claim, papers: Path = ROOT / "papers"):
+    """The outcome of one claim checked on ``papers`` (a check that fails loudly fails the test)."""
+    from betaverify.claims import Context
+    from betaverify.claims.engine import run_one
+
+    result = run_one(claim, Context(papers))
+    assert result.outcome is not None, result.error
+    return result.outcome
 
 
 @pytest.fixture(scope="session")

@@ -9,14 +9,12 @@ rule in the proof functions.
 from __future__ import annotations
 
 import importlib.util
-import shutil
 import sys
-from pathlib import Path
 
 import pytest
 import sympy
 
-from betaverify.claims import Context, collect, run_claims
+from betaverify.claims import collect
 from betaverify.symbolic.continuous import hermite_interpolant, quintic_hermite
 from betaverify.symbolic.geometry import (
     composite_jet,
@@ -29,7 +27,8 @@ from betaverify.symbolic.geometry import (
     same_direction,
 )
 
-ROOT = Path(__file__).resolve().parents[1]
+from .conftest import ROOT, mutated_papers, outcome_of
+
 PART = "bb83.s5.toml"
 u, beta1, beta2 = sympy.symbols("u beta1 beta2")
 p1, p2 = sympy.symbols("p1 p2")
@@ -41,25 +40,11 @@ def claims():
 
 
 def verdict(claims, claim_id, papers=ROOT / "papers"):
-    (result,) = run_claims([claims[claim_id]], Context(papers))
-    assert result.outcome is not None, result.error
-    return result.outcome
+    return outcome_of(claims[claim_id], papers)
 
 
 def mutated(tmp_path, entry, old, new):
-    """A copy of papers/ with ``old`` replaced by ``new`` once, inside ``[entry.<entry>]`` of the part file."""
-    target = tmp_path / "papers"
-    shutil.copytree(ROOT / "papers", target)
-    path = target / PART
-    text = path.read_text()
-    header = f"[entry.{entry}]"
-    start = text.index(header)
-    end = text.find("\n[entry.", start + len(header))
-    end = len(text) if end < 0 else end
-    segment = text[start:end]
-    assert segment.count(old) == 1, f"{old!r} must occur once in {header}"
-    path.write_text(text[:start] + segment.replace(old, new) + text[end:])
-    return target
+    return mutated_papers(tmp_path, PART, old, new, entry=entry)
 
 
 def _module(name):

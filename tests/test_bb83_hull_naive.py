@@ -4,33 +4,22 @@ change the verdict; a tampered certificate must not verify)."""
 
 from __future__ import annotations
 
-import shutil
-from pathlib import Path
-
 import pytest
 import sympy
 
-from betaverify.claims import Context, collect, run_claims
+from betaverify.claims import collect
 from betaverify.symbolic.certificates import bernstein_certificate, bernstein_coefficients, check_certificate
 
-ROOT = Path(__file__).resolve().parents[1]
+from .conftest import ROOT, mutated_papers, outcome_of
+
 CLAIMS = {c.id: c for c in collect(ROOT)}
 
 
 def verdict(claim_id, papers=ROOT / "papers"):
-    (result,) = run_claims([CLAIMS[claim_id]], Context(papers))
-    assert result.outcome is not None, result.error
-    return result.outcome
+    return outcome_of(CLAIMS[claim_id], papers)
 
 
-def mutated(tmp_path, file, old, new):
-    papers = tmp_path / "papers"
-    shutil.copytree(ROOT / "papers", papers)
-    path = papers / file
-    text = path.read_text()
-    assert text.count(old) == 1, f"{old!r} must occur once in {file}"
-    path.write_text(text.replace(old, new))
-    return papers
+mutated = mutated_papers
 
 
 # -- certificates -------------------------------------------------------------

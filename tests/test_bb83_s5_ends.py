@@ -7,11 +7,10 @@ from pathlib import Path
 import pytest
 import sympy
 
-from betaverify.claims import Claim, Context
-from betaverify.claims.engine import run_one
+from betaverify.claims import Claim
 from betaverify.claims.registry import _claims_in, _import
 
-from .conftest import ROOT, replace_once
+from .conftest import ROOT, outcome_of, replace_once
 
 MODULES = ["proofs/bb83_locality.py", "proofs/bb83_tension.py", "proofs/bb83_end_conditions.py"]
 
@@ -51,9 +50,7 @@ EXPECTED = {
 
 
 def run(claim_id: str, papers: Path):
-    result = run_one(CLAIMS[claim_id], Context(papers))
-    assert result.outcome is not None, result.error
-    return result.outcome
+    return outcome_of(CLAIMS[claim_id], papers)
 
 
 def test_every_claim_of_the_modules_is_expected():

@@ -10,7 +10,7 @@ from betaverify.claims import Claim, Context
 from betaverify.claims.engine import run_one
 from betaverify.claims.registry import _claims_in, _import
 
-from .conftest import ROOT, replace_once
+from .conftest import ROOT, outcome_of, replace_once
 
 MODULES = ["derivations/bb83_systems.py", "proofs/bb83_limits.py", "proofs/bb83_surfaces_uniform.py"]
 
@@ -54,9 +54,7 @@ EXPECTED = {
 
 
 def verdict(claim_id: str, papers: Path) -> str:
-    result = run_one(CLAIMS[claim_id], Context(papers))
-    assert result.outcome is not None, result.error
-    return result.outcome.verdict.value
+    return outcome_of(CLAIMS[claim_id], papers).verdict.value
 
 
 @pytest.mark.parametrize("claim_id", sorted(EXPECTED))

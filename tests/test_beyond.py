@@ -9,11 +9,10 @@ import pytest
 import sympy
 
 from betaverify.claims import Context, collect
-from betaverify.claims.engine import run_one
 from betaverify.claims.model import Verdict
 from betaverify.symbolic.continuous import hermite_interpolant
 
-from .conftest import ROOT
+from .conftest import ROOT, outcome_of
 
 CLAIMS = {c.id: c for c in collect(ROOT) if c.paper == "BEYOND"}
 CONTEXT = Context(ROOT / "papers")
@@ -32,9 +31,7 @@ EXPECTED = {
 
 
 def run(claim_id):
-    result = run_one(CLAIMS[claim_id], CONTEXT)
-    assert result.outcome is not None, result.error
-    return result.outcome
+    return outcome_of(CLAIMS[claim_id])
 
 
 def module_globals(claim_id):
