@@ -233,9 +233,9 @@ RENDER_FILE_CASES = [
     pytest.param("v.csv", b"0\n1\n2\n3\n", "shape (n, 2) or (n, 3), got (4, 1)", id="csv with 1 column"),
     pytest.param("v.csv", b"0,0,0,0\n1,1,1,1\n2,2,2,2\n3,3,3,3\n", "shape (n, 2) or (n, 3), got (4, 4)",
                  id="csv with 4 columns"),
-    pytest.param("v.csv", b"0,0\n1,nan\n2,0\n3,1\n", "must be finite", id="csv NaN"),
-    pytest.param("v.csv", b"0,0\n1,inf\n2,0\n3,1\n", "must be finite", id="csv inf"),
-    pytest.param("v.csv", b"0,0\n1,1e999\n2,0\n3,1\n", "must be finite", id="csv overflow to inf"),
+    pytest.param("v.csv", b"0,0\n1,nan\n2,0\n3,1\n", "v.csv:2: 'nan' is not finite", id="csv NaN"),
+    pytest.param("v.csv", b"0,0\n1,inf\n2,0\n3,1\n", "v.csv:2: 'inf' is not finite", id="csv inf"),
+    pytest.param("v.csv", b"0,0\n1,1e999\n2,0\n3,1\n", "v.csv:2: '1e999' is not finite", id="csv overflow to inf"),
     pytest.param("v.csv", b"0,0\n1,1e250\n2,0\n3,1\n", "magnitude at most", id="csv huge coordinate"),
     pytest.param("v.csv", b"0,0\n1,1\n2,0\n3,1\nx,y\n", ":5: not a row of numbers", id="csv header after rows"),
     pytest.param("v.csv", b"1,2x\n1,1\n2,0\n3,1\n", ":1: not a row of numbers", id="csv typo in first row"),
@@ -248,13 +248,13 @@ RENDER_FILE_CASES = [
     pytest.param("v.json", b"{\"vertices\": {}}", "non-empty list of vertices", id="json vertices not a list"),
     pytest.param("v.json", b"42", "non-empty list of vertices", id="json scalar"),
     pytest.param("v.json", b"[[0, 0], [1], [2, 2], [3, 3]]", "rectangular numeric array", id="ragged json"),
-    pytest.param("v.json", b"[[0, 0], [1, \"a\"], [2, 2], [3, 3]]", "coordinates must be numbers, found \"a\"", id="json string coordinate"),
-    pytest.param("v.json", b"[[0, 0], [1, true], [2, 2], [3, 3]]", "coordinates must be numbers, found true", id="json boolean coordinate"),
-    pytest.param("v.json", b"[[0, 0], [1, null], [2, 2], [3, 3]]", "coordinates must be numbers, found null", id="json null coordinate"),
-    pytest.param("v.json", b"[[0, 0], [1, NaN], [2, 2], [3, 3]]", "must be finite", id="json NaN"),
-    pytest.param("v.json", b"[[0, 0], [1, Infinity], [2, 2], [3, 3]]", "must be finite", id="json Infinity"),
-    pytest.param("v.json", b"[[0, 0], [1, 1e400], [2, 2], [3, 3]]", "must be finite", id="json overflow"),
-    pytest.param("v.json", b"[[0, 0], [1, " + b"9" * 400 + b"], [2, 2], [3, 3]]", "numeric array of reals",
+    pytest.param("v.json", b"[[0, 0], [1, \"a\"], [2, 2], [3, 3]]", "entry (1, 1) is \"a\", not a number", id="json string coordinate"),
+    pytest.param("v.json", b"[[0, 0], [1, true], [2, 2], [3, 3]]", "entry (1, 1) is true, not a number", id="json boolean coordinate"),
+    pytest.param("v.json", b"[[0, 0], [1, null], [2, 2], [3, 3]]", "entry (1, 1) is null, not a number", id="json null coordinate"),
+    pytest.param("v.json", b"[[0, 0], [1, NaN], [2, 2], [3, 3]]", "entry (1, 1) is not finite", id="json NaN"),
+    pytest.param("v.json", b"[[0, 0], [1, Infinity], [2, 2], [3, 3]]", "entry (1, 1) is not finite", id="json Infinity"),
+    pytest.param("v.json", b"[[0, 0], [1, 1e400], [2, 2], [3, 3]]", "entry (1, 1) is not finite", id="json overflow"),
+    pytest.param("v.json", b"[[0, 0], [1, " + b"9" * 400 + b"], [2, 2], [3, 3]]", "entry (1, 1) is too large for a float",
                  id="json integer too large for a float"),
     pytest.param("v.json", b"[0, 1, 2, 3]", "shape (n, 2) or (n, 3), got (4,)", id="json flat list"),
     pytest.param("v.json", b"[[[0, 0]], [[1, 1]], [[2, 2]], [[3, 3]]]", "shape (n, 2) or (n, 3), got (4, 1, 2)",
@@ -265,20 +265,20 @@ RENDER_FILE_CASES = [
     pytest.param("v.npy", b"hello, world", "cannot read", id="npy that is not npy"),
     pytest.param("v.npy", _GOOD_NPY[:-5], "cannot read", id="truncated npy data"),
     pytest.param("v.npy", _GOOD_NPY[:40], "cannot read", id="truncated npy header"),
-    pytest.param("v.npy", _npy_bytes(np.array([[0, 0], [1, np.nan], [2, 0], [3, 1.0]])), "must be finite", id="npy NaN"),
-    pytest.param("v.npy", _npy_bytes(np.array([[0, 0], [1, -np.inf], [2, 0], [3, 1.0]])), "must be finite", id="npy -inf"),
+    pytest.param("v.npy", _npy_bytes(np.array([[0, 0], [1, np.nan], [2, 0], [3, 1.0]])), "entry (1, 1) is not finite", id="npy NaN"),
+    pytest.param("v.npy", _npy_bytes(np.array([[0, 0], [1, -np.inf], [2, 0], [3, 1.0]])), "entry (1, 1) is not finite", id="npy -inf"),
     pytest.param("v.npy", _npy_bytes(np.zeros((4, 2), dtype=complex)), "numeric array of reals, got dtype complex128",
                  id="npy complex"),
     pytest.param("v.npy", _npy_bytes(np.zeros((4, 2), dtype=bool)), "numeric array of reals, got dtype bool", id="npy bool"),
     pytest.param("v.npy", _npy_bytes(np.array([["0", "0"]] * 4)), "numeric array of reals", id="npy strings"),
     pytest.param("v.npy", _npy_bytes(np.zeros(4, dtype=[("x", "f8"), ("y", "f8")])), "numeric array of reals",
                  id="npy structured"),
-    pytest.param("v.npy", _npy_bytes(np.float64(3.0)), "shape (n, 2) or (n, 3), got ()", id="npy scalar"),
-    pytest.param("v.npy", _npy_bytes(np.zeros((0, 2))), "at least 4 control vertices, got 0", id="npy empty array"),
+    pytest.param("v.npy", _npy_bytes(np.float64(3.0)), "expected a non-empty array of vertices, got shape ()", id="npy scalar"),
+    pytest.param("v.npy", _npy_bytes(np.zeros((0, 2))), "expected a non-empty array of vertices, got shape (0, 2)", id="npy empty array"),
     pytest.param("v.npy", _npy_bytes(np.zeros((3, 3))), "at least 4 control vertices, got 3", id="npy 3 vertices"),
     pytest.param("v.npy", _npy_bytes(np.zeros((4, 2, 1))), "shape (n, 2) or (n, 3)", id="npy 3-d array for a curve"),
     # suffixes
-    pytest.param("v.txt", b"0,0\n1,1\n2,0\n3,1\n", "must be .csv, .json or .npy", id="unknown suffix"),
+    pytest.param("v.xyz", b"0,0\n1,1\n2,0\n3,1\n", "unknown format .xyz; use .csv, .json or .npy", id="unknown suffix"),
     pytest.param("vertices", b"0,0\n1,1\n2,0\n3,1\n", "no suffix", id="no suffix"),
 ]
 
@@ -299,7 +299,7 @@ SURFACE_CASES = [
     pytest.param("g.npy", _npy_bytes(np.zeros((4, 3, 3))), "at least 4 x 4 control vertices, got 4 x 3", id="3 columns"),
     pytest.param("g.npy", _npy_bytes(np.zeros((4, 4, 2))), "shape (n, m, 3), got (4, 4, 2)", id="2-d points"),
     pytest.param("g.npy", _npy_bytes(np.zeros((16, 3))), "shape (n, m, 3), got (16, 3)", id="flat list of points"),
-    pytest.param("g.npy", _npy_bytes(np.full((4, 4, 3), np.inf)), "must be finite", id="infinite graph"),
+    pytest.param("g.npy", _npy_bytes(np.full((4, 4, 3), np.inf)), "entry (0, 0, 0) is not finite", id="infinite graph"),
     pytest.param("g.json", json.dumps([[[0, 0, 0]] * 4] * 3 + [[[0, 0, 0]] * 3]).encode(), "rectangular numeric array",
                  id="ragged json graph"),
     pytest.param("g.csv", b"0,0,0\n", "read from .npy or .json, not .csv", id="csv surface"),
@@ -346,7 +346,7 @@ def test_render_file_and_sample_are_exclusive(capsys, tmp_path):
     code, _, err = run(capsys, "render", src, "--sample", "wave", "--eps", "0.1", "--out", tmp_path / "o.csv")
     assert_one_line_error(code, err, "exactly one of VERTICES or --sample")
     code, _, err = run(capsys, "render", tmp_path / "missing.csv", "--eps", "0.1", "--out", tmp_path / "o.csv")
-    assert_one_line_error(code, err, "VERTICES file not found")
+    assert_one_line_error(code, err, "missing.csv: no such file")
 
 
 def test_csv_with_byte_order_mark_keeps_its_first_vertex(capsys, tmp_path):
@@ -369,6 +369,70 @@ def test_csv_header_of_names_is_still_skipped(tmp_path):
     src.write_text("x,y\nx,y\n0,0\n1,2\n2,0\n3,2\n")
     with pytest.raises(ValueError, match=":2: not a row of numbers"):
         load_vertices(src)
+
+
+def test_render_rejects_nul_bytes_and_non_finite_values_naming_file_and_place(capsys, tmp_path):
+    """Render used to pass NUL bytes through to ``float`` and leave NaN/inf to the
+    subdivision checks (whose message names no file); the shared reader rejects both."""
+    cases = {
+        "nul.csv": (b"0,0\n1,1\x00\n2,0\n3,1\n", "nul.csv: not a text CSV file (contains NUL bytes)"),
+        "nan.csv": (b"x,y\n0,0\n1,NaN\n2,0\n3,1\n", "nan.csv:3: 'NaN' is not finite (no NaN/inf)"),
+        "inf.json": (b'{"vertices": [[0, 0], [1, 1], [2, -Infinity], [3, 1]]}', "inf.json: entry (2, 1) is not finite"),
+        "nan.npy": (_npy_bytes(np.array([[0, 0], [1, 1], [2, 0], [3, np.nan]])), "nan.npy: entry (3, 1) is not finite"),
+    }
+    for name, (content, message) in cases.items():
+        (tmp_path / name).write_bytes(content)
+        code, _, err = run(capsys, "render", tmp_path / name, "--eps", "0.1", "--out", tmp_path / "o.csv")
+        assert_one_line_error(code, err, message)
+    assert not (tmp_path / "o.csv").exists()
+
+
+def test_fit_reads_a_csv_with_byte_order_mark_like_render(tmp_path):
+    """Fit used to read a spreadsheet's BOM into the first cell, so a header line was
+    not recognised ('\ufeffx' is not a number)."""
+    from betaverify.fit.io import load_points
+    from betaverify.render.command import load_vertices
+
+    plain, bom = tmp_path / "plain.csv", tmp_path / "bom.csv"
+    plain.write_text(GOOD_CSV)
+    bom.write_bytes(b"\xef\xbb\xbf" + plain.read_bytes())
+    np.testing.assert_array_equal(load_points(bom), VERTS)
+    np.testing.assert_array_equal(load_points(bom), load_vertices(bom))
+    bom.write_bytes(b"\xef\xbb\xbf0,0\n1,2\n2,0\n3,2\n4,0\n")  # no header: the first row is data
+    np.testing.assert_array_equal(load_points(bom), VERTS)
+
+
+def test_render_and_fit_read_the_same_files_the_same_way(tmp_path):
+    """One reader: the same file gives the same array, or the same message, to both."""
+    from betaverify.fit.core import FitError
+    from betaverify.fit.io import load_points
+    from betaverify.render.command import load_vertices
+
+    files = {
+        "a.txt": GOOD_CSV.encode(),
+        "b.csv": b"\xef\xbb\xbf# polygon\nx,y\n\n" + b"\n".join(b"%g,%g" % tuple(v) for v in VERTS),
+        "c.json": json.dumps({"vertices": VERTS.tolist()}).encode(),
+        "d.npy": _npy_bytes(VERTS.astype(np.int32)),
+        "e.csv": b"0,0\n1,2\x00\n",
+        "f.csv": b"0,0\n1,inf\n",
+        "g.json": b"[[0, 0], [1, true]]",
+        "h.json": b"[[0, 0], [1, 1e999]]",
+        "i.npy": _npy_bytes(np.array([[0, 0], [np.inf, 1]])),
+        "j.npy": _npy_bytes(np.zeros((4, 2), dtype=bool)),
+        "k.json": b"[[0, 0], [1]]",
+    }
+    for name, content in files.items():
+        path = tmp_path / name
+        path.write_bytes(content)
+        try:
+            fit = load_points(path, what="vertices")
+        except FitError as err:
+            with pytest.raises(ValueError) as info:
+                load_vertices(path)
+            assert str(info.value) == str(err) and name in str(err), name
+        else:
+            np.testing.assert_array_equal(load_vertices(path), fit)
+            np.testing.assert_array_equal(fit, VERTS)
 
 
 # ============================================================================ render: output
@@ -845,9 +909,9 @@ FIT_FILE_CASES = [
     pytest.param("s.npy", b"", "not a valid .npy file", id="empty npy"),
     pytest.param("s.npy", b"junk", "not a valid .npy file", id="binary npy"),
     pytest.param("s.npy", _GOOD_NPY[:-3], "not a valid .npy file", id="truncated npy"),
-    pytest.param("s.npy", _npy_bytes(np.zeros((4, 2), dtype=complex)), "must be real numbers", id="complex npy"),
+    pytest.param("s.npy", _npy_bytes(np.zeros((4, 2), dtype=complex)), "numeric array of reals, got dtype complex128", id="complex npy"),
     pytest.param("s.npy", _npy_bytes(np.array([[0, np.inf], [1, 1.0]])), "not finite", id="npy inf"),
-    pytest.param("s.npy", _npy_bytes(np.zeros((4, 2, 2))), "shape (N, d)", id="npy 3-d"),
+    pytest.param("s.npy", _npy_bytes(np.zeros((4, 2, 2))), "at most 2 dimensions, got shape (4, 2, 2)", id="npy 3-d"),
     pytest.param("s.xyz", b"0,0\n", "unknown format .xyz", id="unknown suffix"),
     pytest.param("s.json", b"[" * 100_000 + b"]" * 100_000, "nested too deeply", id="json nested 100000 deep"),
     pytest.param("s.json", b"[[0, 1], [1, " + b"9" * 400 + b"]]", "too large for a float", id="json integer too large for a float"),

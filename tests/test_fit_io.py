@@ -38,12 +38,12 @@ def test_loaders_read_csv_with_header_json_forms_and_npy(tmp_path):
     [
         ("e.csv", "", "no data rows"),
         ("f.csv", "1,2\n3\n", "different numbers of columns"),
-        ("g.csv", "1,2\n3,abc\n", "g.csv:2: 'abc' is not a number"),
+        ("g.csv", "1,2\n3,abc\n", "g.csv:2: not a row of numbers: 'abc' is not a number"),
         ("h.csv", "1,2\nnan,3\n", "not finite"),
         ("i.csv", b"\x89PNG\r\n\x1a\n\x00\x00\xff\xfe", "not a text CSV"),
         ("j.json", "{[1, 2]", "malformed JSON"),
         ("k.json", '{"foo": [1]}', "none of the keys"),
-        ("l.json", '[[1, 2], [3, "x"]]', "row 1 entry 1"),
+        ("l.json", '[[1, 2], [3, "x"]]', r"entry \(1, 1\) is \"x\", not a number"),
         ("m.json", "[[1, 2], [3, NaN]]", "not finite"),
         ("n.npy", b"garbage bytes, not numpy", "not a valid .npy"),
         ("o.xyz", "1,2", "unknown format"),
@@ -67,6 +67,14 @@ def test_loader_rejects_missing_file_and_mismatched_dimension(tmp_path):
     np.save(tmp_path / "t.npy", np.zeros(5))
     with pytest.raises(FitError, match="5 params for 7 samples"):
         load_params(tmp_path / "t.npy", 7)
+
+
+def test_params_from_a_fit_result_file_are_its_params(tmp_path):
+    """A ``fit --out`` file has both "vertices" and "params": parameters come from "params"."""
+    path = tmp_path / "fit.json"
+    path.write_text(json.dumps({"vertices": [[0, 0], [1, 1], [2, 0], [3, 1]], "params": [0.0, 0.5, 1.0]}))
+    np.testing.assert_array_equal(load_params(path, 3), [0.0, 0.5, 1.0])
+    np.testing.assert_array_equal(load_points(path), [[0, 0], [1, 1], [2, 0], [3, 1]])
 
 
 def test_fit_command_writes_json_and_png(tmp_path, capsys, monkeypatch):

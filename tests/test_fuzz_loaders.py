@@ -370,7 +370,7 @@ def test_render_loader_on_random_bytes(capsys, suffix, content, surface):
         path = Path(tmp) / f"v{suffix}"
         path.write_bytes(content)
         result = _load(path, surface)
-        assert isinstance(result, (np.ndarray, list, ValueError)) or np.isscalar(result), type(result)
+        assert isinstance(result, (np.ndarray, ValueError)), type(result)
         _render_cli(capsys, path, Path(tmp) / ("o.obj" if surface else "o.csv"), surface)
 
 
@@ -401,8 +401,10 @@ def test_render_loader_on_random_arrays(capsys, array, suffix, surface):
         else:
             path.write_bytes(_csv_text(array))
         result = _load(path, surface)
-        if isinstance(result, np.ndarray) and suffix == ".npy":
-            assert result.shape == array.shape and result.dtype == array.dtype
+        if isinstance(result, np.ndarray):
+            assert result.dtype == np.float64 and np.isfinite(result).all()
+            if suffix == ".npy":  # what loads is the data, not something else
+                assert np.array_equal(result, array.astype(np.float64))
         _render_cli(capsys, path, Path(tmp) / ("o.obj" if surface else "o.csv"), surface)
 
 
@@ -418,8 +420,10 @@ def test_render_json_loader_on_random_json(capsys, value):
         path = Path(tmp) / "v.json"
         path.write_text(json.dumps(value))
         result = _load(path)
-        if not isinstance(result, ValueError):  # what loads is plain numbers only (no bool/None/str)
-            leaves, stack = [], [result]
+        if not isinstance(result, ValueError):  # what loads is the file's plain numbers (no bool/None/str)
+            data = value["vertices"] if isinstance(value, dict) else value
+            assert result.dtype == np.float64 and np.isfinite(result).all()
+            leaves, stack = [], [data]
             while stack:
                 item = stack.pop()
                 if isinstance(item, list):
@@ -427,6 +431,7 @@ def test_render_json_loader_on_random_json(capsys, value):
                 else:
                     leaves.append(item)
             assert all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in leaves), leaves
+            assert np.array_equal(result, np.asarray(data, dtype=np.float64))
         _render_cli(capsys, path, Path(tmp) / "o.csv", False)
 
 

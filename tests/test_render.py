@@ -523,13 +523,13 @@ def test_command_renders_surfaces_and_samples(tmp_path):
 
 
 @pytest.mark.parametrize("setup, argv, message", [
-    (None, ["missing.csv", "--eps", "0.1", "--out", "o.csv"], "not found"),
+    (None, ["missing.csv", "--eps", "0.1", "--out", "o.csv"], "no such file"),
     ("v.csv:0,0\n1,1\nx,y\n", ["v.csv", "--eps", "0.1", "--out", "o.csv"], "not a row of numbers"),
     ("v.csv:0,0\n1,1,1\n2,2\n3,3\n", ["v.csv", "--eps", "0.1", "--out", "o.csv"], "different numbers of columns"),
     ("v.csv:# nothing\n", ["v.csv", "--eps", "0.1", "--out", "o.csv"], "no vertices"),
     ("v.json:{\"points\": []}", ["v.json", "--eps", "0.1", "--out", "o.csv"], "'vertices' key"),
     ("v.json:[[0, 0], [1, ", ["v.json", "--eps", "0.1", "--out", "o.csv"], "cannot read"),
-    ("v.txt:0,0", ["v.txt", "--eps", "0.1", "--out", "o.csv"], ".csv, .json or .npy"),
+    ("v.xyz:0,0", ["v.xyz", "--eps", "0.1", "--out", "o.csv"], ".csv, .json or .npy"),
     ("v.csv:0,0\n1,1\n2,0\n3,1\n", ["v.csv", "--surface", "--eps", "0.1", "--out", "o.obj"], "not .csv"),
     ("v.csv:0,0\n1,1\n2,0\n3,1\n", ["v.csv", "--eps", "0.1", "--out", "o.obj"], ".csv or .svg"),
     ("v.csv:0,0\n1,1\n2,0\n3,1\n", ["v.csv", "--eps", "0.1", "--beta2", "-1", "--out", "o.csv"], "beta2 must be >= 0"),

@@ -3,11 +3,12 @@
     betaverify render VERTICES --beta2 B --eps E --out PATH [--surface]
     betaverify render --sample goblet --surface --beta2 5 --eps 0.01 --out goblet.obj
 
-``VERTICES`` is ``.csv`` (one vertex per line, ``d`` comma-separated numbers,
-optional header of names, ``#`` comments), ``.json`` (nested lists, or an object
-with key ``"vertices"``) or ``.npy``: ``n x d`` (d = 2 or 3) for curves, ``n x m x 3``
-with ``--surface`` (``.json`` or ``.npy``). The output format follows the suffix of
-``--out``: ``.csv``/``.svg`` for curves, ``.obj``/``.ply`` for surfaces.
+``VERTICES`` is ``.csv``/``.txt`` (one vertex per line, ``d`` comma-separated
+numbers, optional header of names, ``#`` comments), ``.json`` (nested lists, or an
+object with key ``"vertices"``) or ``.npy``, read by :func:`betaverify.tables.read_table`:
+``n x d`` (d = 2 or 3) for curves, ``n x m x 3`` with ``--surface`` (``.json`` or
+``.npy``). The output format follows the suffix of ``--out``: ``.csv``/``.svg`` for
+curves, ``.obj``/``.ply`` for surfaces.
 
 :func:`run` raises ``ValueError`` with a one-line message on any bad input; the
 CLI turns it into ``betaverify: error: ...`` and exit code 2.
@@ -16,14 +17,19 @@ CLI turns it into ``betaverify: error: ...`` and exit code 2.
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..tables import read_table
 from .export import CURVE_FORMATS, SURFACE_FORMATS, write
 from .samples import goblet, sample_curves
-from .subdivision import CENTERS, CURVE_FLATNESS, render_curve, render_surface
+from .subdivision import (CENTERS, CURVE_FLATNESS, check_curve_vertices, check_surface_vertices, render_curve,
+                          render_surface)
+
+if TYPE_CHECKING:
+    from jaxtyping import Float
 
 __all__ = ["add_parser", "run", "load_vertices", "SAMPLES"]
 
@@ -63,86 +69,22 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     return p
 
 
-def _is_number(cell: str) -> bool:
-    try:
-        float(cell)
-    except ValueError:
-        return False
-    return True
-
-
-def _read_csv(path: Path) -> np.ndarray:
-    rows = []
-    header = False
-    # utf-8-sig: a byte-order mark (spreadsheet exports) must not turn the first row into a "header"
-    for number, line in enumerate(path.read_text(encoding="utf-8-sig").splitlines(), 1):
-        line = line.split("#", 1)[0].strip()
-        if not line:
-            continue
-        cells = [c.strip() for c in line.split(",")]
-        try:
-            rows.append([float(c) for c in cells])
-        except ValueError:
-            # Only a first line with no number at all is a header; a typo in the first
-            # data row must not silently drop that vertex.
-            if rows or header or any(_is_number(c) for c in cells):
-                raise ValueError(f"{path}:{number}: not a row of numbers: {line!r}") from None
-            header = True
-    if not rows:
-        raise ValueError(f"{path}: no vertices found")
-    if len({len(r) for r in rows}) != 1:
-        raise ValueError(f"{path}: rows have different numbers of columns")
-    return np.array(rows, dtype=np.float64)
-
-
-def _check_json_numbers(path: Path, data: list) -> None:
-    """Every leaf of nested JSON lists is a number: NumPy would quietly read ``true`` as 1."""
-    stack = [data]
-    while stack:
-        for item in stack.pop():
-            if isinstance(item, list):
-                stack.append(item)
-            elif isinstance(item, bool) or not isinstance(item, (int, float)):
-                raise ValueError(f"{path}: vertex coordinates must be numbers, found {json.dumps(item)[:40]}")
-
-
-def load_vertices(path: str | Path, surface: bool = False) -> np.ndarray:
-    """Read a control polygon or graph from ``.csv`` / ``.json`` / ``.npy``.
+def load_vertices(path: str | Path, surface: bool = False) -> Float[np.ndarray, "n d"] | Float[np.ndarray, "n m 3"]:
+    """A control polygon ``(n, d)``, ``n >= 4``, ``d`` in {2, 3}, or with ``surface`` a
+    control graph ``(n, m, 3)``, ``n, m >= 4``, read by :func:`betaverify.tables.read_table`
+    (JSON key ``"vertices"``; no CSV for surfaces), finite, coordinates at most
+    :data:`~betaverify.render.subdivision.MAX_COORDINATE` in magnitude.
 
     Raises:
-        ValueError: unreadable, malformed or empty files, unsupported suffixes.
+        ValueError: one line naming the file: unreadable, malformed, empty or
+            wrongly shaped data, unsupported suffixes.
     """
-    path = Path(path)
-    suffix = path.suffix.lower()
-    if not path.is_file():
-        raise ValueError(f"VERTICES file not found: {path}")
+    vertices = read_table(path, what="vertices", keys=("vertices",), max_ndim=3, csv=not surface)
+    # The shape is checked here (again in render_*) so that its message names the file.
     try:
-        if suffix == ".npy":
-            data = np.load(path, allow_pickle=False)
-        elif suffix == ".json":
-            data = json.loads(path.read_text(encoding="utf-8"))
-            if isinstance(data, dict):
-                if "vertices" not in data:
-                    raise ValueError(f"{path}: a JSON object must have a 'vertices' key")
-                data = data["vertices"]
-            if not isinstance(data, list) or not data:
-                raise ValueError(f"{path}: expected a non-empty list of vertices")
-            _check_json_numbers(path, data)
-        elif suffix == ".csv":
-            if surface:
-                raise ValueError(f"{path}: surface control graphs are read from .npy or .json, not .csv")
-            data = _read_csv(path)
-        else:
-            raise ValueError(f"{path}: VERTICES must be .csv, .json or .npy, not {suffix or 'no suffix'!r}")
-    except (OSError, EOFError, UnicodeDecodeError, json.JSONDecodeError) as err:  # EOFError: empty/truncated .npy
-        raise ValueError(f"cannot read {path}: {(str(err).splitlines() or [type(err).__name__])[0]}") from None
-    except RecursionError:
-        raise ValueError(f"cannot read {path}: JSON nested too deeply") from None
+        return check_surface_vertices(vertices) if surface else check_curve_vertices(vertices)
     except ValueError as err:
-        if str(err).startswith(str(path)):
-            raise
-        raise ValueError(f"cannot read {path}: {(str(err).splitlines() or [type(err).__name__])[0]}") from None
-    return data
+        raise ValueError(f"{path}: {err}") from None
 
 
 def run(args) -> int:
