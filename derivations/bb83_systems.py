@@ -424,7 +424,8 @@ def reparam(ctx):
     shifted = entry.parameter("local").subs(u, u - ui)
     lhs, rhs = entry.expr("lhs"), entry.expr("rhs")
     if is_zero(lhs - shifted) and is_zero(rhs - shifted):
-        return holds("substituted u -> u - u_i into the local form and expanded", "(u - u_i)^2 = u^2 - 2 u_i u + u_i^2",
+        return holds("substituted u -> u - u_i into the local form and expanded",
+                     f"{sympy.sstr(lhs).replace('**', '^')} = {sympy.sstr(rhs).replace('**', '^')}: both are the local form at u - u_i",
                      derived={"expanded": sympy.expand(shifted)})
     bad = lhs if not is_zero(lhs - shifted) else rhs
     point = find_witness(bad, shifted, {})

@@ -297,7 +297,8 @@ def triple_vertex(ctx):
                        printed={"start": entry.latex("start")},
                        witness={"Q_0(0)": sympy.latex(q0.subs(u, 0)), "support of Q_0": str(support)})
     if compare.verdict.value == "holds":
-        return holds(method, "Q_0, Q_1 agree; Q_0(0) = V_0, Q_0 = V_0 + (2u^3/delta)(V_1 - V_0) is straight, and Q_0/Q_1 meet G2",
+        return holds(method, f"Q_0, Q_1 agree; Q_0(0) = {sympy.sstr(entry.expr('start'))}, Q_0 is straight (it weights only "
+                     f"{', '.join(f'V_{k}' for k in support)}), and Q_0/Q_1 meet G2",
                      printed=dict(compare.printed), derived=dict(compare.derived))
     # The printed Q_0 breaks positional continuity with Q_1: exact witness.
     gap = sympy.cancel(printed["Q0"].subs(u, 1) - printed["Q1"].subs(u, 0))

@@ -123,7 +123,8 @@ def limit_beta2_inf(ctx):
     return _with_statement(
         segments, ok,
         "limit segment is linear in the vertices with support {V_(i-1), V_i}; weight of V_i compared with the printed t; t monotone on [0, 1]",
-        "limit segments agree; Q_i -> V_(i-1) + t (V_i - V_(i-1)), t = 3u^2 - 2u^3 increasing from 0 to 1: the control polygon, interpolating the vertices",
+        f"limit segments agree; Q_i -> V_(i-1) + t (V_i - V_(i-1)), t = {sympy.sstr(t).replace('**', '^')} increasing from 0 to 1: the control polygon, "
+        "interpolating the vertices",
         {"limit of Q_i": segment_curve(derived), "line": f"from V_(i{line[0]:+d}) to V_(i{line[1]:+d})" if line else "not a line"},
         {"limit of Q_i": sympy.latex(segment_curve(derived)), "printed t": sympy.latex(t)},
     )

@@ -134,7 +134,7 @@ def tension_curve(ctx):
               "start + h(u) (end - start) with h monotone from 0 to 1 (Bernstein certificate of h')")
     if ok:
         return holds(method, "tension: the limit segment runs once along the straight piece from the printed start to "
-                     "end (parametrised by h(u) = 3u^2 - 2u^3, not linearly in u)", evidence=evidence)
+                     f"end (parametrised by h(u) = {sympy.sstr(h).replace('**', '^')}{', not linearly in u' if h != u else ''})", evidence=evidence)
     q = segment.subs({u: sympy.Rational(1, 2)})
     return refuted(method, "tension: the limit segment is not the printed straight piece",
                    witness={"u = 1/2": rf"\text{{limit}} = {sympy.latex(q)}"}, evidence=evidence)
@@ -156,7 +156,7 @@ def tension_surface(ctx):
               "patch on the printed corners at (h(u), h(v)), h the monotone limit weight of the curve case")
     if residual == 0:
         return holds(method, "tension: the limit patch is the bilinear panel on the printed interior corners "
-                     "(reparametrised by h(u) = 3u^2 - 2u^3 in each direction)", evidence={"h": h})
+                     f"(reparametrised by h(u) = {sympy.sstr(h).replace('**', '^')} in each direction)", evidence={"h": h})
     point = {u: sympy.Rational(1, 2), v: sympy.Rational(1, 2)}
     return refuted(method, "tension: the limit patch is not the printed panel",
                    witness={"u = v = 1/2": rf"\text{{limit minus panel}} = {sympy.latex(residual.subs(point))}"})

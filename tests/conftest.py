@@ -44,6 +44,13 @@ def mutated_papers(tmp_path: Path, file: str, old: str, new: str, *, entry: str 
     return target
 
 
+def claims_of(*modules: str) -> dict:
+    """``{id: Claim}`` registered by the claim modules ``modules`` (paths relative to the project)."""
+    from betaverify.claims.registry import claims_in_file
+
+    return {c.id: c for rel in modules for c in claims_in_file(ROOT / rel, ROOT)}
+
+
 def outcome_of(claim, papers: Path = ROOT / "papers"):
     """The outcome of one claim checked on ``papers`` (a check that fails loudly fails the test)."""
     from betaverify.claims import Context

@@ -7,24 +7,14 @@ from pathlib import Path
 import pytest
 import sympy
 
-from betaverify.claims import Claim
-from betaverify.claims.registry import _claims_in, _import
+from betaverify.claims.registry import _import
 
-from .conftest import ROOT, outcome_of, replace_once
+from .conftest import ROOT, claims_of, outcome_of, replace_once
 
 MODULES = ["proofs/bb83_locality.py", "proofs/bb83_tension.py", "proofs/bb83_end_conditions.py"]
 
 
-def _load():
-    out = {}
-    for rel in MODULES:
-        module = _import(ROOT / rel, ROOT)
-        for c in _claims_in(module):
-            out[c.id] = Claim(c.id, c.section, c.label, c.title, c.uses, c.check, rel)
-    return out
-
-
-CLAIMS = _load()
+CLAIMS = claims_of(*MODULES)
 
 EXPECTED = {
     "BB83:5.1-vertex-locality": "holds",

@@ -6,25 +6,12 @@ from pathlib import Path
 
 import pytest
 
-from betaverify.claims import Claim, Context
-from betaverify.claims.engine import run_one
-from betaverify.claims.registry import _claims_in, _import
-
-from .conftest import ROOT, outcome_of, replace_once
+from .conftest import ROOT, claims_of, outcome_of, replace_once
 
 MODULES = ["derivations/bb83_systems.py", "proofs/bb83_limits.py", "proofs/bb83_surfaces_uniform.py"]
 
 
-def _load():
-    out = {}
-    for rel in MODULES:
-        module = _import(ROOT / rel, ROOT)
-        for c in _claims_in(module):
-            out[c.id] = Claim(c.id, c.section, c.label, c.title, c.uses, c.check, rel)
-    return out
-
-
-CLAIMS = _load()
+CLAIMS = claims_of(*MODULES)
 PART = "bb83.s2_4.toml"
 
 EXPECTED = {
@@ -126,22 +113,22 @@ def test_e16_scaled_equation_still_matches(papers_copy):
 
 
 def test_tension_joint_erratum_names_the_right_vertex():
-    result = run_one(CLAIMS["BB83:4-tension-joint"], Context(ROOT / "papers"))
-    assert "V_{i-1}" in dict(result.outcome.correction)["vertex"]
+    outcome = outcome_of(CLAIMS["BB83:4-tension-joint"])
+    assert "V_{i-1}" in dict(outcome.correction)["vertex"]
 
 
 def test_e3_e5_correction_is_the_shared_knot():
-    result = run_one(CLAIMS["BB83:E3-E5"], Context(ROOT / "papers"))
-    correction = dict(result.outcome.correction)
+    outcome = outcome_of(CLAIMS["BB83:E3-E5"])
+    correction = dict(outcome.correction)
     assert correction["knot"] == "u_{i-1}" and correction["check"] == "all differences vanish there"
 
 
 def test_e16_factor_vanishing_on_the_domain_is_no_match(papers_copy):
     # beta2*b = 0 is not b = 0 at beta2 = 0, which the domain beta2 >= 0 admits (issue #8 survivor).
     replace_once(papers_copy / PART, 'equations.d5 = "beta1*b[-2,1,1] = 0"', 'equations.d5 = "beta2*b[-2,1,1] = 0"')
-    result = run_one(CLAIMS["BB83:E16"], Context(papers_copy))
-    assert result.outcome.verdict.value == "refuted"
-    witness = dict(result.outcome.witness)
+    outcome = outcome_of(CLAIMS["BB83:E16"], papers_copy)
+    assert outcome.verdict.value == "refuted"
+    witness = dict(outcome.witness)
     assert witness["unmatched printed"] == "d5"
     assert r"\beta_{2} = 0" in witness["d5"]
 

@@ -2,41 +2,27 @@
 tests (one changed coefficient, index, statement or count in a temporary copy of
 papers/ changes that claim's verdict)."""
 
-import shutil
 from pathlib import Path
 
 import pytest
 
-from betaverify.claims import Context, run_claims
-from betaverify.claims.registry import _claims_in, _import
+from .conftest import ROOT, claims_of, mutated_papers, outcome_of
 
-ROOT = Path(__file__).resolve().parents[1]
 MODULES = ["derivations/bd85_constraints.py", "derivations/bd85_procedures.py",
            "derivations/bd85_subdivision.py", "proofs/bd85_properties.py"]
 
 
-def _claims():
-    out = {}
-    for m in MODULES:
-        for c in _claims_in(_import(ROOT / m, ROOT)):
-            out[c.id] = c
-    return out
-
-
-CLAIMS = _claims()
+CLAIMS = claims_of(*MODULES)
 
 
 def verdict(claim_id: str, papers: Path = ROOT / "papers") -> str:
-    (result,) = run_claims([CLAIMS[claim_id]], Context(papers))
-    assert not result.error, result.error
-    return result.verdict
+    return outcome_of(CLAIMS[claim_id], papers).verdict.value
 
 
 def signature(claim_id: str, papers: Path = ROOT / "papers") -> tuple:
     """The verdict and, for an erratum, which parts are corrected."""
-    (result,) = run_claims([CLAIMS[claim_id]], Context(papers))
-    assert not result.error, result.error
-    return result.verdict, tuple(sorted(name for name, _ in result.outcome.correction))
+    outcome = outcome_of(CLAIMS[claim_id], papers)
+    return outcome.verdict.value, tuple(sorted(name for name, _ in outcome.correction))
 
 
 EXPECTED = {
@@ -65,13 +51,12 @@ def test_verdict_on_the_transcription(claim_id):
 
 
 def test_surface_map_errata_are_the_three_entries():
-    (result,) = run_claims([CLAIMS["BD85:Map_Beta2_Surface_To_Bezier"]], Context(ROOT / "papers"))
-    assert {name for name, _ in result.outcome.correction} == {"W[0,3]", "W[3,1]", "W[3,2]"}
+    outcome = outcome_of(CLAIMS["BD85:Map_Beta2_Surface_To_Bezier"])
+    assert {name for name, _ in outcome.correction} == {"W[0,3]", "W[3,1]", "W[3,2]"}
 
 
 def test_surface_count_errata():
-    (result,) = run_claims([CLAIMS["BD85:surface-total-count"]], Context(ROOT / "papers"))
-    corrected = dict(result.outcome.correction)
+    corrected = dict(outcome_of(CLAIMS["BD85:surface-total-count"]).correction)
     assert set(corrected) == {"map_adds", "map_mults", "poly_mults", "adds", "mults"}
     assert corrected["poly_mults"].replace(" ", "") == "dk+d"
 
@@ -113,23 +98,15 @@ MUTATIONS = [
 
 @pytest.mark.parametrize("file,old,new,claim_id", MUTATIONS, ids=[f"{m[3]}: {m[2][:40]}" for m in MUTATIONS])
 def test_mutated_transcription_changes_the_verdict(tmp_path, file, old, new, claim_id):
-    papers = tmp_path / "papers"
-    shutil.copytree(ROOT / "papers", papers)
-    path = papers / file
-    text = path.read_text()
-    assert text.count(old) == 1, f"mutation anchor not unique in {file}: {old!r}"
-    path.write_text(text.replace(old, new))
-    assert signature(claim_id, papers) != signature(claim_id)
+    assert signature(claim_id, mutated_papers(tmp_path, file, old, new)) != signature(claim_id)
 
 
 def test_map_curve_repair_is_reported():
-    (result,) = run_claims([CLAIMS["BD85:Map_Beta2_Curve_To_Bezier"]], Context(ROOT / "papers"))
-    assert any(label == "repair check" for label, _ in result.outcome.evidence)
+    assert any(label == "repair check" for label, _ in outcome_of(CLAIMS["BD85:Map_Beta2_Curve_To_Bezier"]).evidence)
 
 
-def test_surface_map_fixed_entries_hold(tmp_path):
-    papers = tmp_path / "papers"
-    shutil.copytree(ROOT / "papers", papers)
+def test_surface_map_fixed_entries_hold(papers_copy):
+    papers = papers_copy
     path = papers / "bd85.subdivision.toml"
     text = path.read_text()
     text = text.replace("tau3*(V[3,1] + 2*V[2,2] + V[3,3])", "tau3*(V[3,1] + 2*V[2,2] + V[1,1])")
@@ -143,8 +120,5 @@ def test_surface_map_fixed_entries_hold(tmp_path):
 def test_roughly_reads_the_printed_precision(tmp_path, percent, expected):
     # 50 (unit 10): 47.6% and 50.0% round to 50, p = 1 gives 55.0% and 57.1%, within 10 of it.
     # 50.0 (unit 0.1) and 51 (unit 1) need 47.6% to round to them; 60 needs 55-65% at p = 0.
-    papers = tmp_path / "papers"
-    shutil.copytree(ROOT / "papers", papers)
-    path = papers / "bd85.procedures.toml"
-    path.write_text(path.read_text().replace('given.percent = "50"', f'given.percent = "{percent}"'))
+    papers = mutated_papers(tmp_path, "bd85.procedures.toml", 'given.percent = "50"', f'given.percent = "{percent}"')
     assert verdict("BD85:cost-50-percent", papers) == expected

@@ -386,20 +386,25 @@ def _csv_text(array: np.ndarray) -> bytes:
     return "\n".join(",".join(str(x) for x in row) for row in a.tolist()).encode()
 
 
+def _write_array(path: Path, array: np.ndarray) -> Path:
+    """``array`` written in the format of ``path``'s suffix (complex JSON as a string, which must be rejected)."""
+    if path.suffix == ".npy":
+        buf = io.BytesIO()
+        np.save(buf, array, allow_pickle=False)
+        path.write_bytes(buf.getvalue())
+    elif path.suffix == ".json":
+        data = array.tolist()
+        path.write_text(json.dumps(data if array.dtype.kind != "c" else str(data)))
+    else:
+        path.write_bytes(_csv_text(array))
+    return path
+
+
 @FILES
 @given(array=arrays, suffix=st.sampled_from([".npy", ".json", ".csv"]), surface=st.booleans())
 def test_render_loader_on_random_arrays(capsys, array, suffix, surface):
     with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / f"v{suffix}"
-        if suffix == ".npy":
-            buf = io.BytesIO()
-            np.save(buf, array, allow_pickle=False)
-            path.write_bytes(buf.getvalue())
-        elif suffix == ".json":
-            data = array.tolist()
-            path.write_text(json.dumps(data if array.dtype.kind != "c" else str(data)))
-        else:
-            path.write_bytes(_csv_text(array))
+        path = _write_array(Path(tmp) / f"v{suffix}", array)
         result = _load(path, surface)
         if isinstance(result, np.ndarray):
             assert result.dtype == np.float64 and np.isfinite(result).all()
@@ -470,16 +475,7 @@ def test_fit_loader_on_random_bytes(suffix, content):
 @given(array=arrays, suffix=st.sampled_from([".npy", ".json", ".csv"]))
 def test_fit_loader_on_random_arrays(array, suffix):
     with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / f"s{suffix}"
-        if suffix == ".npy":
-            buf = io.BytesIO()
-            np.save(buf, array, allow_pickle=False)
-            path.write_bytes(buf.getvalue())
-        elif suffix == ".json":
-            data = array.tolist()
-            path.write_text(json.dumps(data if array.dtype.kind != "c" else str(data)))
-        else:
-            path.write_bytes(_csv_text(array))
+        path = _write_array(Path(tmp) / f"s{suffix}", array)
         result = _load_fit(path)
         if isinstance(result, np.ndarray):
             assert result.dtype == np.float64 and result.ndim == 2 and np.isfinite(result).all()

@@ -227,7 +227,6 @@ def undecided(
 Check = Callable[["ClaimContext"], Outcome]
 #: ``(entry_key, location) -> {printed symbol: value}``: how a check reads a printed formula.
 Reading = Callable[[str, str], Mapping[sympy.Symbol, sympy.Expr]]
-_READING = "_betaverify_reading"
 
 
 @dataclass(frozen=True)
@@ -272,10 +271,6 @@ class Claim:
             raise ValueError(
                 f"claim id {self.id!r} must look like 'BB83:E17' (paper BB83, BD85 or BEYOND, then a label)"
             )
-        if self.reading is None:
-            # The reading travels with the check: the collector (and tests)
-            # rebuild a Claim from its fields, and the check relies on it.
-            object.__setattr__(self, "reading", getattr(self.check, _READING, None))
 
     @property
     def paper(self) -> str:
@@ -321,8 +316,6 @@ def claim(
     """
 
     def wrap(check: Check) -> Claim:
-        if reading is not None:
-            setattr(check, _READING, reading)
         return Claim(id, section, label, title, tuple(uses), check, getattr(check, "__module__", ""), reading)
 
     return wrap

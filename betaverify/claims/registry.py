@@ -85,6 +85,15 @@ def _claims_in(module) -> Iterable[Claim]:
             yield value
 
 
+def claims_in_file(path: Path, root: Path) -> list[Claim]:
+    """The claims one module registers, each naming ``path`` as its module.
+
+    Raises:
+        RegistryError: if the module cannot be imported.
+    """
+    return [dataclasses.replace(item, module=str(path)) for item in _claims_in(_import(Path(path), Path(root)))]
+
+
 def collect(root: Path, folders: Sequence[str | Path] = CLAIM_FOLDERS) -> list[Claim]:
     """Import the claim modules under ``root/<folder>`` and return their claims by id.
 
@@ -100,9 +109,7 @@ def collect(root: Path, folders: Sequence[str | Path] = CLAIM_FOLDERS) -> list[C
         for path in sorted(base.rglob("*.py")):
             if any(part.startswith(("_", ".")) for part in path.relative_to(base).parts):
                 continue
-            module = _import(path, root)
-            for item in _claims_in(module):
-                item = dataclasses.replace(item, module=str(path))
+            for item in claims_in_file(path, root):
                 if item.id in by_id:
                     raise RegistryError(
                         f"claim {item.id} is registered twice: in {by_id[item.id].module} and in {path}"

@@ -505,7 +505,22 @@ def _power_columns(cols, d: int, u):
     return _stack(out)
 
 
-class UniformBetaSpline(AbstractBetaSpline):
+class AbstractPowerSegments(AbstractBetaSpline):
+    """A curve whose segments are cubic polynomials in ``u`` with per-segment power
+    coefficients ``P[s, g, :]`` (:meth:`power_coefficients`), evaluated by Horner's rule."""
+
+    @abc.abstractmethod
+    def power_coefficients(self) -> Float[Array, "s 4 d"]:
+        """``P[s, g, :]`` with ``Q_s(u) = sum_g P[s, g] u^g``."""
+
+    def _segment_table(self):
+        return self.power_coefficients().reshape(self.num_segments, 4 * self.dim)
+
+    def _eval_columns(self, columns, u):
+        return _power_columns(columns, self.dim, u)
+
+
+class UniformBetaSpline(AbstractPowerSegments):
     """Uniformly-shaped Beta-spline (BB83 E9 with the basis segments of E17).
 
     One ``(beta1, beta2)`` for the whole curve; every segment is the cubic
@@ -555,12 +570,6 @@ class UniformBetaSpline(AbstractBetaSpline):
         """``P[s, g, :]`` with ``Q_s(u) = sum_g P[s, g] u^g``."""
         v = self.vertices[_windows(self.num_segments)]  # (s, 4, d)
         return jnp.einsum("rg,srd->sgd", self.coefficients(), v)
-
-    def _segment_table(self):
-        return self.power_coefficients().reshape(self.num_segments, 4 * self.dim)
-
-    def _eval_columns(self, columns, u):
-        return _power_columns(columns, self.dim, u)
 
     @x64
     def joint_shape(self):
@@ -755,7 +764,7 @@ class ContinuousBetaSpline(AbstractBetaSpline):
         return ContinuousBetaSpline(vertices, pad(self.alpha1), pad(self.alpha2), interpolant=self.interpolant)
 
 
-class NaiveBetaSpline(AbstractBetaSpline):
+class NaiveBetaSpline(AbstractPowerSegments):
     """The naive per-joint scheme of BB83 §6 (E34-E37), which is *not* affine invariant.
 
     Vertex ``V_k`` weights its own basis function ``B_k``, a piecewise cubic with
@@ -823,12 +832,6 @@ class NaiveBetaSpline(AbstractBetaSpline):
     def power_coefficients(self) -> Float[Array, "s 4 d"]:
         v = self.vertices[_windows(self.num_segments)]
         return jnp.einsum("sig,sid->sgd", self.segment_coefficients(), v)
-
-    def _segment_table(self):
-        return self.power_coefficients().reshape(self.num_segments, 4 * self.dim)
-
-    def _eval_columns(self, columns, u):
-        return _power_columns(columns, self.dim, u)
 
     @x64
     def joint_shape(self):

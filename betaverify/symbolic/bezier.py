@@ -20,6 +20,8 @@ from collections.abc import Sequence
 
 import sympy
 
+from .certificates import bernstein_coefficients
+
 __all__ = [
     "bernstein",
     "de_casteljau",
@@ -45,16 +47,13 @@ def power_matrix(n: int) -> sympy.Matrix:
 
 
 def to_bernstein(poly: sympy.Expr, u: sympy.Symbol, n: int) -> list[sympy.Expr]:
-    """Bernstein coefficients ``b_i`` with ``poly = sum_i b_i B_i(u)`` (degree ``<= n``).
+    """Bernstein coefficients ``b_i`` with ``poly = sum_i b_i B_i(u)`` (degree ``<= n``), each
+    in lowest terms: :func:`~betaverify.symbolic.certificates.bernstein_coefficients`, cancelled.
 
     Raises:
         ValueError: if ``poly`` has degree above ``n`` in ``u``.
     """
-    p = sympy.Poly(sympy.expand(poly), u)
-    if p.degree() > n:
-        raise ValueError(f"degree {p.degree()} exceeds {n}")
-    coeffs = sympy.Matrix([p.coeff_monomial(u**g) for g in range(n + 1)])
-    return [sympy.cancel(c) for c in power_matrix(n).LUsolve(coeffs)]
+    return [sympy.cancel(c) for c in bernstein_coefficients(poly, u, n)]
 
 
 def to_bernstein_2d(poly: sympy.Expr, u: sympy.Symbol, v: sympy.Symbol, n: int) -> sympy.Matrix:
