@@ -371,11 +371,12 @@ def _orderings(ns, count=203, seed=11):
 
 
 @pytest.mark.parametrize("kind", ["uniform", "continuous", "naive"])
-def test_run_path_matches_pointwise_evaluation(kind):
+@pytest.mark.parametrize("count", [200, 203])  # whole blocks only, and 3 points after them
+def test_run_path_matches_pointwise_evaluation(kind, count):
     from betaverify.numeric.curves import _eval_t
 
     c = make(kind, [(1.0 + 0.3 * k, 0.5 * k) for k in range(N_VERT - 2)])
-    for name, t in _orderings(c.num_segments).items():
+    for name, t in _orderings(c.num_segments, count).items():
         with jax.enable_x64(True):
             tj = jax.numpy.asarray(t)
             # block 4, two blocks per segment: 203 points take the run path
@@ -387,8 +388,8 @@ def test_run_path_matches_pointwise_evaluation(kind):
 
 def test_run_path_takes_runs_only_where_blocks_stay_on_one_segment():
     """With a pointwise stand-in returning zeros, exactly the blocks that mix segments (and
-    block 0, the fill of the fixed-size redo list) are zero on the run path, and everything
-    is zero when it falls back."""
+    block 0, the fill of the fixed-size redo list) and the points after the last whole block
+    are zero on the run path, and everything is zero when it falls back."""
     from betaverify.numeric.curves import _eval_runs
 
     c = make("continuous", [(1.0 + 0.3 * k, 0.5 * k) for k in range(N_VERT - 2)])
@@ -403,8 +404,8 @@ def test_run_path_takes_runs_only_where_blocks_stay_on_one_segment():
             tj = jax.numpy.asarray(t)
             got = np.asarray(_eval_runs(c, c._segment_table(), tj, 0, block, zeros)[0])
             want = np.asarray(real(tj)[0])
-        nb = -(-t.size // block)
-        tb = np.concatenate([t, np.full(nb * block - t.size, t[-1])]).reshape(nb, block)
+        nb = t.size // block
+        tb = t[: nb * block].reshape(nb, block)
         seg = np.clip(np.floor(tb), 0, ns - 1)
         mixed = (seg != seg[:, :1]).any(axis=1)
         firsts = np.diff(seg[:, 0])
@@ -412,7 +413,7 @@ def test_run_path_takes_runs_only_where_blocks_stay_on_one_segment():
         assert fallback == (name in ("random", "shifted")), name
         redo = mixed | fallback
         redo[0] |= mixed.sum() < min(nb, ns)
-        zero = np.repeat(redo, block)[: t.size]
+        zero = np.r_[np.repeat(redo, block), np.ones(t.size - nb * block, bool)]  # the last points go pointwise
         assert (got[zero] == 0).all(), name
         assert fallback or (~zero).sum() > t.size // 2, name
         if not fallback:

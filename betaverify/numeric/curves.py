@@ -345,11 +345,17 @@ def _eval_t(
     shape = t.shape
     flat = t.reshape(-1)
 
+    table = curve._segment_table()
+
     def fn(tt):
         seg, u = curve.locate(tt)
-        return _one_fusion(taylor(lambda x: curve._kernel(seg, x), u, order))
+        if table is None:
+            return _one_fusion(taylor(lambda x: curve._kernel(seg, x), u, order))
+        # The table is built once here: inside the branches of _eval_runs, XLA would
+        # build it again.
+        columns = _gather_columns(table.T, seg)
+        return _one_fusion(taylor(lambda x: curve._eval_columns(columns, x), u, order))
 
-    table = curve._segment_table()
     if table is not None and flat.shape[0] >= min_blocks * block * curve.num_segments:
         out = _eval_runs(curve, table, flat, order, block, fn)
     else:
@@ -361,39 +367,54 @@ def _eval_runs(curve: AbstractBetaSpline, table, t, order: int, block: int, poin
     """Evaluation of sorted ``t`` (ascending or descending), with the results of
     ``pointwise`` up to rounding for any ``t``.
 
-    ``t`` is cut into blocks of ``block`` points. A block whose points all lie on the
-    segment of its first point is evaluated with that segment's coefficients broadcast over
-    the block: no per-point gather, so XLA vectorises the loop. The other blocks (at most
-    one per segment boundary for sorted ``t``) are re-evaluated by ``pointwise`` and
-    scattered back. Everything goes through ``pointwise`` (``lax.cond``) when the blocks'
-    first segments are not monotone, which costs one look at every ``block``-th point, or
-    when more blocks than segments are mixed.
+    The first ``m = block * (n // block)`` points are cut into blocks of ``block``. Block
+    ``b`` is evaluated with the row of ``table`` for the segment of its first point
+    broadcast over the block: no per-point gather, so XLA vectorises the loop. The blocks
+    with a point on another segment (at most one per segment boundary for sorted ``t``) are
+    re-evaluated by ``pointwise`` and scattered back, and so are the last ``n - m`` points.
+    Everything goes through ``pointwise`` (``lax.cond``) when the blocks' first segments
+    are not monotone, which costs one look at every ``block``-th point, or when more blocks
+    than segments are mixed.
     """
     n = t.shape[0]
-    nb = -(-n // block)
-    pad = nb * block - n
-    tb = (jnp.concatenate([t, jnp.broadcast_to(t[-1:], (pad,))]) if pad else t).reshape(nb, block)
-    first = curve.locate(tb[:, 0])[0]
+    nb = n // block
+    m = nb * block
+    if nb == 0:
+        return pointwise(t)
+    # Blocks of the first m points, not of t padded to a multiple of the block: the output
+    # of a padded grid must be sliced, a copy of every output that cost more than the
+    # kernel (1e6 + 1 points ran at a third of the speed of 1e6). Only t itself crosses into
+    # the branches below; a block view made out here was copied to be passed in.
+    first = curve.locate(t[:m:block])[0]
     step = first[1:] - first[:-1]
     monotone = jnp.all(step >= 0) | jnp.all(step <= 0)
     cap = min(nb, curve.num_segments)
 
-    def points(tb):
-        return tuple(o.reshape((nb, block) + o.shape[1:]) for o in pointwise(tb.reshape(-1)))
-
-    def runs(tb, mixed):
-        columns = [c[:, None] for c in _gather_columns(table.T, first)]
-        outs = _one_fusion(taylor(lambda x: curve._eval_columns(columns, x), tb - first[:, None], order))
+    def runs(t, mixed):
+        tb = t[:m].reshape(nb, block)
+        # One (nb, k) row table, not k gathered columns: the output loops then load every
+        # coefficient from one base, and ran about twice as fast (measured side by side).
+        rows = table[first]
+        columns = [rows[:, k : k + 1] for k in range(rows.shape[1])]
+        u = tb - first.astype(tb.dtype)[:, None]
+        # No _one_fusion: with the coefficients read per block, recomputing the shared
+        # part of the kernel in each output loop costs less than stacking the outputs and
+        # splitting them again (derivatives 2x faster).
+        outs = taylor(lambda x: curve._eval_columns(columns, x), u, order)
         redo = jnp.nonzero(mixed, size=cap, fill_value=0)[0]
         fixed = pointwise(tb[redo].reshape(-1))
-        return tuple(o.at[redo].set(f.reshape((cap, block) + f.shape[1:])) for o, f in zip(outs, fixed))
+        return tuple(o.at[redo].set(f.reshape((cap, block) + f.shape[1:])).reshape((m,) + o.shape[2:]) for o, f in zip(outs, fixed))
 
-    def checked(tb):
-        mixed = jnp.any(curve.locate(tb)[0] != first[:, None], axis=1)
-        return jax.lax.cond(jnp.sum(mixed) <= cap, runs, lambda tb, _: points(tb), tb, mixed)
+    def checked(t):
+        mixed = jnp.any(curve.locate(t[:m].reshape(nb, block))[0] != first[:, None], axis=1)
+        return jax.lax.cond(jnp.sum(mixed) <= cap, runs, lambda t, _: pointwise(t[:m]), t, mixed)
 
-    out = jax.lax.cond(monotone, checked, points, tb)
-    return tuple(o.reshape((nb * block,) + o.shape[2:])[:n] for o in out)
+    outs = jax.lax.cond(monotone, checked, lambda t: pointwise(t[:m]), t)
+    if m == n:
+        return outs
+    # Joined outside the branches, which returns materialised arrays: a concatenation
+    # inside fused the last points' kernel into the copy loop (measured 2x slower).
+    return tuple(jnp.concatenate([o, r]) for o, r in zip(outs, pointwise(t[m:])))
 
 
 @eqx.filter_jit
