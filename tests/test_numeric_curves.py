@@ -407,8 +407,8 @@ def test_run_path_takes_runs_only_where_blocks_stay_on_one_segment():
         nb = t.size // block
         tb = t[: nb * block].reshape(nb, block)
         seg = np.clip(np.floor(tb), 0, ns - 1)
-        mixed = (seg != seg[:, :1]).any(axis=1)
-        firsts = np.diff(seg[:, 0])
+        mixed = (seg != seg.min(axis=1, keepdims=True)).any(axis=1)
+        firsts = np.diff(seg.min(axis=1))
         fallback = not ((firsts >= 0).all() or (firsts <= 0).all()) or mixed.sum() > min(nb, ns)
         assert fallback == (name in ("random", "shifted")), name
         redo = mixed | fallback
@@ -418,3 +418,48 @@ def test_run_path_takes_runs_only_where_blocks_stay_on_one_segment():
         assert fallback or (~zero).sum() > t.size // 2, name
         if not fallback:
             rel_close(got[~zero], want[~zero], 1e-13)
+
+
+@pytest.mark.parametrize("count", [203, 2560, 4000])  # pointwise; run path without and with points after the last block
+def test_out_reuses_the_donated_buffers_and_gives_the_same_values(count):
+    c = make("continuous", [(1.0 + 0.3 * k, 0.5 * k) for k in range(N_VERT - 2)])
+    t = np.sort(np.random.default_rng(3).uniform(0, c.num_segments, count))
+    want = [np.asarray(x) for x in c.derivatives(t, 2)]
+    first = c.derivatives(t, 2)
+    pointers = [x.unsafe_buffer_pointer() for x in first]
+    got = c.derivatives(t, 2, out=first)
+    assert all(x.is_deleted() for x in first)
+    assert [x.unsafe_buffer_pointer() for x in got] == pointers
+    for a, b in zip(got, want):
+        assert np.array_equal(np.asarray(a), b)
+    q = c(t)
+    q_pointer = q.unsafe_buffer_pointer()
+    again = c(t, out=q)
+    assert q.is_deleted() and again.unsafe_buffer_pointer() == q_pointer
+    assert np.array_equal(np.asarray(again), want[0])
+
+
+def test_out_is_ignored_under_jit():
+    c = make("continuous", [(1.0 + 0.3 * k, 0.5 * k) for k in range(N_VERT - 2)])
+    t = np.linspace(0, c.num_segments, 50)
+    want = np.asarray(c(t))
+    with jax.enable_x64(True):
+        got = jax.jit(lambda tt, o: c(tt, out=o))(jax.numpy.asarray(t), jax.numpy.zeros((50, 2)))
+    assert np.array_equal(np.asarray(got), want)
+
+
+def test_out_rejects_what_cannot_be_donated():
+    c = make("continuous", [(1.0 + 0.3 * k, 0.5 * k) for k in range(N_VERT - 2)])
+    t = np.linspace(0, c.num_segments, 50)
+    with pytest.raises(ValueError, match="NumPy arrays are not written in place"):
+        c(t, out=np.zeros((50, 2)))
+    with pytest.raises(ValueError, match=r"float64 of shape \(50, 2\); got float64 of shape \(49, 2\)"):
+        c(t, out=c(t[:-1]))
+    with pytest.raises(ValueError, match="tuple of 2 arrays"):
+        c.derivatives(t, 1, out=c(t))
+    q = c(t)
+    with pytest.raises(ValueError, match="distinct arrays"):
+        c.derivatives(t, 1, out=(q, q))
+    c(t, out=q)
+    with pytest.raises(ValueError, match="has been deleted"):
+        c(t, out=q)

@@ -182,33 +182,52 @@ class AbstractBetaSpline(eqx.Module):
 
     # -- evaluation
     @x64
-    def __call__(self, t: Float[Array, "*b"], *, check: bool = True) -> Float[Array, "*b d"]:
+    def __call__(self, t: Float[Array, "*b"], *, check: bool = True, out: Float[Array, "*b d"] | None = None) -> Float[Array, "*b d"]:
         """``Q(t)``.
 
         Args:
             t: global parameters in ``[0, n - 3]``, any shape.
             check: validate ``t`` eagerly (skipped for traced ``t``).
+            out: a JAX array of shape ``t.shape + (d,)`` (say the result of the previous
+                call) whose buffer the result is written into. It is *donated*: the array
+                is deleted, and the returned array lives in its memory. For repeated
+                evaluations of many points this saves allocating (and, for large outputs,
+                the operating system zeroing) a fresh buffer per call. Ignored under
+                ``jit``, where buffers belong to the enclosing computation.
 
         Returns:
             Points, shape ``t.shape + (d,)``.
 
         Raises:
-            ValueError: ``t`` outside ``[0, n - 3]`` or not finite.
+            ValueError: ``t`` outside ``[0, n - 3]`` or not finite; ``out`` not a live
+                float64 JAX array of the output's shape.
         """
-        return _eval_t(self, self._check_t(t, check), 0)[0]
+        return self._eval(t, 0, check, None if out is None else (out,))[0]
 
     evaluate = __call__
 
     @x64
-    def derivatives(self, t: Float[Array, "*b"], order: int, *, check: bool = True) -> tuple[Float[Array, "*b d"], ...]:
+    def derivatives(
+        self, t: Float[Array, "*b"], order: int, *, check: bool = True, out: tuple[Float[Array, "*b d"], ...] | None = None
+    ) -> tuple[Float[Array, "*b d"], ...]:
         """``(Q(t), Q'(t), ..., Q^(order)(t))`` in one pass (autodiff along ``u``).
 
+        ``out``, if given, is a tuple of ``order + 1`` distinct arrays donated as in
+        :meth:`__call__`.
+
         Raises:
-            ValueError: ``t`` outside the domain, negative order.
+            ValueError: ``t`` outside the domain, negative order, bad ``out``.
         """
         if order < 0:
             raise ValueError(f"derivative order must be >= 0; got {order}")
-        return _eval_t(self, self._check_t(t, check), int(order))
+        return self._eval(t, int(order), check, out)
+
+    def _eval(self, t, order: int, check: bool, out):
+        t = self._check_t(t, check)
+        if out is None or not is_concrete((t, out)):
+            return _eval_t(self, t, order)
+        _check_out(out, t.shape + (self.dim,), order)
+        return _eval_t_into((self, t, order), tuple(out))
 
     @x64
     def derivative(self, t: Float[Array, "*b"], order: int = 1, *, check: bool = True) -> Float[Array, "*b d"]:
@@ -368,13 +387,13 @@ def _eval_runs(curve: AbstractBetaSpline, table, t, order: int, block: int, poin
     ``pointwise`` up to rounding for any ``t``.
 
     The first ``m = block * (n // block)`` points are cut into blocks of ``block``. Block
-    ``b`` is evaluated with the row of ``table`` for the segment of its first point
+    ``b`` is evaluated with the row of ``table`` for the segment of its smallest ``t``
     broadcast over the block: no per-point gather, so XLA vectorises the loop. The blocks
-    with a point on another segment (at most one per segment boundary for sorted ``t``) are
-    re-evaluated by ``pointwise`` and scattered back, and so are the last ``n - m`` points.
-    Everything goes through ``pointwise`` (``lax.cond``) when the blocks' first segments
-    are not monotone, which costs one look at every ``block``-th point, or when more blocks
-    than segments are mixed.
+    whose largest ``t`` lies on another segment (at most one per segment boundary for sorted
+    ``t``) are re-evaluated by ``pointwise`` and scattered back, and so are the last
+    ``n - m`` points. Everything goes through ``pointwise`` (``lax.cond``) when those
+    segments are not monotone over the blocks, or when more blocks than segments are mixed;
+    deciding costs one reduction over ``t``.
     """
     n = t.shape[0]
     nb = n // block
@@ -385,7 +404,17 @@ def _eval_runs(curve: AbstractBetaSpline, table, t, order: int, block: int, poin
     # of a padded grid must be sliced, a copy of every output that cost more than the
     # kernel (1e6 + 1 points ran at a third of the speed of 1e6). Only t itself crosses into
     # the branches below; a block view made out here was copied to be passed in.
-    first = curve.locate(t[:m:block])[0]
+    lo, hi = jax.lax.reduce(
+        (t[:m].reshape(nb, block),) * 2,
+        (jnp.inf, -jnp.inf),
+        lambda a, b: (jnp.minimum(a[0], b[0]), jnp.maximum(a[1], b[1])),
+        (1,),
+    )
+    # segment(t) is monotone in t, so a block lies on one segment iff its smallest and
+    # largest t do. One reduction over t; reading every block-th point instead was
+    # recomputed by each consumer, and those strided reads cost more at 1e7 points.
+    first = curve.locate(lo)[0]
+    mixed = curve.locate(hi)[0] != first
     step = first[1:] - first[:-1]
     monotone = jnp.all(step >= 0) | jnp.all(step <= 0)
     cap = min(nb, curve.num_segments)
@@ -405,16 +434,37 @@ def _eval_runs(curve: AbstractBetaSpline, table, t, order: int, block: int, poin
         fixed = pointwise(tb[redo].reshape(-1))
         return tuple(o.at[redo].set(f.reshape((cap, block) + f.shape[1:])).reshape((m,) + o.shape[2:]) for o, f in zip(outs, fixed))
 
-    def checked(t):
-        mixed = jnp.any(curve.locate(t[:m].reshape(nb, block))[0] != first[:, None], axis=1)
-        return jax.lax.cond(jnp.sum(mixed) <= cap, runs, lambda t, _: pointwise(t[:m]), t, mixed)
-
-    outs = jax.lax.cond(monotone, checked, lambda t: pointwise(t[:m]), t)
+    outs = jax.lax.cond(monotone & (jnp.sum(mixed) <= cap), runs, lambda t, _: pointwise(t[:m]), t, mixed)
     if m == n:
         return outs
     # Joined outside the branches, which returns materialised arrays: a concatenation
     # inside fused the last points' kernel into the copy loop (measured 2x slower).
     return tuple(jnp.concatenate([o, r]) for o, r in zip(outs, pointwise(t[m:])))
+
+
+# keep_unused: the outputs only reuse the donated buffers, they do not read them, and
+# unused arguments would be dropped (and their donation with them).
+@functools.partial(eqx.filter_jit, donate="all-except-first", keep_unused=True)
+def _eval_t_into(inputs, out):
+    """``_eval_t(*inputs)`` written into the donated buffers ``out``."""
+    return _eval_t(*inputs)
+
+
+def _check_out(out, shape: tuple[int, ...], order: int) -> None:
+    if not isinstance(out, (tuple, list)) or len(out) != order + 1:
+        raise ValueError(f"out must be a tuple of {order + 1} arrays (values and {order} derivatives); got {type(out).__name__}")
+    for k, o in enumerate(out):
+        if not isinstance(o, jax.Array):
+            raise ValueError(
+                f"out[{k}] must be a JAX array (it is donated: its buffer is reused and the array deleted); "
+                f"got {type(o).__name__}, and NumPy arrays are not written in place"
+            )
+        if o.is_deleted():
+            raise ValueError(f"out[{k}] has been deleted (donated to an earlier call); pass that call's result instead")
+        if o.shape != shape or o.dtype != jnp.float64:
+            raise ValueError(f"out[{k}] must be float64 of shape {shape}; got {o.dtype} of shape {o.shape}")
+    if len({id(o) for o in out}) != len(out):
+        raise ValueError("out must hold distinct arrays; the same array was passed twice")
 
 
 @eqx.filter_jit
