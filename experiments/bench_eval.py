@@ -5,7 +5,8 @@ alphas) is evaluated at N points, N = 10^3 .. 10^7 (``--quick`` stops at 10^6), 
 random and for sorted ``t``, values only and values + first derivative:
 
 - ``jax``: :class:`betaverify.numeric.ContinuousBetaSpline` (jit, float64,
-  ``check=False``; ``jax+check`` includes the eager domain check of ``t``);
+  ``check=False``; ``jax+check`` includes the eager domain check of ``t``; ``jax out=``
+  passes the previous result as ``out=``, so its buffers are reused);
 - ``scipy``: ``scipy.interpolate.BSpline`` cubic (de Boor, C) on the same vertices
   (the uniform B-spline, i.e. less work per point than a continuous Beta-spline);
 - ``numpy``: the same continuous Beta-spline in vectorised NumPy, with the basis
@@ -15,7 +16,10 @@ Each timing is the best of several repetitions (the machine is shared). The memo
 bound is ``bandwidth / bytes`` with ``bytes = 8`` (read ``t``) ``+ 8 d`` per output
 array written, and ``bandwidth`` from ``numpy.copyto`` of 80 MB in the same run.
 ``jax/copy`` compares with a jitted JAX kernel that only reads ``t`` and writes the same
-output arrays (fresh buffers, as every evaluation does): the floor for any JAX kernel.
+output arrays (fresh buffers, as every evaluation without ``out=`` does): the floor for any
+JAX kernel; ``out/copy`` compares ``jax out=`` with that kernel writing into donated buffers.
+Besides the powers of ten, ``N = 10^6 + 1`` shows the cost of a size that is not a whole
+number of the sorted path's blocks.
 
     python experiments/bench_eval.py [--quick] [--out reports/bench.md]
 
@@ -145,6 +149,21 @@ def main(argv=None) -> int:
         with jax.enable_x64(True):
             return copy_jit(t, order)
 
+    copy_into_jit = jax.jit(lambda t, out: copy_jit(t, len(out) - 1), donate_argnums=1, keep_unused=True)
+
+    def copy_into(t, out):
+        with jax.enable_x64(True):
+            return copy_into_jit(t, out)
+
+    def reusing(fn):
+        """``fn(out)`` called with its own previous result, as a loop reusing buffers would."""
+        state = [fn(None)]
+
+        def step():
+            state[0] = jax.block_until_ready(fn(state[0]))
+
+        return step
+
     err_bs = float(np.abs(np.asarray(bspl(tchk)) - ref(tchk)).max())
 
     load_before = os.getloadavg()[0]
@@ -153,10 +172,14 @@ def main(argv=None) -> int:
     rows = []
     print(f"memory bandwidth (numpy copyto, read+write): {bw / 1e9:.2f} GB/s")
     print(f"max |numpy - jax| = {err_np:.1e}; max |B-spline(1,0) - scipy| = {err_bs:.1e}")
-    header = f"{'N':>9} {'order':>7} {'t':>6} | {'jax':>10} {'jax+check':>10} {'scipy':>10} {'numpy':>10} | {'jax/scipy':>9} {'jax/numpy':>9} {'jax/bound':>9} {'jax/copy':>9}"
+    header = (
+        f"{'N':>9} {'order':>7} {'t':>6} | {'jax':>10} {'jax out=':>10} {'jax+check':>10} {'scipy':>10} {'numpy':>10} | "
+        f"{'jax/scipy':>9} {'out/scipy':>9} {'jax/numpy':>9} {'jax/bound':>9} {'jax/copy':>9} {'out/copy':>9}"
+    )
     print(header)
-    for e in range(3, top + 1):
-        N = 10**e
+    sizes = [10**e for e in range(3, top + 1)]
+    sizes.insert(sizes.index(10**6) + 1, 10**6 + 1)
+    for N in sizes:
         reps = max(3, min(50, 10**7 // (N * 2)))
         for order in (0, 1):
             for kind in ("random", "sorted"):
@@ -168,19 +191,24 @@ def main(argv=None) -> int:
 
                 if order == 0:
                     f_jax = lambda: curve(tj, check=False).block_until_ready()  # noqa: E731
+                    f_out = reusing(lambda out: curve(tj, check=False, out=out))
                     f_chk = lambda: curve(tj).block_until_ready()  # noqa: E731
                     f_sp = lambda: ref(t)  # noqa: E731
                     f_np = lambda: plain(t)  # noqa: E731
                 else:
                     f_jax = lambda: jax.block_until_ready(curve.derivatives(tj, 1, check=False))  # noqa: E731
+                    f_out = reusing(lambda out: curve.derivatives(tj, 1, check=False, out=out))
                     f_chk = lambda: jax.block_until_ready(curve.derivatives(tj, 1))  # noqa: E731
                     f_sp = lambda: (ref(t), dref(t))  # noqa: E731
                     f_np = lambda: plain(t, derivative=True)  # noqa: E731
                 f_copy = lambda: jax.block_until_ready(copy_kernel(tj, order))  # noqa: E731
+                f_copy_out = reusing(lambda out: copy_kernel(tj, order) if out is None else copy_into(tj, out))
                 np_reps = max(2, reps // 4) if N >= 10**6 else reps
                 times = {
                     "copy": best_time(f_copy, reps),
+                    "copy out=": best_time(f_copy_out, reps),
                     "jax": best_time(f_jax, reps),
+                    "jax out=": best_time(f_out, reps),
                     "jax+check": best_time(f_chk, reps),
                     "scipy": best_time(f_sp, reps),
                     "numpy": best_time(f_np, np_reps),
@@ -192,9 +220,9 @@ def main(argv=None) -> int:
                 rows.append(row)
                 print(
                     f"{N:>9} {('Q' if order == 0 else 'Q,Q1'):>7} {kind:>6} | "
-                    + " ".join(f"{pps[k]:>10.3e}" for k in ("jax", "jax+check", "scipy", "numpy"))
-                    + f" | {pps['jax'] / pps['scipy']:>9.2f} {pps['jax'] / pps['numpy']:>9.2f} {pps['jax'] / bound:>9.3f}"
-                    + f" {pps['jax'] / pps['copy']:>9.3f}"
+                    + " ".join(f"{pps[k]:>10.3e}" for k in ("jax", "jax out=", "jax+check", "scipy", "numpy"))
+                    + f" | {pps['jax'] / pps['scipy']:>9.2f} {pps['jax out='] / pps['scipy']:>9.2f} {pps['jax'] / pps['numpy']:>9.2f}"
+                    + f" {pps['jax'] / bound:>9.3f} {pps['jax'] / pps['copy']:>9.3f} {pps['jax out='] / pps['copy out=']:>9.3f}"
                 )
     load = (load_before, os.getloadavg()[0])
     print(f"load average (1 min) before / after: {load[0]:.2f} / {load[1]:.2f}")
@@ -222,17 +250,21 @@ def write_report(path: Path, rows, bw, err_np, err_bs, quick, load):
         "  includes the eager domain check of `t`; `scipy` = `BSpline(t)` (and its derivative spline), a uniform",
         "  cubic B-spline, which is less arithmetic per point than the continuous Beta-spline; `numpy` = the same",
         "  continuous Beta-spline vectorised in NumPy.",
+        "- `jax out=` = the same calls with `out=` the previous result, whose buffers are then reused (donated)",
+        "  instead of fresh ones per call.",
         "- `jax/copy` = betaverify against a jitted JAX kernel that only reads `t` and writes the same",
-        "  output arrays: what any JAX evaluation could reach at best on this machine.",
+        "  output arrays into fresh buffers: what any JAX evaluation could reach at best on this machine;",
+        "  `out/copy` = `jax out=` against that kernel writing into donated buffers.",
         "",
-        "| N | outputs | t | jax pts/s | jax+check | scipy | numpy | jax/scipy | jax/numpy | jax/bound | jax/copy |",
-        "|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "| N | outputs | t | jax pts/s | jax out= | jax+check | scipy | numpy | jax/scipy | out/scipy | jax/numpy | jax/bound | jax/copy | out/copy |",
+        "|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in rows:
+        size = f"{r['N']:.0e}" if float(f"{r['N']:.0e}") == r["N"] else str(r["N"])
         lines.append(
-            f"| {r['N']:.0e} | {'Q' if r['order'] == 0 else 'Q, Q1'} | {r['kind']} | {r['jax']:.3e} | {r['jax+check']:.3e} | "
-            f"{r['scipy']:.3e} | {r['numpy']:.3e} | {r['jax'] / r['scipy']:.2f} | {r['jax'] / r['numpy']:.2f} | {r['jax'] / r['bound']:.3f} | "
-            f"{r['jax'] / r['copy']:.3f} |"
+            f"| {size} | {'Q' if r['order'] == 0 else 'Q, Q1'} | {r['kind']} | {r['jax']:.3e} | {r['jax out=']:.3e} | {r['jax+check']:.3e} | "
+            f"{r['scipy']:.3e} | {r['numpy']:.3e} | {r['jax'] / r['scipy']:.2f} | {r['jax out='] / r['scipy']:.2f} | "
+            f"{r['jax'] / r['numpy']:.2f} | {r['jax'] / r['bound']:.3f} | {r['jax'] / r['copy']:.3f} | {r['jax out='] / r['copy out=']:.3f} |"
         )
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(replace_section(path.read_text() if path.exists() else "", "\n".join(lines) + "\n"))

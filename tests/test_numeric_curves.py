@@ -463,3 +463,22 @@ def test_out_rejects_what_cannot_be_donated():
     c(t, out=q)
     with pytest.raises(ValueError, match="has been deleted"):
         c(t, out=q)
+
+
+def test_segment_table_is_built_once_per_curve_and_dropped_with_it():
+    import gc
+
+    from betaverify.numeric import curves
+
+    c = make("continuous", [(1.0 + 0.3 * k, 0.5 * k) for k in range(N_VERT - 2)])
+    t = np.linspace(0, c.num_segments, 77)
+    first = curves._cached_table(c)
+    assert first is not None and curves._cached_table(c) is first
+    # the cached table gives what a traced evaluation (which builds its own) gives
+    with jax.enable_x64(True):
+        traced = jax.jit(lambda curve, tt: curve(tt))(c, jax.numpy.asarray(t))
+    assert np.array_equal(np.asarray(c(t)), np.asarray(traced))
+    key = id(c)
+    del c
+    gc.collect()
+    assert key not in curves._TABLES

@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import abc
 import functools
+import weakref
 from functools import lru_cache
 
 import equinox as eqx
@@ -224,10 +225,11 @@ class AbstractBetaSpline(eqx.Module):
 
     def _eval(self, t, order: int, check: bool, out):
         t = self._check_t(t, check)
+        table = _cached_table(self)
         if out is None or not is_concrete((t, out)):
-            return _eval_t(self, t, order)
+            return _eval_t(self, t, order, table=table)
         _check_out(out, t.shape + (self.dim,), order)
-        return _eval_t_into((self, t, order), tuple(out))
+        return _eval_t_into((self, t, order), tuple(out), table)
 
     @x64
     def derivative(self, t: Float[Array, "*b"], order: int = 1, *, check: bool = True) -> Float[Array, "*b d"]:
@@ -360,11 +362,14 @@ def _eval_t(
     chunk: int | None = CHUNK,
     block: int = RUN_BLOCK,
     min_blocks: int = RUN_MIN_BLOCKS_PER_SEGMENT,
+    table=None,
 ):
+    """``(Q(t), .., Q^(order)(t))``; ``table``, if given, is ``curve._segment_table()``."""
     shape = t.shape
     flat = t.reshape(-1)
 
-    table = curve._segment_table()
+    if table is None:
+        table = curve._segment_table()
 
     def fn(tt):
         seg, u = curve.locate(tt)
@@ -445,9 +450,31 @@ def _eval_runs(curve: AbstractBetaSpline, table, t, order: int, block: int, poin
 # keep_unused: the outputs only reuse the donated buffers, they do not read them, and
 # unused arguments would be dropped (and their donation with them).
 @functools.partial(eqx.filter_jit, donate="all-except-first", keep_unused=True)
-def _eval_t_into(inputs, out):
-    """``_eval_t(*inputs)`` written into the donated buffers ``out``."""
-    return _eval_t(*inputs)
+def _eval_t_into(inputs, out, table):
+    """``_eval_t(*inputs, table=table)`` written into the donated buffers ``out``."""
+    return _eval_t(*inputs, table=table)
+
+
+_segment_table_jit = eqx.filter_jit(lambda curve: curve._segment_table())
+_TABLES: dict[int, Array | None] = {}
+
+
+def _cached_table(curve: AbstractBetaSpline):
+    """``curve._segment_table()``, built once per curve object when its arrays are concrete
+    (a curve is immutable), else ``None`` (built inside the traced computation).
+
+    Building it costs about 0.2 ms for 1000 segments (some twenty small XLA kernels), which
+    was half the time of evaluating 10^3 points.
+    """
+    if not is_concrete(curve):
+        return None
+    key = id(curve)
+    if key not in _TABLES:
+        with jax.enable_x64(True):
+            _TABLES[key] = _segment_table_jit(curve)
+        # Dropped with the curve: ids are only unique among live objects.
+        weakref.finalize(curve, _TABLES.pop, key, None)
+    return _TABLES[key]
 
 
 def _check_out(out, shape: tuple[int, ...], order: int) -> None:
