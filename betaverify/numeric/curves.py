@@ -18,11 +18,14 @@ Evaluation at ``t`` (``__call__``, ``derivatives``) gathers per-segment coeffici
 naive curves, and for a continuously-shaped curve with an interpolant
 ``H(a, b; u) = a + (b - a) sigma(u)`` (E26) the coefficients of ``Q_s`` as a polynomial in
 ``(u, sigma)`` over ``delta`` as a polynomial in ``sigma``
-(:meth:`ContinuousBetaSpline.sigma_polynomials`). Each output array is one XLA loop over
-the points, which XLA:CPU splits over the cores. Sorted ``t`` (ascending or descending) is
-detected and evaluated in blocks of :data:`RUN_BLOCK` points that share one segment's
-coefficients, a loop XLA vectorises (:func:`_eval_runs`); other ``t`` costs one extra look
-at every :data:`RUN_BLOCK`-th point. Results agree with the exact twins to rounding either way.
+(:meth:`ContinuousBetaSpline.sigma_polynomials`), built once per curve object. Each
+output array is one XLA loop over the points, which XLA:CPU splits over the cores. Sorted
+``t`` (ascending or descending) is detected and evaluated in blocks of :data:`RUN_BLOCK`
+points that share one segment's coefficients, a loop XLA vectorises (:func:`_eval_runs`);
+other ``t`` of that size costs one extra reduction over ``t``. Results agree with the
+exact twins to rounding either way. ``out=`` reuses (donates) the buffers of earlier
+results, which for large outputs saves the operating system's zeroing of fresh memory in
+every call.
 
 Geometry (BB83 E11, E12):
 
