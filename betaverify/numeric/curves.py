@@ -378,8 +378,8 @@ def _eval_t(
         seg, u = curve.locate(tt)
         if table is None:
             return _one_fusion(taylor(lambda x: curve._kernel(seg, x), u, order))
-        # The table is built once here: inside the branches of _eval_runs, XLA would
-        # build it again.
+        # The table given or built above, also inside the branches of _eval_runs, where
+        # XLA would otherwise build it again.
         columns = _gather_columns(table.T, seg)
         return _one_fusion(taylor(lambda x: curve._eval_columns(columns, x), u, order))
 
@@ -436,7 +436,7 @@ def _eval_runs(curve: AbstractBetaSpline, table, t, order: int, block: int, poin
         u = tb - first.astype(tb.dtype)[:, None]
         # No _one_fusion: with the coefficients read per block, recomputing the shared
         # part of the kernel in each output loop costs less than stacking the outputs and
-        # splitting them again (derivatives 2x faster).
+        # splitting them again (values + Q' 1.6-2x faster).
         outs = taylor(lambda x: curve._eval_columns(columns, x), u, order)
         redo = jnp.nonzero(mixed, size=cap, fill_value=0)[0]
         fixed = pointwise(tb[redo].reshape(-1))
