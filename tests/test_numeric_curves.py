@@ -366,8 +366,10 @@ def _orderings(ns, count=203, seed=11):
     t.sort()
     shifted = t.copy()
     shifted[1::4] = np.minimum(shifted[1::4] + 1.0, ns)  # block firsts stay sorted, every block of 4 mixes
+    # all but a few points on segment 0: the last blocks span three or more segments
+    sparse = np.sort(np.r_[rng.uniform(0, 1, count - 2 * ns), np.linspace(1.0, ns, 2 * ns)])
     return {"ascending": t, "descending": t[::-1].copy(), "ends": np.r_[0.0, t[1:-1], float(ns)],
-            "shifted": shifted, "random": rng.uniform(0, ns, count)}
+            "shifted": shifted, "sparse": sparse, "random": rng.uniform(0, ns, count)}
 
 
 @pytest.mark.parametrize("kind", ["uniform", "continuous", "naive"])
