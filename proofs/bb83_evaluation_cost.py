@@ -564,7 +564,7 @@ def horner_continuous(ctx):
              "5.6-horner-continuous"],
        title="the continuously-shaped counts follow from the paper's own component counts (uniform cost plus interpolation)")
 def continuous_accounting(ctx):
-    totals, herm, e9 = ctx.entry("5.6-point-totals"), ctx.entry("5.6-hermite-cost"), ctx.entry("5.6-E9-cost")
+    totals, herm = ctx.entry("5.6-point-totals"), ctx.entry("5.6-hermite-cost")
     cont, hu, hc = ctx.entry("5.6-continuous-r"), ctx.entry("5.6-horner-uniform"), ctx.entry("5.6-horner-continuous")
     im, ia = herm.count("both_mult_div"), herm.count("both_add_sub")
     # u^2, u^3 are the only products the interpolation could share with a basis evaluation.
@@ -588,9 +588,8 @@ def continuous_accounting(ctx):
                 unresolved[md_part] = f"printed {fmt(*pm)}, components give {fmt(seg_md, lo)}..{fmt(seg_md, hi)}"
             if pa != want_add:
                 unresolved[as_part] = rows[as_part]
-    step = {k: linear_in_r(entry.count("mult_div_3d"))[1] - linear_in_r(entry.count("mult_div_2d"))[1]
-            for k, entry in (("repeated basis", cont), ("Horner", hc))}
-    e9_step = e9.count("mult_div").subs(D, 3) - e9.count("mult_div").subs(D, 2)
+    step = {k: _step(entry, "mult_div", 1) for k, entry in (("repeated basis", cont), ("Horner", hc))}
+    e9_step = _e9_row(ctx)["mult_div"]
     hu_step = linear_in_r(hu.count("mult_div_3d"))[1] + linear_in_r(hu.count("mult_div_3d"))[0] - sum(
         linear_in_r(hu.count("mult_div_2d")))
     rows["3D - 2D mult/div per point"] = (f"printed {step['repeated basis']} (repeated basis), {step['Horner']} (Horner); "

@@ -43,8 +43,7 @@ class ClaimContext:
 
     @property
     def transcription(self) -> Transcription:
-        paper = self.claim.paper if self.claim.paper != "BEYOND" else "BB83"
-        return self._context.paper(paper)
+        return self._context.paper(self.claim.home_paper)
 
     def entry(self, key: str, paper: str | None = None) -> Entry:
         """The transcribed entry ``key`` (of this claim's paper unless ``paper`` is given).
@@ -84,9 +83,7 @@ def validate_uses(claims: Sequence[Claim], context: Context) -> None:
         TranscriptionError: naming the claim and the missing entry.
     """
     for item in claims:
-        for use in item.uses:
-            paper, _, key = use.rpartition(":")
-            paper = paper or (item.paper if item.paper != "BEYOND" else "BB83")
+        for paper, key in item.entries_read():
             transcription = context.paper(paper)
             if key not in transcription.entries:
                 raise TranscriptionError(

@@ -277,6 +277,19 @@ class Claim:
         return self.id.split(":", 1)[0]
 
     @property
+    def home_paper(self) -> str:
+        """The paper whose transcription an unqualified entry of :attr:`uses` names (BEYOND claims read BB83)."""
+        return self.paper if self.paper != "BEYOND" else "BB83"
+
+    def entries_read(self) -> list[tuple[str, str]]:
+        """``(paper, key)`` of every entry in :attr:`uses`."""
+        out = []
+        for use in self.uses:
+            paper, _, key = use.rpartition(":")
+            out.append((paper or self.home_paper, key))
+        return out
+
+    @property
     def source(self) -> str:
         if self.label.startswith("§"):  # the label already names the section
             return f"{self.paper} {self.label}"

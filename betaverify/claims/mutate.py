@@ -301,11 +301,7 @@ def _equivalence(mutant: Mutant, users: Sequence[Claim], original, mutated, cont
                           _value_of(mutated, mutant.entry, mutant.location), users, mutant.entry, mutant.location)
     if proof:
         return proof
-    read = set()
-    for c in users:
-        for use in c.uses:
-            paper, _, key = use.rpartition(":")
-            read.add((paper or (c.paper if c.paper != "BEYOND" else "BB83"), key))
+    read = {pair for c in users for pair in c.entries_read()}
     others = [e for e in mutated.entries.values() if e.key != mutant.entry]
     others += [context.paper(paper).entry(key) for paper, key in sorted(read) if paper != mutant.paper]
     return renaming_proof(mutant, original.entry(mutant.entry), mutated.entry(mutant.entry), mutated.domains,

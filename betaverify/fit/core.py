@@ -324,6 +324,10 @@ class _Problem(eqx.Module):
             out["z1"] = np.arange(j) * stride
         return out
 
+    def tension_index(self) -> np.ndarray:
+        """Indices of the tensions' ``z2`` in the flat vector, one per joint (one in ``uniform`` mode)."""
+        return np.atleast_1d(self.layout()["z2"])
+
     def bandwidth(self) -> int:
         """Widest column window of a segment's residuals (and of the smoothness rows), minus one."""
         lay = self.layout()
@@ -445,7 +449,7 @@ class _Problem(eqx.Module):
         the joints' ``z2``; without it (8 arguments) nothing is fixed."""
         if len(args) < 9:
             return y
-        z2 = jnp.asarray(np.atleast_1d(self.layout()["z2"]))
+        z2 = jnp.asarray(self.tension_index())
         return y.at[z2].set(jnp.where(args[8] > 0, -jnp.inf, y[z2]))
 
     def residuals(self, y, args):
@@ -473,7 +477,7 @@ class _Problem(eqx.Module):
         if self.num_t:
             pieces.append((1.0 - free) * (y[self.num_shape :] - anchor))
         if len(args) > 8:
-            pieces.append(args[8] * y[jnp.asarray(np.atleast_1d(self.layout()["z2"]))])
+            pieces.append(args[8] * y[jnp.asarray(self.tension_index())])
         return jnp.concatenate(pieces)
 
     def linear_solver(self):
@@ -544,7 +548,7 @@ def _bound_test(problem: _Problem, y, args):
     ``h_j`` sums the squared sample Jacobian entries of the joint's column (from
     :meth:`_Problem.local`) and the smoothness rows' ``lambda`` per neighbour.
     """
-    z2 = jnp.atleast_1d(jnp.asarray(problem.layout()["z2"]))
+    z2 = jnp.asarray(problem.tension_index())
     fixed = args[8]
     probe = y.at[z2].set(jnp.where(fixed > 0, -40.0, y[z2]))
     unfixed = (*args[:8], jnp.zeros_like(fixed))
@@ -740,7 +744,7 @@ def fit_shape(
         fixed = (jnp.asarray(v), jnp.asarray(p))
         sqrt_w = jnp.asarray(np.sqrt(w))
 
-        z2_index = np.atleast_1d(problem.layout()["z2"])
+        z2_index = problem.tension_index()
         at_bound = np.zeros(z2_index.size)
 
         def arguments(t, smooth=opts.smooth, free=1.0):

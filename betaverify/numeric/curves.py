@@ -401,13 +401,12 @@ def _eval_runs(curve: AbstractBetaSpline, table, t, order: int, block: int, poin
     ``t``) are re-evaluated by ``pointwise`` and scattered back, and so are the last
     ``n - m`` points. Everything goes through ``pointwise`` (``lax.cond``) when those
     segments are not monotone over the blocks, or when more blocks than segments are mixed;
-    deciding costs one reduction over ``t``.
+    deciding costs one reduction over ``t``. Needs ``n >= block`` (:func:`_eval_t` takes this
+    path only with several blocks per segment).
     """
     n = t.shape[0]
     nb = n // block
     m = nb * block
-    if nb == 0:
-        return pointwise(t)
     # Blocks of the first m points, not of t padded to a multiple of the block: the output
     # of a padded grid must be sliced, a copy of every output that cost more than the
     # kernel (1e6 + 1 points ran at a third of the speed of 1e6). Only t itself crosses into
