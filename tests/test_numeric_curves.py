@@ -366,10 +366,15 @@ def _orderings(ns, count=203, seed=11):
     t.sort()
     shifted = t.copy()
     shifted[1::4] = np.minimum(shifted[1::4] + 1.0, ns)  # block firsts stay sorted, every block of 4 mixes
-    # all but a few points on segment 0: the last blocks span three or more segments
-    sparse = np.sort(np.r_[rng.uniform(0, 1, count - 2 * ns), np.linspace(1.0, ns, 2 * ns)])
+    # all but a few points on segment 0, one per joint after it: the last block spans three
+    # or more segments
+    sparse = np.sort(np.r_[rng.uniform(0, 1, count - ns), np.linspace(1.0, ns, ns)])
+    # two blocks of 4 that both start on segment 1 and end on segment 2; first segments
+    # still monotone, every block on at most two segments
+    twice = np.r_[np.linspace(0.0, 0.9, count - 8 - 20 * ns), [1.1, 1.2, 1.3, 2.5, 1.4, 1.5, 1.6, 2.6],
+                  np.linspace(2.7, ns, 20 * ns)]
     return {"ascending": t, "descending": t[::-1].copy(), "ends": np.r_[0.0, t[1:-1], float(ns)],
-            "shifted": shifted, "sparse": sparse, "random": rng.uniform(0, ns, count)}
+            "shifted": shifted, "sparse": sparse, "twice": twice, "random": rng.uniform(0, ns, count)}
 
 
 @pytest.mark.parametrize("kind", ["uniform", "continuous", "naive"])
@@ -388,38 +393,45 @@ def test_run_path_matches_pointwise_evaluation(kind, count):
             rel_close(a, b, 1e-13)
 
 
-def test_run_path_takes_runs_only_where_blocks_stay_on_one_segment():
-    """With a pointwise stand-in returning zeros, exactly the blocks that mix segments (and
-    block 0, the fill of the fixed-size redo list) and the points after the last whole block
-    are zero on the run path, and everything is zero when it falls back."""
+def test_run_path_sends_to_pointwise_only_what_it_cannot_take_by_rows():
+    """With a pointwise stand-in returning zeros: sorted t goes pointwise only for the points
+    after the last whole block; when a block spans three segments, or two mixed blocks start
+    on the same segment, exactly the mixed blocks do too; unsorted t goes pointwise entirely.
+    Everything not zero agrees with pointwise evaluation."""
     from betaverify.numeric.curves import _eval_runs
 
     c = make("continuous", [(1.0 + 0.3 * k, 0.5 * k) for k in range(N_VERT - 2)])
     block, ns = 4, c.num_segments
-    real = _pointwise(c, 0)
+    real = _pointwise(c, 1)
 
     def zeros(tt):
         return tuple(jax.numpy.zeros_like(o) for o in real(tt))
 
+    expected = {"ascending": "rows", "descending": "rows", "ends": "rows", "sparse": "points", "twice": "points",
+                "shifted": "all", "random": "all"}
     for name, t in _orderings(ns).items():
         with jax.enable_x64(True):
             tj = jax.numpy.asarray(t)
-            got = np.asarray(_eval_runs(c, c._segment_table(), tj, 0, block, zeros)[0])
-            want = np.asarray(real(tj)[0])
+            got = [np.asarray(o) for o in _eval_runs(c, c._segment_table(), tj, 1, block, zeros)]
+            want = [np.asarray(o) for o in real(tj)]
         nb = t.size // block
-        tb = t[: nb * block].reshape(nb, block)
-        seg = np.clip(np.floor(tb), 0, ns - 1)
+        seg = np.clip(np.floor(t[: nb * block].reshape(nb, block)), 0, ns - 1)
         mixed = (seg != seg.min(axis=1, keepdims=True)).any(axis=1)
-        firsts = np.diff(seg.min(axis=1))
-        fallback = not ((firsts >= 0).all() or (firsts <= 0).all()) or mixed.sum() > min(nb, ns)
-        assert fallback == (name in ("random", "shifted")), name
-        redo = mixed | fallback
-        redo[0] |= mixed.sum() < min(nb, ns)
+        firsts = seg.min(axis=1)
+        if not ((np.diff(firsts) >= 0).all() or (np.diff(firsts) <= 0).all()) or mixed.sum() > ns:
+            mode = "all"
+        elif (seg.max(axis=1) - firsts).max() >= 2 or len(set(firsts[mixed])) < mixed.sum():
+            mode = "points"
+        else:
+            mode = "rows"
+        assert mode == expected[name] and (mode == "rows" or mixed.any()), name
+        redo = {"rows": np.zeros(nb, bool), "points": mixed, "all": np.ones(nb, bool)}[mode]
         zero = np.r_[np.repeat(redo, block), np.ones(t.size - nb * block, bool)]  # the last points go pointwise
-        assert (got[zero] == 0).all(), name
-        assert fallback or (~zero).sum() > t.size // 2, name
-        if not fallback:
-            rel_close(got[~zero], want[~zero], 1e-13)
+        for g, w in zip(got, want):
+            assert (g[zero] == 0).all(), name
+            if not zero.all():
+                assert (g[~zero] != 0).any(axis=-1).all(), name
+                rel_close(g[~zero], w[~zero], 1e-13)
 
 
 @pytest.mark.parametrize("count", [203, 2560, 4000])  # pointwise; run path without and with points after the last block
@@ -474,8 +486,8 @@ def test_segment_table_is_built_once_per_curve_and_dropped_with_it():
 
     c = make("continuous", [(1.0 + 0.3 * k, 0.5 * k) for k in range(N_VERT - 2)])
     t = np.linspace(0, c.num_segments, 77)
-    first = curves._cached_table(c)
-    assert first is not None and curves._cached_table(c) is first
+    first = curves._prepared(c).table
+    assert first is not None and curves._prepared(c).table is first
     # the cached table gives what a traced evaluation (which builds its own) gives
     with jax.enable_x64(True):
         traced = jax.jit(lambda curve, tt: curve(tt))(c, jax.numpy.asarray(t))
@@ -483,4 +495,25 @@ def test_segment_table_is_built_once_per_curve_and_dropped_with_it():
     key = id(c)
     del c
     gc.collect()
-    assert key not in curves._TABLES
+    assert key not in curves._PREPARED
+
+
+@pytest.mark.parametrize("order", [0, 1, 2])
+def test_reverse_and_forward_mode_through_derivatives_agree_with_finite_differences(order):
+    """d/d alpha1 of sum |Q^(order)(t)|^2 by jax.grad and jax.jacfwd, against central
+    differences: the custom quotient rule of the continuous curve must transpose."""
+    v = np.random.default_rng(5).normal(size=(N_VERT, 2))
+    a1 = np.linspace(0.8, 1.9, N_VERT - 2)
+    a2 = np.linspace(0.0, 2.0, N_VERT - 2)
+    t = np.sort(np.random.default_rng(6).uniform(0, N_VERT - 3, 40))
+
+    def energy(alpha1):
+        return jax.numpy.sum(bn.ContinuousBetaSpline(v, alpha1, a2).derivatives(t, order)[order] ** 2)
+
+    with jax.enable_x64(True):
+        reverse = np.asarray(jax.grad(energy)(jax.numpy.asarray(a1)))
+        forward = np.asarray(jax.jacfwd(energy)(jax.numpy.asarray(a1)))
+        h = 1e-6
+        central = np.array([(float(energy(a1 + h * e)) - float(energy(a1 - h * e))) / (2 * h) for e in np.eye(a1.size)])
+    rel_close(reverse, forward, 1e-12)
+    np.testing.assert_allclose(reverse, central, rtol=1e-6, atol=1e-6 * np.abs(central).max())

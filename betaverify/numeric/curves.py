@@ -11,7 +11,9 @@ parameter ``t`` in ``[0, n - 3]`` selects segment ``floor(t)`` (the last segment
 ``t = n - 3``) with local ``u = t - floor(t)``, so derivatives in ``t`` and ``u`` agree.
 
 Derivatives of any order are taken by forward-mode autodiff along ``u``
-(nested ``jax.jvp``); no derivative formula is written out.
+(nested ``jax.jvp``); no derivative formula of a curve is written out (the one custom
+rule, :func:`_quotient`, is the quotient rule arranged so that XLA need not store
+``1 / delta``).
 
 Evaluation at ``t`` (``__call__``, ``derivatives``) gathers per-segment coefficients
 (:meth:`AbstractBetaSpline._segment_table`): power coefficients for uniformly-shaped and
@@ -43,6 +45,7 @@ import abc
 import functools
 import weakref
 from functools import lru_cache
+from typing import Any, NamedTuple
 
 import equinox as eqx
 import jax
@@ -166,12 +169,6 @@ class AbstractBetaSpline(eqx.Module):
         seg = jnp.clip(jnp.floor(t), 0, self.num_segments - 1).astype(jnp.int32)
         return seg, t - seg
 
-    def _check_t(self, t, check: bool):
-        t = jnp.asarray(t, dtype=jnp.float64)
-        if check:
-            check_domain("t", t, float(self.num_segments))
-        return t
-
     def _check_su(self, segment, u, check: bool):
         segment = jnp.asarray(segment)
         u = jnp.asarray(u, dtype=jnp.float64)
@@ -206,7 +203,7 @@ class AbstractBetaSpline(eqx.Module):
             ValueError: ``t`` outside ``[0, n - 3]`` or not finite; ``out`` not a live
                 float64 JAX array of the output's shape.
         """
-        return self._eval(t, 0, check, None if out is None else (out,))[0]
+        return _evaluate(self, t, 0, check, None if out is None else (out,))[0]
 
     evaluate = __call__
 
@@ -224,15 +221,7 @@ class AbstractBetaSpline(eqx.Module):
         """
         if order < 0:
             raise ValueError(f"derivative order must be >= 0; got {order}")
-        return self._eval(t, int(order), check, out)
-
-    def _eval(self, t, order: int, check: bool, out):
-        t = self._check_t(t, check)
-        table = _cached_table(self)
-        if out is None or not is_concrete((t, out)):
-            return _eval_t(self, t, order, table=table)
-        _check_out(out, t.shape + (self.dim,), order)
-        return _eval_t_into((self, t, order), tuple(out), table)
+        return _evaluate(self, t, int(order), check, out)
 
     @x64
     def derivative(self, t: Float[Array, "*b"], order: int = 1, *, check: bool = True) -> Float[Array, "*b d"]:
@@ -303,6 +292,25 @@ class AbstractBetaSpline(eqx.Module):
             raise ValueError(f"quadrature order must be >= 1; got {order}")
         x, w = np.polynomial.legendre.leggauss(order)
         return _arc_length(self, jnp.asarray(t0, jnp.float64), jnp.asarray(t1, jnp.float64), jnp.asarray(x), jnp.asarray(w))
+
+
+def _evaluate(curve: AbstractBetaSpline, t, order: int, check: bool, out):
+    """``(Q(t), .., Q^(order)(t))`` for the public methods: ``t`` checked, ``out`` donated.
+
+    A function rather than a method: equinox wraps every method looked up on a module in a
+    new bound-method module, which was a third of the time of a call on 10 points.
+    """
+    if not (isinstance(t, jax.Array) and t.dtype == jnp.float64):
+        t = jnp.asarray(t, dtype=jnp.float64)
+    if check:
+        check_domain("t", t, float(curve.num_segments))
+    prepared = _prepared(curve)
+    if prepared is None:
+        return _eval_t(curve, t, order)
+    if out is None or not is_concrete((t, out)):
+        return _eval_flat(prepared.treedef, order, prepared.leaves, t, prepared.table)
+    _check_out(out, t.shape + (curve.dim,), order)
+    return _eval_flat_into(prepared.treedef, order, prepared.leaves, t, prepared.table, tuple(out))
 
 
 def _tangent(d1):
@@ -395,18 +403,28 @@ def _eval_runs(curve: AbstractBetaSpline, table, t, order: int, block: int, poin
     ``pointwise`` up to rounding for any ``t``.
 
     The first ``m = block * (n // block)`` points are cut into blocks of ``block``. Block
-    ``b`` is evaluated with the row of ``table`` for the segment of its smallest ``t``
-    broadcast over the block: no per-point gather, so XLA vectorises the loop. The blocks
-    whose largest ``t`` lies on another segment (at most one per segment boundary for sorted
-    ``t``) are re-evaluated by ``pointwise`` and scattered back, and so are the last
-    ``n - m`` points. Everything goes through ``pointwise`` (``lax.cond``) when those
-    segments are not monotone over the blocks, or when more blocks than segments are mixed;
-    deciding costs one reduction over ``t``. Needs ``n >= block`` (:func:`_eval_t` takes this
-    path only with several blocks per segment).
+    ``b`` is evaluated with the row of ``table`` for the segment ``first[b]`` of its
+    smallest ``t`` broadcast over the block: no per-point gather, so XLA vectorises the
+    loop. The blocks whose largest ``t`` lies on another segment ``last[b]`` (about one per
+    segment boundary for sorted ``t``) are evaluated again and scattered back:
+
+    - when every block spans at most two segments and no two mixed blocks start on the
+      same segment (true for sorted ``t`` unless segments hold fewer points than a block),
+      with both rows, ``first`` and ``last``, broadcast in the same way, each point taking
+      the one of its segment;
+    - otherwise by ``pointwise``, which gathers every coefficient per point (that fix-up
+      cost about as much as all the other blocks together).
+
+    Everything goes through ``pointwise`` when the segments ``first`` are not monotone over
+    the blocks, or when more blocks than segments are mixed. One ``lax.switch`` picks the
+    case, after one reduction over ``t``. The last ``n - m`` points go through
+    ``pointwise``. Needs ``n >= block`` (:func:`_eval_t` takes this path only with several
+    blocks per segment).
     """
     n = t.shape[0]
     nb = n // block
     m = nb * block
+    ns = curve.num_segments
     # Blocks of the first m points, not of t padded to a multiple of the block: the output
     # of a padded grid must be sliced, a copy of every output that cost more than the
     # kernel (1e6 + 1 points ran at a third of the speed of 1e6). Only t itself crosses into
@@ -421,27 +439,53 @@ def _eval_runs(curve: AbstractBetaSpline, table, t, order: int, block: int, poin
     # largest t do. One reduction over t; reading every block-th point instead was
     # recomputed by each consumer, and those strided reads cost more at 1e7 points.
     first = curve.locate(lo)[0]
-    mixed = curve.locate(hi)[0] != first
-    step = first[1:] - first[:-1]
-    monotone = jnp.all(step >= 0) | jnp.all(step <= 0)
-    cap = min(nb, curve.num_segments)
+    last = curve.locate(hi)[0]
+    mixed = last != first
+    # The mixed block starting on segment s, for each s; a scatter, where listing the
+    # mixed blocks in order (jnp.nonzero) is a cumulative sum of a dozen small kernels.
+    index = jnp.arange(nb, dtype=first.dtype)
+    slots = jnp.full(ns, nb, first.dtype).at[jnp.where(mixed, first, ns)].set(index, mode="drop")
+    step = first - jnp.concatenate([first[:1], first[:-1]])
+    # All the conditions in one variadic reduction (one small kernel; as separate
+    # reductions XLA:CPU ran some fifteen).
+    rising, falling, two_segments, own_slot, count = jax.lax.reduce(
+        (step >= 0, step <= 0, last - first <= 1, ~mixed | (slots[first] == index), mixed.astype(first.dtype)),
+        (True, True, True, True, jnp.zeros((), first.dtype)),
+        lambda a, b: (a[0] & b[0], a[1] & b[1], a[2] & b[2], a[3] & b[3], a[4] + b[4]),
+        (0,),
+    )
+    runs = (rising | falling) & (count <= ns)
+    by_rows = runs & two_segments & own_slot
 
-    def runs(t, mixed):
-        tb = t[:m].reshape(nb, block)
-        # One (nb, k) row table, not k gathered columns: the output loops then load every
-        # coefficient from one base, and ran about twice as fast (measured side by side).
-        rows = table[first]
-        columns = [rows[:, k : k + 1] for k in range(rows.shape[1])]
-        u = tb - first.astype(tb.dtype)[:, None]
-        # No _one_fusion: with the coefficients read per block, recomputing the shared
-        # part of the kernel in each output loop costs less than stacking the outputs and
-        # splitting them again (values + Q' 1.6-2x faster).
-        outs = taylor(lambda x: curve._eval_columns(columns, x), u, order)
-        redo = jnp.nonzero(mixed, size=cap, fill_value=0)[0]
-        fixed = pointwise(tb[redo].reshape(-1))
-        return tuple(o.at[redo].set(f.reshape((cap, block) + f.shape[1:])).reshape((m,) + o.shape[2:]) for o, f in zip(outs, fixed))
+    def fixed_by_rows(tb, first, last, mixed, slots):
+        tr = jnp.take(tb, slots, axis=0, mode="clip")
+        lower = _block_rows(curve, table, jnp.take(first, slots, mode="clip"), tr, order)
+        up = jnp.take(last, slots, mode="clip")
+        upper = _block_rows(curve, table, up, tr, order)
+        on_up = (curve.locate(tr)[0] == up[:, None])[..., None]
+        return slots, tuple(jnp.where(on_up, b, a) for a, b in zip(lower, upper))
 
-    outs = jax.lax.cond(monotone & (jnp.sum(mixed) <= cap), runs, lambda t, _: pointwise(t[:m]), t, mixed)
+    def fixed_by_points(tb, first, last, mixed, slots):
+        redo = jnp.nonzero(mixed, size=ns, fill_value=nb)[0].astype(first.dtype)
+        fixed = pointwise(jnp.take(tb, redo, axis=0, mode="clip").reshape(-1))
+        return redo, tuple(f.reshape((ns, block) + f.shape[1:]) for f in fixed)
+
+    def blocks(fix):
+        def branch(t, first, last, mixed, slots):
+            tb = t[:m].reshape(nb, block)
+            outs = _block_rows(curve, table, first, tb, order)
+            # Indices >= nb are padding, dropped by the scatter.
+            redo, fixed = fix(tb, first, last, mixed, slots)
+            return tuple(o.at[redo].set(f, mode="drop").reshape((m,) + o.shape[2:]) for o, f in zip(outs, fixed))
+
+        return branch
+
+    case = jnp.where(by_rows, 2, jnp.where(runs, 1, 0))
+    outs = jax.lax.switch(
+        case,
+        [lambda t, *_: pointwise(t[:m]), blocks(fixed_by_points), blocks(fixed_by_rows)],
+        t, first, last, mixed, slots,
+    )
     if m == n:
         return outs
     # Joined outside the branches, which returns materialised arrays: a concatenation
@@ -449,34 +493,71 @@ def _eval_runs(curve: AbstractBetaSpline, table, t, order: int, block: int, poin
     return tuple(jnp.concatenate([o, r]) for o, r in zip(outs, pointwise(t[m:])))
 
 
-# keep_unused: the outputs only reuse the donated buffers, they do not read them, and
-# unused arguments would be dropped (and their donation with them).
-@functools.partial(eqx.filter_jit, donate="all-except-first", keep_unused=True)
-def _eval_t_into(inputs, out, table):
-    """``_eval_t(*inputs, table=table)`` written into the donated buffers ``out``."""
-    return _eval_t(*inputs, table=table)
+def _block_rows(curve: AbstractBetaSpline, table, segment: Int[Array, " b"], tb: Float[Array, "b k"], order: int):
+    """``taylor`` of segment ``segment[b]`` at ``tb[b, :]``, the segment's row of ``table``
+    broadcast over the block; outputs of shape ``(b, k, d)``."""
+    # One (b, width) row table, not width gathered columns: the output loops then load
+    # every coefficient from one base, and ran about twice as fast (measured side by side).
+    rows = table[segment]
+    columns = [rows[:, k : k + 1] for k in range(rows.shape[1])]
+    u = tb - segment.astype(tb.dtype)[:, None]
+    # No _one_fusion: with the coefficients read per block, recomputing the shared part of
+    # the kernel in each output loop costs less than stacking the outputs and splitting
+    # them again (values + Q' 1.6-2x faster).
+    return taylor(lambda x: curve._eval_columns(columns, x), u, order)
+
+
+class _Prepared(NamedTuple):
+    """What evaluating a concrete curve needs besides ``t``, kept per curve object."""
+
+    treedef: Any
+    leaves: tuple[Array, ...]
+    table: Array | None
 
 
 _segment_table_jit = eqx.filter_jit(lambda curve: curve._segment_table())
-_TABLES: dict[int, Array | None] = {}
+_PREPARED: dict[int, _Prepared] = {}
 
 
-def _cached_table(curve: AbstractBetaSpline):
-    """``curve._segment_table()``, built once per curve object when its arrays are concrete
-    (a curve is immutable), else ``None`` (built inside the traced computation).
+def _prepared(curve: AbstractBetaSpline) -> _Prepared | None:
+    """The curve flattened and its ``_segment_table()``, built once per curve object when
+    its arrays are concrete (a curve is immutable), else ``None``.
 
-    Building it costs about 0.2 ms for 1000 segments (some twenty small XLA kernels), which
-    was half the time of evaluating 10^3 points.
+    Building the table costs about 0.2 ms for 1000 segments (some twenty small XLA
+    kernels), which was half the time of evaluating 10^3 points. Calling the jitted
+    evaluation with the flattened curve (:func:`_eval_flat`) skips equinox's filtering of
+    the module on every call: with :func:`_evaluate`, a call on 10 points went from
+    0.17 ms to 0.02 ms.
     """
+    prepared = _PREPARED.get(id(curve))
+    if prepared is not None:
+        return prepared
     if not is_concrete(curve):
         return None
+    leaves, treedef = jax.tree_util.tree_flatten(curve)
+    if not all(isinstance(x, (jax.Array, np.ndarray)) for x in leaves):
+        return None
+    with jax.enable_x64(True):
+        table = _segment_table_jit(curve)
     key = id(curve)
-    if key not in _TABLES:
-        with jax.enable_x64(True):
-            _TABLES[key] = _segment_table_jit(curve)
-        # Dropped with the curve: ids are only unique among live objects.
-        weakref.finalize(curve, _TABLES.pop, key, None)
-    return _TABLES[key]
+    _PREPARED[key] = _Prepared(treedef, tuple(leaves), table)
+    # Dropped with the curve: ids are only unique among live objects.
+    weakref.finalize(curve, _PREPARED.pop, key, None)
+    return _PREPARED[key]
+
+
+@functools.partial(jax.jit, static_argnums=(0, 1))
+def _eval_flat(treedef, order: int, leaves, t, table):
+    """``_eval_t`` of the curve ``tree_unflatten(treedef, leaves)`` with its ``table``."""
+    return _eval_t(jax.tree_util.tree_unflatten(treedef, leaves), t, order, table=table)
+
+
+# keep_unused: the outputs only reuse the donated buffers, they do not read them, and
+# unused arguments would be dropped (and their donation with them).
+@functools.partial(jax.jit, static_argnums=(0, 1), donate_argnums=(5,), keep_unused=True)
+def _eval_flat_into(treedef, order: int, leaves, t, table, out):
+    """:func:`_eval_flat` written into the donated buffers ``out``."""
+    return _eval_t(jax.tree_util.tree_unflatten(treedef, leaves), t, order, table=table)
 
 
 def _check_out(out, shape: tuple[int, ...], order: int) -> None:
@@ -594,6 +675,27 @@ def _sigma_functions():
         return jax.lax.optimization_barrier(jnp.stack(mono, axis=-1)) @ jnp.asarray(k)
 
     return fn, degree
+
+
+@jax.custom_jvp
+def _quotient(num, den):
+    """``num / den``, differentiated as ``((num' den - num den') / den) / den``.
+
+    The same quotient rule as JAX's, but with no division shared with ``num / den``: XLA
+    does not duplicate a division into several output loops, so the shared ``1 / den`` of
+    JAX's rule was materialised, an extra pass over the points (without it the block
+    kernel of the sorted path ran values + Q' about 1.2x, up to Q'' 1.4x faster). Dividing
+    twice by ``den`` rather than once by ``den**2`` keeps the k-th derivative from
+    dividing by ``den**(2**k)``.
+    """
+    return num / den
+
+
+@_quotient.defjvp
+def _quotient_jvp(primals, tangents):
+    num, den = primals
+    dnum, dden = tangents
+    return _quotient(num, den), _quotient(_quotient(dnum * den - num * dden, den), den)
 
 
 def _power_columns(cols, d: int, u):
@@ -829,12 +931,12 @@ class ContinuousBetaSpline(AbstractBetaSpline):
     def _eval_columns(self, columns, u):
         nj, d, ng = _sigma_functions()[1] + 1, self.dim, 4
         sigma = _horner(_sigma_weights(self.interpolant), u)
-        inv = 1.0 / _horner(columns[:nj], sigma)
+        delta = _horner(columns[:nj], sigma)
         out = []
         for k in range(d):
             c = columns[nj + k * nj * ng : nj + (k + 1) * nj * ng]
-            out.append(_horner([_horner(c[j * ng : (j + 1) * ng], u) for j in range(nj)], sigma) * inv)
-        # No barrier (unlike _stack): nothing but sigma and 1/delta is shared between the
+            out.append(_quotient(_horner([_horner(c[j * ng : (j + 1) * ng], u) for j in range(nj)], sigma), delta))
+        # No barrier (unlike _stack): nothing but sigma and delta is shared between the
         # coordinates, and recomputing those is cheaper than storing them.
         return jnp.stack(out, axis=-1)
 
