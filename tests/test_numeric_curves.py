@@ -517,3 +517,21 @@ def test_reverse_and_forward_mode_through_derivatives_agree_with_finite_differen
         central = np.array([(float(energy(a1 + h * e)) - float(energy(a1 - h * e))) / (2 * h) for e in np.eye(a1.size)])
     rel_close(reverse, forward, 1e-12)
     np.testing.assert_allclose(reverse, central, rtol=1e-6, atol=1e-6 * np.abs(central).max())
+
+
+def test_sorted_path_widens_its_blocks_only_for_whole_blocks_and_many_per_segment():
+    from betaverify.numeric.curves import _eval_t, _widened_block
+
+    assert _widened_block(10**6, 64, 1000) == 64  # 10^6 is no whole number of 128-point blocks
+    assert _widened_block(10**7, 64, 1000) == 128  # 256 would leave fewer than 64 blocks per segment
+    assert _widened_block(10**7 + 64, 64, 1000) == 64
+    c = make("continuous", [(1.0 + 0.3 * k, 0.5 * k) for k in range(N_VERT - 2)])
+    n = 2**16
+    assert _widened_block(n, 64, c.num_segments) == 128
+    t = np.sort(np.random.default_rng(8).uniform(0, c.num_segments, n))
+    t[:: n // 8] = np.floor(t[:: n // 8])  # some points exactly on joints
+    t.sort()
+    with jax.enable_x64(True):
+        points = _eval_t(c, jax.numpy.asarray(t), 1, None, 64, 10**9)
+    for a, b in zip(c.derivatives(t, 1), points):
+        rel_close(a, b, 1e-13)

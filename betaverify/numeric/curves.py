@@ -392,10 +392,28 @@ def _eval_t(
         return _one_fusion(taylor(lambda x: curve._eval_columns(columns, x), u, order))
 
     if table is not None and flat.shape[0] >= min_blocks * block * curve.num_segments:
-        out = _eval_runs(curve, table, flat, order, block, fn)
+        out = _eval_runs(curve, table, flat, order, _widened_block(flat.shape[0], block, curve.num_segments), fn)
     else:
         out = _blocked(fn, (flat,), chunk)
     return tuple(o.reshape(shape + o.shape[1:]) for o in out)
+
+
+#: The sorted path doubles its block while at least this many blocks per segment remain.
+RUN_WIDEN_BLOCKS_PER_SEGMENT = 64
+
+
+def _widened_block(n: int, block: int, segments: int) -> int:
+    """``block`` doubled while ``n`` stays a whole number of blocks and the blocks per
+    segment stay at least :data:`RUN_WIDEN_BLOCKS_PER_SEGMENT`.
+
+    The sorted path stores one row of coefficients per block (``36 / block`` doubles per
+    point for a continuous curve), written and read once per call: at 10^7 points and 64
+    per block a 45 MB temporary beside 160 MB of values. Wider blocks re-evaluate more
+    points per mixed block (about one per segment), hence the floor on blocks per segment.
+    """
+    while n % (2 * block) == 0 and n // (2 * block) >= RUN_WIDEN_BLOCKS_PER_SEGMENT * segments:
+        block *= 2
+    return block
 
 
 def _eval_runs(curve: AbstractBetaSpline, table, t, order: int, block: int, pointwise):
