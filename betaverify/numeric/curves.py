@@ -702,9 +702,10 @@ def _quotient(num, den):
     The same quotient rule as JAX's, but with no division shared with ``num / den``: XLA
     does not duplicate a division into several output loops, so the shared ``1 / den`` of
     JAX's rule was materialised, an extra pass over the points (without it the block
-    kernel of the sorted path ran values + Q' about 1.2x, up to Q'' 1.4x faster). Dividing
-    twice by ``den`` rather than once by ``den**2`` keeps the k-th derivative from
-    dividing by ``den**(2**k)``.
+    kernel of the sorted path ran values + Q' 1.0-1.3x, up to Q'' 1.3-1.5x faster in three
+    rounds). Dividing twice by ``den`` rather than once by ``den**2`` keeps the k-th
+    derivative from dividing by ``den**(2**k)`` (XLA turns ``(x / d) / d`` into
+    ``x / (d * d)``, but each order's numerator is again differentiated by this rule).
     """
     return num / den
 
