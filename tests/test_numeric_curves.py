@@ -523,11 +523,11 @@ def test_sorted_path_widens_its_blocks_only_for_whole_blocks_and_many_per_segmen
     from betaverify.numeric.curves import _eval_t, _widened_block
 
     assert _widened_block(10**6, 64, 1000) == 64  # 10^6 is no whole number of 128-point blocks
-    assert _widened_block(10**7, 64, 1000) == 128  # 256 would leave fewer than 64 blocks per segment
+    assert _widened_block(10**7, 64, 1000) == 128  # and no whole number of 256-point ones
     assert _widened_block(10**7 + 64, 64, 1000) == 64
     c = make("continuous", [(1.0 + 0.3 * k, 0.5 * k) for k in range(N_VERT - 2)])
     n = 2**16
-    assert _widened_block(n, 64, c.num_segments) == 128
+    assert _widened_block(n, 64, c.num_segments) == 128  # 256 would leave 51 blocks per segment, < 64
     t = np.sort(np.random.default_rng(8).uniform(0, c.num_segments, n))
     t[:: n // 8] = np.floor(t[:: n // 8])  # some points exactly on joints
     t.sort()
