@@ -23,8 +23,9 @@ naive curves, and for a continuously-shaped curve with an interpolant
 (:meth:`ContinuousBetaSpline.sigma_polynomials`), built once per curve object. Each
 output array is one XLA loop over the points, which XLA:CPU splits over the cores. Sorted
 ``t`` (ascending or descending) is detected and evaluated in blocks of :data:`RUN_BLOCK`
-points that share one segment's coefficients, a loop XLA vectorises (:func:`_eval_runs`);
-other ``t`` of that size costs one extra reduction over ``t``. Results agree with the
+points (wider for very many points, :func:`_widened_block`) that share one segment's
+coefficients, a loop XLA vectorises (:func:`_eval_runs`); other ``t`` of that size costs
+one extra reduction over ``t``. Results agree with the
 exact twins to rounding either way. ``out=`` reuses (donates) the buffers of earlier
 results, which for large outputs saves the operating system's zeroing of fresh memory in
 every call.
