@@ -495,7 +495,9 @@ def test_segment_table_is_built_once_per_curve_and_dropped_with_it():
     key = id(c)
     del c
     gc.collect()
-    assert key not in curves._PREPARED
+    from betaverify.numeric import _util
+
+    assert not any(k[0] == key for k in _util._ONCE)
 
 
 @pytest.mark.parametrize("order", [0, 1, 2])

@@ -189,3 +189,29 @@ def test_surface_seams_break_with_nonzero_interpolant_derivatives():
         mesh, rng.uniform(6, 8, (5, 4)), rng.uniform(0, 3, (5, 4)), interpolant=bn.Interpolant.hermite(2, 5, 3)
     )
     assert bn.surface_joint_continuity(surf, "u").max_abs()["e14"] > 1e-3
+
+
+def test_geometry_is_the_same_traced_and_broadcasts_its_parameters():
+    """The public methods (one jit on the surface flattened once) against the same methods
+    traced inside the caller's jit, where the surface is a traced pytree; tu, tv broadcast."""
+    import jax
+
+    rng = np.random.default_rng(4)
+    mesh = np.stack(np.meshgrid(np.arange(6.0), np.arange(6.0), indexing="ij"), axis=-1)
+    mesh = np.concatenate([mesh, 0.3 * rng.normal(size=(6, 6, 1))], axis=-1)
+    surf = bn.ContinuousBetaSplineSurface(mesh, rng.uniform(0.5, 2, (4, 4)), rng.uniform(0, 3, (4, 4)))
+    tu, tv = rng.uniform(0, 3, (4, 1)), rng.uniform(0, 3, (1, 5))
+    methods = ["evaluate", "normal", "gaussian_curvature", "mean_curvature"]
+    with jax.enable_x64(True):
+        traced = jax.jit(lambda s, a, b: [getattr(s, m)(a, b) for m in methods] + [s.partial(a, b, 1, 1)])(surf, tu, tv)
+    direct = [getattr(surf, m)(tu, tv) for m in methods] + [surf.partial(tu, tv, 1, 1)]
+    for name, a, b in zip(methods + ["partial"], direct, traced):
+        assert a.shape[:2] == (4, 5), name
+        np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-13, atol=1e-13, err_msg=name)
+    forms = surf.fundamental_forms(tu, tv)
+    e, f, g, l, m, n = (np.asarray(x) for x in forms)
+    np.testing.assert_allclose((l * n - m * m) / (e * g - f * f), np.asarray(direct[2]), rtol=1e-13)
+    with pytest.raises(ValueError, match="need d = 3"):
+        bn.UniformBetaSplineSurface(mesh[..., :2], 1.0, 0.0).normal(tu, tv)
+    with pytest.raises(ValueError, match="tu"):
+        surf(np.array([-1.0]), np.array([1.0]))

@@ -20,8 +20,9 @@ float32, so it raises ``RuntimeError`` instead.
 from __future__ import annotations
 
 import functools
+import weakref
 from collections.abc import Callable
-from typing import Any, TypeVar
+from typing import Any, NamedTuple, TypeVar
 
 import jax
 import jax.numpy as jnp
@@ -32,6 +33,47 @@ F = TypeVar("F", bound=Callable[..., Any])
 
 def _has_tracer(tree: Any) -> bool:
     return any(isinstance(leaf, jax.core.Tracer) for leaf in jax.tree_util.tree_leaves(tree))
+
+
+_ONCE: dict[tuple[int, Callable], Any] = {}
+
+
+def once_per_object(obj: Any, build: Callable[[Any], Any]) -> Any:
+    """``build(obj)``, computed once per live ``obj`` (an immutable module) and dropped when
+    ``obj`` is collected; ``None``, and nothing kept, when ``obj`` holds tracers."""
+    key = (id(obj), build)
+    if key in _ONCE:
+        return _ONCE[key]
+    if _has_tracer(obj):
+        return None
+    value = _ONCE[key] = build(obj)
+    # Dropped with obj: ids are only unique among live objects.
+    weakref.finalize(obj, _ONCE.pop, key, None)
+    return value
+
+
+def float64_array(x: Any) -> jax.Array:
+    """``x`` as a float64 ``jax.Array``; an array that already is one is returned as it is
+    (``jnp.asarray`` costs some 10 us per call even then)."""
+    if isinstance(x, jax.Array) and x.dtype == jnp.float64:
+        return x
+    return jnp.asarray(x, dtype=jnp.float64)
+
+
+class Flat(NamedTuple):
+    """A module as ``jax.tree_util.tree_flatten`` gives it."""
+
+    treedef: Any
+    leaves: tuple[Any, ...]
+
+
+def flatten_arrays(module: Any) -> Flat | None:
+    """``module`` flattened, or ``None`` if a leaf is not an array (such a module goes
+    through equinox's filtering instead)."""
+    leaves, treedef = jax.tree_util.tree_flatten(module)
+    if not all(isinstance(x, (jax.Array, np.ndarray)) for x in leaves):
+        return None
+    return Flat(treedef, tuple(leaves))
 
 
 def x64(fn: F) -> F:

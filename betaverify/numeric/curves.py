@@ -44,7 +44,6 @@ from __future__ import annotations
 
 import abc
 import functools
-import weakref
 from functools import lru_cache
 from typing import Any, NamedTuple
 
@@ -56,7 +55,7 @@ import sympy
 from jaxtyping import Array, Float, Int
 
 from . import basis as _basis
-from ._util import as_float, check_domain, check_positive, check_vertices, is_concrete, x64
+from ._util import as_float, check_domain, check_positive, check_vertices, flatten_arrays, float64_array, is_concrete, once_per_object, x64
 
 __all__ = [
     "AbstractBetaSpline",
@@ -301,8 +300,7 @@ def _evaluate(curve: AbstractBetaSpline, t, order: int, check: bool, out):
     A function rather than a method: equinox wraps every method looked up on a module in a
     new bound-method module, which was a third of the time of a call on 10 points.
     """
-    if not (isinstance(t, jax.Array) and t.dtype == jnp.float64):
-        t = jnp.asarray(t, dtype=jnp.float64)
+    t = float64_array(t)
     if check:
         check_domain("t", t, float(curve.num_segments))
     prepared = _prepared(curve)
@@ -535,7 +533,14 @@ class _Prepared(NamedTuple):
 
 
 _segment_table_jit = eqx.filter_jit(lambda curve: curve._segment_table())
-_PREPARED: dict[int, _Prepared] = {}
+
+
+def _prepare(curve: AbstractBetaSpline) -> _Prepared | None:
+    flat = flatten_arrays(curve)
+    if flat is None:
+        return None
+    with jax.enable_x64(True):
+        return _Prepared(flat.treedef, flat.leaves, _segment_table_jit(curve))
 
 
 def _prepared(curve: AbstractBetaSpline) -> _Prepared | None:
@@ -548,21 +553,7 @@ def _prepared(curve: AbstractBetaSpline) -> _Prepared | None:
     the module on every call: with :func:`_evaluate`, a call on 10 points went from
     0.17 ms to 0.02 ms.
     """
-    prepared = _PREPARED.get(id(curve))
-    if prepared is not None:
-        return prepared
-    if not is_concrete(curve):
-        return None
-    leaves, treedef = jax.tree_util.tree_flatten(curve)
-    if not all(isinstance(x, (jax.Array, np.ndarray)) for x in leaves):
-        return None
-    with jax.enable_x64(True):
-        table = _segment_table_jit(curve)
-    key = id(curve)
-    _PREPARED[key] = _Prepared(treedef, tuple(leaves), table)
-    # Dropped with the curve: ids are only unique among live objects.
-    weakref.finalize(curve, _PREPARED.pop, key, None)
-    return _PREPARED[key]
+    return once_per_object(curve, _prepare)
 
 
 @functools.partial(jax.jit, static_argnums=(0, 1))
