@@ -22,7 +22,7 @@ from __future__ import annotations
 import functools
 import weakref
 from collections.abc import Callable
-from typing import Any, NamedTuple, TypeVar
+from typing import Any, TypeVar
 
 import jax
 import jax.numpy as jnp
@@ -58,22 +58,6 @@ def float64_array(x: Any) -> jax.Array:
     if isinstance(x, jax.Array) and x.dtype == jnp.float64:
         return x
     return jnp.asarray(x, dtype=jnp.float64)
-
-
-class Flat(NamedTuple):
-    """A module as ``jax.tree_util.tree_flatten`` gives it."""
-
-    treedef: Any
-    leaves: tuple[Any, ...]
-
-
-def flatten_arrays(module: Any) -> Flat | None:
-    """``module`` flattened, or ``None`` if a leaf is not an array (such a module goes
-    through equinox's filtering instead)."""
-    leaves, treedef = jax.tree_util.tree_flatten(module)
-    if not all(isinstance(x, (jax.Array, np.ndarray)) for x in leaves):
-        return None
-    return Flat(treedef, tuple(leaves))
 
 
 def x64(fn: F) -> F:

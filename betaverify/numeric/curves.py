@@ -55,7 +55,7 @@ import sympy
 from jaxtyping import Array, Float, Int
 
 from . import basis as _basis
-from ._util import as_float, check_domain, check_positive, check_vertices, flatten_arrays, float64_array, is_concrete, once_per_object, x64
+from ._util import as_float, check_domain, check_positive, check_vertices, float64_array, is_concrete, once_per_object, x64
 
 __all__ = [
     "AbstractBetaSpline",
@@ -535,12 +535,10 @@ class _Prepared(NamedTuple):
 _segment_table_jit = eqx.filter_jit(lambda curve: curve._segment_table())
 
 
-def _prepare(curve: AbstractBetaSpline) -> _Prepared | None:
-    flat = flatten_arrays(curve)
-    if flat is None:
-        return None
+def _prepare(curve: AbstractBetaSpline) -> _Prepared:
+    leaves, treedef = jax.tree_util.tree_flatten(curve)
     with jax.enable_x64(True):
-        return _Prepared(flat.treedef, flat.leaves, _segment_table_jit(curve))
+        return _Prepared(treedef, tuple(leaves), _segment_table_jit(curve))
 
 
 def _prepared(curve: AbstractBetaSpline) -> _Prepared | None:
@@ -567,7 +565,7 @@ def _eval_flat(treedef, order: int, leaves, t, table):
 @functools.partial(jax.jit, static_argnums=(0, 1), donate_argnums=(5,), keep_unused=True)
 def _eval_flat_into(treedef, order: int, leaves, t, table, out):
     """:func:`_eval_flat` written into the donated buffers ``out``."""
-    return _eval_t(jax.tree_util.tree_unflatten(treedef, leaves), t, order, table=table)
+    return _eval_flat(treedef, order, leaves, t, table)
 
 
 def _check_out(out, shape: tuple[int, ...], order: int) -> None:

@@ -36,7 +36,7 @@ import numpy as np
 from jaxtyping import Array, Float
 
 from . import basis as _basis
-from ._util import as_float, check_domain, check_positive, flatten_arrays, float64_array, is_concrete, once_per_object, x64
+from ._util import as_float, check_domain, check_positive, float64_array, is_concrete, once_per_object, x64
 from .curves import _check_delta
 
 __all__ = ["AbstractBetaSplineSurface", "ContinuousBetaSplineSurface", "UniformBetaSplineSurface"]
@@ -160,10 +160,11 @@ def _surface_eval(surface: AbstractBetaSplineSurface, what: str, orders, tu, tv,
         mu, mv = surface.num_patches
         check_domain("tu", tu, float(mu))
         check_domain("tv", tv, float(mv))
-    flat = once_per_object(surface, flatten_arrays)
+    flat = once_per_object(surface, jax.tree_util.tree_flatten)
     if flat is None:
         return _geometry(surface, what, orders, tu, tv)
-    return _geometry_flat(flat.treedef, what, orders, flat.leaves, tu, tv)
+    leaves, treedef = flat
+    return _geometry_flat(treedef, what, orders, leaves, tu, tv)
 
 
 def _geometry(surface: AbstractBetaSplineSurface, what: str, orders, tu, tv):
