@@ -19,6 +19,14 @@ constructors and methods run inside ``jax.enable_x64(True)`` and return float64
 arrays; to ``jit``/``grad`` through them yourself, do it inside
 ``with jax.enable_x64(True):`` (calling them on traced values with x64 off raises
 ``RuntimeError`` rather than silently computing in float32).
+
+Large evaluations: under glibc's defaults every output array over 32 MB (2 million 2-D
+points) that a call allocates, and sometimes smaller ones, is memory new to the process,
+which the operating system faults in and zeroes page by page as it is written; for
+sorted ``t`` at 10^7 points that took longer than the evaluation itself
+(``reports/bench.md``). Evaluating repeatedly, pass the previous result as ``out=``
+(its buffers are reused), or start the process with ``GLIBC_TUNABLES=glibc.malloc.arena_max=1:glibc.malloc.mmap_threshold=4294967296:glibc.malloc.trim_threshold=4294967296``
+so that glibc keeps freed memory for reuse (process-wide; the package sets nothing).
 """
 
 from .basis import Interpolant, delta, naive_basis_coefficients, uniform_basis, uniform_coefficients
