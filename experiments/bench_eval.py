@@ -18,11 +18,16 @@ implementations (the machine is shared). The memory bound is ``bandwidth / bytes
 ``numpy.copyto`` of 80 MB in the same run.
 ``jax/copy`` compares with a jitted JAX kernel that only reads ``t`` and writes the same
 output arrays (fresh buffers, as every evaluation without ``out=`` does): the floor for any
-JAX kernel; ``out/copy`` compares ``jax out=`` with that kernel writing into donated buffers.
+JAX kernel that allocates its outputs, in that process; ``out/copy`` compares ``jax out=``
+with that kernel writing into donated buffers.
 Besides the powers of ten, ``N = 10^6 + 1`` shows the cost of a size that is not a whole
-number of the sorted path's blocks.
+number of the sorted path's blocks. Afterwards 10^6 and 10^7 are measured again in a new
+process with ``GLIBC_TUNABLES`` set so that glibc reuses freed memory (:data:`REUSE_TUNABLES`):
+how much of each implementation's time with fresh outputs is the operating system faulting in
+and zeroing new pages (without the NumPy twin; skipped with ``--quick``, ``--sizes`` or
+``--no-reuse``).
 
-    python experiments/bench_eval.py [--quick] [--out reports/bench.md]
+    python experiments/bench_eval.py [--quick] [--sizes 1e6,1e7] [--no-reuse] [--json rows.json] [--out reports/bench.md]
 
 ``--out`` rewrites only the generated part of the evaluation section of that file (from
 ``# Evaluation benchmark`` up to its ``## Reading the numbers``, which is written by hand,
@@ -32,9 +37,12 @@ or up to the next section); the other sections are kept as they are.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import platform
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -144,6 +152,12 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="stop at 10^6 points")
     parser.add_argument("--out", type=Path, default=None, help="write a Markdown report here")
+    parser.add_argument("--sizes", type=_sizes, default=None, help="comma-separated N (default: 10^3 .. 10^7 and 10^6 + 1)")
+    parser.add_argument("--json", type=Path, default=None, help="also write the rows as JSON here")
+    parser.add_argument("--no-numpy", action="store_true", help="skip the NumPy twin (seconds per call at 10^7)")
+    parser.add_argument(
+        "--no-reuse", action="store_true", help="skip the rerun of the large sizes with freed memory reused (REUSE_TUNABLES)"
+    )
     args = parser.parse_args(argv)
 
     rng = np.random.default_rng(0)
@@ -199,8 +213,10 @@ def main(argv=None) -> int:
         f"{'jax/scipy':>9} {'out/scipy':>9} {'jax/numpy':>9} {'jax/bound':>9} {'jax/copy':>9} {'out/copy':>9}"
     )
     print(header)
-    sizes = [10**e for e in range(3, top + 1)]
-    sizes.insert(sizes.index(10**6) + 1, 10**6 + 1)
+    sizes = args.sizes
+    if sizes is None:
+        sizes = [10**e for e in range(3, top + 1)]
+        sizes.insert(sizes.index(10**6) + 1, 10**6 + 1)
     for N in sizes:
         reps = max(3, min(50, 10**7 // (N * 2)))
         for order in (0, 1):
@@ -227,8 +243,11 @@ def main(argv=None) -> int:
                 f_copy_out = reusing(lambda out: copy_kernel(tj, order) if out is None else copy_into(tj, out))
                 np_reps = max(2, reps // 4) if N >= 10**6 else reps
                 fns = {"copy": f_copy, "copy out=": f_copy_out, "jax": f_jax, "jax out=": f_out, "jax+check": f_chk, "scipy": f_sp, "numpy": f_np}
+                if args.no_numpy:
+                    del fns["numpy"]
                 times = best_times(fns, {k: np_reps if k == "numpy" else reps for k in fns})
                 pps = {k: N / v for k, v in times.items()}
+                pps.setdefault("numpy", float("nan"))
                 bytes_per_point = 8 + 8 * D * (order + 1)
                 bound = bw / bytes_per_point
                 row = dict(N=N, order=order, kind=kind, **pps, bound=bound)
@@ -239,14 +258,68 @@ def main(argv=None) -> int:
                     + f" | {pps['jax'] / pps['scipy']:>9.2f} {pps['jax out='] / pps['scipy']:>9.2f} {pps['jax'] / pps['numpy']:>9.2f}"
                     + f" {pps['jax'] / bound:>9.3f} {pps['jax'] / pps['copy']:>9.3f} {pps['jax out='] / pps['copy out=']:>9.3f}"
                 )
+    reused = None
+    if not (args.quick or args.no_reuse or args.sizes):
+        reused = rerun_with_reuse([10**6, 10**7])
     load = (load_before, os.getloadavg()[0])
     print(f"load average (1 min) before / after: {load[0]:.2f} / {load[1]:.2f}")
+    if args.json:
+        args.json.write_text(json.dumps(rows))
     if args.out:
-        write_report(args.out, rows, bw, err_np, err_bs, args.quick, load)
+        write_report(args.out, rows, bw, err_np, err_bs, args.quick, load, reused)
     return 0
 
 
-def write_report(path: Path, rows, bw, err_np, err_bs, quick, load):
+def _sizes(text: str) -> list[int]:
+    try:
+        sizes = [int(float(x)) for x in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"sizes must be comma-separated numbers such as 1e6,1e7; got {text!r}") from None
+    if any(n < 1 for n in sizes):
+        raise argparse.ArgumentTypeError(f"sizes must be >= 1; got {text!r}")
+    return sizes
+
+
+#: glibc settings under which freed memory is reused instead of handed back to the
+#: operating system: one malloc arena (XLA's worker threads would otherwise allocate from
+#: arenas that map blocks over 64 MB afresh) and no size above which blocks are mapped
+#: afresh or the heap is trimmed. Read by glibc at process start, for the whole process.
+REUSE_TUNABLES = "glibc.malloc.arena_max=1:glibc.malloc.mmap_threshold=4294967296:glibc.malloc.trim_threshold=4294967296"
+
+
+def rerun_with_reuse(sizes: list[int]) -> list[dict]:
+    """The rows of ``sizes``, measured by this script in a new process with
+    ``GLIBC_TUNABLES=REUSE_TUNABLES``: every implementation's fresh outputs then come from
+    memory the allocator kept, not from pages the operating system faults in and zeroes."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "rows.json"
+        env = dict(os.environ, GLIBC_TUNABLES=REUSE_TUNABLES)
+        cmd = [sys.executable, __file__, "--sizes", ",".join(str(n) for n in sizes), "--json", str(out), "--no-numpy"]
+        print(f"rerun with GLIBC_TUNABLES={REUSE_TUNABLES}:", flush=True)
+        subprocess.run(cmd, env=env, check=True)
+        return json.loads(out.read_text())
+
+
+def _cell(x: float, fmt: str) -> str:
+    return format(x, fmt) if np.isfinite(x) else "-"
+
+
+def _table(rows) -> list[str]:
+    lines = [
+        "| N | outputs | t | jax pts/s | jax out= | jax+check | scipy | numpy | jax/scipy | out/scipy | jax/numpy | jax/bound | jax/copy | out/copy |",
+        "|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for r in rows:
+        size = f"{r['N']:.0e}" if float(f"{r['N']:.0e}") == r["N"] else str(r["N"])
+        lines.append(
+            f"| {size} | {'Q' if r['order'] == 0 else 'Q, Q1'} | {r['kind']} | {r['jax']:.3e} | {r['jax out=']:.3e} | {r['jax+check']:.3e} | "
+            f"{r['scipy']:.3e} | {_cell(r['numpy'], '.3e')} | {r['jax'] / r['scipy']:.2f} | {r['jax out='] / r['scipy']:.2f} | "
+            f"{_cell(r['jax'] / r['numpy'], '.2f')} | {r['jax'] / r['bound']:.3f} | {r['jax'] / r['copy']:.3f} | {r['jax out='] / r['copy out=']:.3f} |"
+        )
+    return lines
+
+
+def write_report(path: Path, rows, bw, err_np, err_bs, quick, load, reused=None):
     lines = [
         "# Evaluation benchmark",
         "",
@@ -268,19 +341,25 @@ def write_report(path: Path, rows, bw, err_np, err_bs, quick, load):
         "- `jax out=` = the same calls with `out=` the previous result, whose buffers are then reused (donated)",
         "  instead of fresh ones per call.",
         "- `jax/copy` = betaverify against a jitted JAX kernel that only reads `t` and writes the same",
-        "  output arrays into fresh buffers: what any JAX evaluation could reach at best on this machine;",
+        "  output arrays into fresh buffers: what any JAX evaluation allocating its outputs could reach at best in that process;",
         "  `out/copy` = `jax out=` against that kernel writing into donated buffers.",
         "",
-        "| N | outputs | t | jax pts/s | jax out= | jax+check | scipy | numpy | jax/scipy | out/scipy | jax/numpy | jax/bound | jax/copy | out/copy |",
-        "|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        *_table(rows),
     ]
-    for r in rows:
-        size = f"{r['N']:.0e}" if float(f"{r['N']:.0e}") == r["N"] else str(r["N"])
-        lines.append(
-            f"| {size} | {'Q' if r['order'] == 0 else 'Q, Q1'} | {r['kind']} | {r['jax']:.3e} | {r['jax out=']:.3e} | {r['jax+check']:.3e} | "
-            f"{r['scipy']:.3e} | {r['numpy']:.3e} | {r['jax'] / r['scipy']:.2f} | {r['jax out='] / r['scipy']:.2f} | "
-            f"{r['jax'] / r['numpy']:.2f} | {r['jax'] / r['bound']:.3f} | {r['jax'] / r['copy']:.3f} | {r['jax out='] / r['copy out=']:.3f} |"
-        )
+    if reused:
+        lines += [
+            "",
+            "### Freed memory reused",
+            "",
+            "The same measurements for 10^6 and 10^7 points in a process started with",
+            f"`GLIBC_TUNABLES={REUSE_TUNABLES}`",
+            "(glibc keeps freed memory for reuse instead of unmapping blocks over 32 MB, from one arena",
+            "for all threads). A process-wide setting of the allocator, read at start-up: the library does",
+            "not set it. Without it, every fresh output over 32 MB is new pages that the operating system",
+            "faults in and zeroes on first write. The NumPy twin is not run again (`-`).",
+            "",
+            *_table(reused),
+        ]
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(replace_section(path.read_text() if path.exists() else "", "\n".join(lines) + "\n"))
 
