@@ -22,8 +22,8 @@ JAX kernel that allocates its outputs, in that process; ``out/copy`` compares ``
 with that kernel writing into donated buffers.
 Besides the powers of ten, ``N = 10^6 + 1`` shows the cost of a size that is not a whole
 number of the sorted path's blocks. Afterwards 10^6 and 10^7 are measured again in a new
-process with ``GLIBC_TUNABLES`` set so that glibc reuses freed memory (:data:`REUSE_TUNABLES`):
-how much of each implementation's time with fresh outputs is the operating system faulting in
+process with ``GLIBC_TUNABLES`` set so that glibc reuses freed memory
+(:data:`betaverify.numeric.GLIBC_REUSE_TUNABLES`): how much of each implementation's time with fresh outputs is the operating system faulting in
 and zeroing new pages (without the NumPy twin; skipped with ``--quick``, ``--sizes`` or
 ``--no-reuse``).
 
@@ -156,7 +156,7 @@ def main(argv=None) -> int:
     parser.add_argument("--json", type=Path, default=None, help="also write the rows as JSON here")
     parser.add_argument("--no-numpy", action="store_true", help="skip the NumPy twin (seconds per call at 10^7)")
     parser.add_argument(
-        "--no-reuse", action="store_true", help="skip the rerun of the large sizes with freed memory reused (REUSE_TUNABLES)"
+        "--no-reuse", action="store_true", help="skip the rerun of the large sizes with freed memory reused (GLIBC_REUSE_TUNABLES)"
     )
     args = parser.parse_args(argv)
 
@@ -272,30 +272,24 @@ def main(argv=None) -> int:
 
 def _sizes(text: str) -> list[int]:
     try:
-        sizes = [int(float(x)) for x in text.split(",")]
+        values = [float(x) for x in text.split(",")]
     except ValueError:
         raise argparse.ArgumentTypeError(f"sizes must be comma-separated numbers such as 1e6,1e7; got {text!r}") from None
-    if any(n < 1 for n in sizes):
-        raise argparse.ArgumentTypeError(f"sizes must be >= 1; got {text!r}")
-    return sizes
-
-
-#: glibc settings under which freed memory is reused instead of handed back to the
-#: operating system: one malloc arena (XLA's worker threads would otherwise allocate from
-#: arenas that map blocks over 64 MB afresh) and no size above which blocks are mapped
-#: afresh or the heap is trimmed. Read by glibc at process start, for the whole process.
-REUSE_TUNABLES = "glibc.malloc.arena_max=1:glibc.malloc.mmap_threshold=4294967296:glibc.malloc.trim_threshold=4294967296"
+    if not all(np.isfinite(v) and v >= 1 and v == int(v) for v in values):
+        raise argparse.ArgumentTypeError(f"sizes must be whole numbers >= 1; got {text!r}")
+    return [int(v) for v in values]
 
 
 def rerun_with_reuse(sizes: list[int]) -> list[dict]:
-    """The rows of ``sizes``, measured by this script in a new process with
-    ``GLIBC_TUNABLES=REUSE_TUNABLES``: every implementation's fresh outputs then come from
-    memory the allocator kept, not from pages the operating system faults in and zeroes."""
+    """The rows of ``sizes``, measured by this script in a new process with ``GLIBC_TUNABLES``
+    set to :data:`betaverify.numeric.GLIBC_REUSE_TUNABLES`: every implementation's fresh
+    outputs then come from memory the allocator kept, not from pages the operating system
+    faults in and zeroes."""
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "rows.json"
-        env = dict(os.environ, GLIBC_TUNABLES=REUSE_TUNABLES)
+        env = dict(os.environ, GLIBC_TUNABLES=bn.GLIBC_REUSE_TUNABLES)
         cmd = [sys.executable, __file__, "--sizes", ",".join(str(n) for n in sizes), "--json", str(out), "--no-numpy"]
-        print(f"rerun with GLIBC_TUNABLES={REUSE_TUNABLES}:", flush=True)
+        print(f"rerun with GLIBC_TUNABLES={bn.GLIBC_REUSE_TUNABLES}:", flush=True)
         subprocess.run(cmd, env=env, check=True)
         return json.loads(out.read_text())
 
@@ -351,8 +345,8 @@ def write_report(path: Path, rows, bw, err_np, err_bs, quick, load, reused=None)
             "",
             "### Freed memory reused",
             "",
-            "The same measurements for 10^6 and 10^7 points in a process started with",
-            f"`GLIBC_TUNABLES={REUSE_TUNABLES}`",
+            f"The same measurements for N = {', '.join(f'{n:.0e}' for n in sorted({r['N'] for r in reused}))} in a process started with",
+            f"`GLIBC_TUNABLES={bn.GLIBC_REUSE_TUNABLES}`",
             "(glibc keeps freed memory for reuse instead of unmapping blocks over 32 MB, from one arena",
             "for all threads). A process-wide setting of the allocator, read at start-up: the library does",
             "not set it. Without it, every fresh output over 32 MB is new pages that the operating system",

@@ -25,8 +25,9 @@ points) that a call allocates, and sometimes smaller ones, is memory new to the 
 which the operating system faults in and zeroes page by page as it is written; for
 sorted ``t`` at 10^7 points that took longer than the evaluation itself
 (``reports/bench.md``). Evaluating repeatedly, pass the previous result as ``out=``
-(its buffers are reused), or start the process with ``GLIBC_TUNABLES=glibc.malloc.arena_max=1:glibc.malloc.mmap_threshold=4294967296:glibc.malloc.trim_threshold=4294967296``
-so that glibc keeps freed memory for reuse (process-wide; the package sets nothing).
+(its buffers are reused), or start the process with ``GLIBC_TUNABLES`` set to
+:data:`GLIBC_REUSE_TUNABLES` so that glibc keeps freed memory for reuse (process-wide;
+the package sets nothing).
 """
 
 from .basis import Interpolant, delta, naive_basis_coefficients, uniform_basis, uniform_coefficients
@@ -35,11 +36,19 @@ from .curves import AbstractBetaSpline, ContinuousBetaSpline, NaiveBetaSpline, U
 from .end_conditions import closed_curve, double_end, phantom_end, triple_end
 from .surfaces import AbstractBetaSplineSurface, ContinuousBetaSplineSurface, UniformBetaSplineSurface
 
+#: ``GLIBC_TUNABLES`` under which glibc reuses freed memory instead of mapping large blocks
+#: afresh: one malloc arena (XLA allocates outputs on its worker threads, whose arenas map
+#: every block over 64 MB afresh whatever the thresholds), and mmap and trim thresholds of
+#: 4 GB. Read by glibc at process start, for the whole process; measured in
+#: ``experiments/bench_eval.py``.
+GLIBC_REUSE_TUNABLES = "glibc.malloc.arena_max=1:glibc.malloc.mmap_threshold=4294967296:glibc.malloc.trim_threshold=4294967296"
+
 __all__ = [
     "AbstractBetaSpline",
     "AbstractBetaSplineSurface",
     "ContinuousBetaSpline",
     "ContinuousBetaSplineSurface",
+    "GLIBC_REUSE_TUNABLES",
     "Interpolant",
     "JointResiduals",
     "NaiveBetaSpline",
