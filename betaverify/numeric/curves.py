@@ -427,8 +427,9 @@ def _eval_runs(curve: AbstractBetaSpline, table, t, order: int, block: int, poin
 
     - when every block spans at most two segments and no two mixed blocks start on the
       same segment (true for sorted ``t`` unless segments hold fewer points than a block),
-      with both rows, ``first`` and ``last``, broadcast in the same way, each point taking
-      the one of its segment;
+      with both rows, ``first`` and ``last``, broadcast in the same way and each point
+      evaluated once with the coefficients of its segment (a select per coefficient;
+      evaluating both rows and selecting the result cost values + Q' 5-11% more);
     - otherwise by ``pointwise``, which gathers every coefficient per point (that fix-up
       cost about as much as all the other blocks together).
 
@@ -476,11 +477,10 @@ def _eval_runs(curve: AbstractBetaSpline, table, t, order: int, block: int, poin
 
     def fixed_by_rows(tb, first, last, mixed, slots):
         tr = jnp.take(tb, slots, axis=0, mode="clip")
-        lower = _block_rows(curve, table, jnp.take(first, slots, mode="clip"), tr, order)
+        low = jnp.take(first, slots, mode="clip")
         up = jnp.take(last, slots, mode="clip")
-        upper = _block_rows(curve, table, up, tr, order)
-        on_up = (curve.locate(tr)[0] == up[:, None])[..., None]
-        return slots, tuple(jnp.where(on_up, b, a) for a, b in zip(lower, upper))
+        on_up = curve.locate(tr)[0] == up[:, None]
+        return slots, _two_rows(curve, table, low, up, on_up, tr, order)
 
     def fixed_by_points(tb, first, last, mixed, slots):
         redo = jnp.nonzero(mixed, size=ns, fill_value=nb)[0].astype(first.dtype)
@@ -521,6 +521,16 @@ def _block_rows(curve: AbstractBetaSpline, table, segment: Int[Array, " b"], tb:
     # No _one_fusion: with the coefficients read per block, recomputing the shared part of
     # the kernel in each output loop costs less than stacking the outputs and splitting
     # them again (values + Q' 1.6-2x faster).
+    return taylor(lambda x: curve._eval_columns(columns, x), u, order)
+
+
+def _two_rows(curve, table, low, up, on_up, tb, order: int):
+    """``taylor`` at ``tb[b, i]`` on segment ``up[b]`` where ``on_up[b, i]``, else ``low[b]``:
+    each point takes its coefficients from one of the two rows broadcast over the block."""
+    rows_low, rows_up = table[low], table[up]
+    columns = [jnp.where(on_up, rows_up[:, k : k + 1], rows_low[:, k : k + 1]) for k in range(table.shape[1])]
+    segment = jnp.where(on_up, up[:, None], low[:, None])
+    u = tb - segment.astype(tb.dtype)
     return taylor(lambda x: curve._eval_columns(columns, x), u, order)
 
 
