@@ -378,7 +378,9 @@ def _orderings(ns, count=203, seed=11):
 
 
 @pytest.mark.parametrize("kind", ["uniform", "continuous", "naive"])
-@pytest.mark.parametrize("count", [200, 203])  # whole blocks only, and 3 points after them
+# 200: whole blocks of 4; 203 = 7 * 29: whole blocks of 7 instead; 211 (prime): blocks of 4
+# and 3 points after them
+@pytest.mark.parametrize("count", [200, 203, 211])
 def test_run_path_matches_pointwise_evaluation(kind, count):
     from betaverify.numeric.curves import _eval_t
 
@@ -386,7 +388,7 @@ def test_run_path_matches_pointwise_evaluation(kind, count):
     for name, t in _orderings(c.num_segments, count).items():
         with jax.enable_x64(True):
             tj = jax.numpy.asarray(t)
-            # block 4, two blocks per segment: 203 points take the run path
+            # block 4, two blocks per segment: 200 points and more take the run path
             runs = _eval_t(c, tj, 2, None, 4, 2)
             points = _eval_t(c, tj, 2, None, 4, 10**9)
         for a, b in zip(runs, points):
@@ -519,6 +521,19 @@ def test_reverse_and_forward_mode_through_derivatives_agree_with_finite_differen
         central = np.array([(float(energy(a1 + h * e)) - float(energy(a1 - h * e))) / (2 * h) for e in np.eye(a1.size)])
     rel_close(reverse, forward, 1e-12)
     np.testing.assert_allclose(reverse, central, rtol=1e-6, atol=1e-6 * np.abs(central).max())
+
+
+def test_sorted_path_takes_another_divisor_as_block_when_points_are_no_whole_number_of_blocks():
+    from betaverify.numeric.curves import _run_block
+
+    assert _run_block(10**6, 64, 1000, 8) == 64
+    assert _run_block(10**6 + 1, 64, 1000, 8) == 101  # 101 * 9901, odd: the only divisor in 48..128
+    assert _run_block(1000040, 64, 1000, 8) == 92  # 40, 46, 92, 115 divide it: 92 and 40 are multiples of 4
+    assert _run_block(999999, 64, 1000, 8) == 63  # 63, 77, 99, 117: all odd, 63 nearest to 64
+    assert _run_block(10**6 + 3, 64, 1000, 8) == 64  # a prime: blocks of 64 and 3 points after them
+    assert _run_block(707101, 64, 1000, 8) == 64  # 101 * 7001: 7001 blocks of 101, < 8 per segment
+    assert _run_block(707101, 64, 1000, 7) == 101
+    assert _run_block(203, 4, 5, 2) == 7
 
 
 def test_sorted_path_widens_its_blocks_only_for_whole_blocks_and_many_per_segment():

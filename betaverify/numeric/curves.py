@@ -23,7 +23,8 @@ naive curves, and for a continuously-shaped curve with an interpolant
 (:meth:`ContinuousBetaSpline.sigma_polynomials`), built once per curve object. Each
 output array is one XLA loop over the points, which XLA:CPU splits over the cores. Sorted
 ``t`` (ascending or descending) is detected and evaluated in blocks of :data:`RUN_BLOCK`
-points (wider for very many points, :func:`_widened_block`) that share one segment's
+points (another divisor of the number of points if it is no multiple of that,
+:func:`_run_block`; wider for very many points, :func:`_widened_block`) that share one segment's
 coefficients, a loop XLA vectorises (:func:`_eval_runs`); other ``t`` of that size costs
 one extra reduction over ``t``. Results agree with the
 exact twins to rounding either way. ``out=`` reuses (donates) the buffers of earlier
@@ -391,10 +392,30 @@ def _eval_t(
         return _one_fusion(taylor(lambda x: curve._eval_columns(columns, x), u, order))
 
     if table is not None and flat.shape[0] >= min_blocks * block * curve.num_segments:
+        block = _run_block(flat.shape[0], block, curve.num_segments, min_blocks)
         out = _eval_runs(curve, table, flat, order, _widened_block(flat.shape[0], block, curve.num_segments), fn)
     else:
         out = _blocked(fn, (flat,), chunk)
     return tuple(o.reshape(shape + o.shape[1:]) for o in out)
+
+
+def _run_block(n: int, block: int, segments: int, min_blocks: int) -> int:
+    """``block``, or when ``n`` is no whole number of such blocks, a divisor of ``n`` between
+    ``3/4`` and twice ``block`` that leaves at least ``min_blocks`` blocks per segment:
+    preferably a multiple of 4 (the vector width), then the nearest to ``block``. ``block``
+    if there is none.
+
+    With whole blocks no point is left for :func:`_eval_runs` to join to the blocks'
+    outputs, a copy of every output. Side by side with blocks of 64 and the last points
+    joined, values + Q' sorted: 10^6 + 1 points in blocks of 101 1.2x faster, 10^6 + 40 in
+    blocks of 92 1.3x. Per point, blocks of 80, 92 and 100 ran at 0.94-1.01 times the speed
+    of blocks of 64, odd ones (63, 99, 101) at 0.76-0.87 (their vector loop ends in scalar
+    iterations).
+    """
+    if n % block == 0:
+        return block
+    fits = [b for b in range(-(-3 * block // 4), 2 * block + 1) if n % b == 0 and n // b >= min_blocks * segments]
+    return min(fits, key=lambda b: (b % 4 != 0, abs(b - block)), default=block)
 
 
 #: The sorted path doubles its block while at least this many blocks per segment remain.
