@@ -436,7 +436,8 @@ def test_run_path_sends_to_pointwise_only_what_it_cannot_take_by_rows():
                 rel_close(g[~zero], w[~zero], 1e-13)
 
 
-@pytest.mark.parametrize("count", [203, 2560, 4000])  # pointwise; run path without and with points after the last block
+# pointwise; run path in blocks of 64; in blocks of 80; in blocks of 64 and points after the last
+@pytest.mark.parametrize("count", [203, 2560, 4000, 4001])
 def test_out_reuses_the_donated_buffers_and_gives_the_same_values(count):
     c = make("continuous", [(1.0 + 0.3 * k, 0.5 * k) for k in range(N_VERT - 2)])
     t = np.sort(np.random.default_rng(3).uniform(0, c.num_segments, count))
@@ -528,7 +529,8 @@ def test_sorted_path_takes_another_divisor_as_block_when_points_are_no_whole_num
 
     assert _run_block(10**6, 64, 1000, 8) == 64
     assert _run_block(10**6 + 1, 64, 1000, 8) == 101  # 101 * 9901, odd: the only divisor in 48..128
-    assert _run_block(1000040, 64, 1000, 8) == 92  # 40, 46, 92, 115 divide it: 92 and 40 are multiples of 4
+    assert _run_block(1000040, 64, 1000, 8) == 92  # 92 and 115 divide it in 48..128: 92 a multiple of 4
+    assert _run_block(4000, 64, 5, 8) == 80  # 50, 80, 100, 125: 80 and 100 multiples of 4, 80 nearer
     assert _run_block(999999, 64, 1000, 8) == 63  # 63, 77, 99, 117: all odd, 63 nearest to 64
     assert _run_block(10**6 + 3, 64, 1000, 8) == 64  # a prime: blocks of 64 and 3 points after them
     assert _run_block(707101, 64, 1000, 8) == 64  # 101 * 7001: 7001 blocks of 101, < 8 per segment
