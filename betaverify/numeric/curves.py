@@ -53,7 +53,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import sympy
-from jaxtyping import Array, Float, Int
+from jaxtyping import Array, Bool, Float, Int
 
 from . import basis as _basis
 from ._util import as_float, check_domain, check_positive, check_vertices, float64_array, is_concrete, once_per_object, x64
@@ -407,8 +407,9 @@ def _run_block(n: int, block: int, segments: int, min_blocks: int) -> int:
 
     With whole blocks no point is left for :func:`_eval_runs` to join to the blocks'
     outputs, a copy of every output. Side by side with blocks of 64 and the last points
-    joined, values + Q' sorted: 10^6 + 1 points in blocks of 101 1.2x faster, 10^6 + 40 in
-    blocks of 92 1.3x. Per point, blocks of 80, 92 and 100 ran at 0.94-1.01 times the speed
+    joined, values + Q' sorted: 10^6 + 1 points in blocks of 101 1.2x faster with freed
+    memory reused (1.8x under glibc's defaults, where the copy's output is new pages too),
+    10^6 + 40 in blocks of 92 1.3x. Per point, blocks of 80, 92 and 100 ran at 0.94-1.01 times the speed
     of blocks of 64, odd ones (63, 99, 101) at 0.76-0.87 (their vector loop ends in scalar
     iterations).
     """
@@ -450,7 +451,7 @@ def _eval_runs(curve: AbstractBetaSpline, table, t, order: int, block: int, poin
       same segment (true for sorted ``t`` unless segments hold fewer points than a block),
       with both rows, ``first`` and ``last``, broadcast in the same way and each point
       evaluated once with the coefficients of its segment (a select per coefficient;
-      evaluating both rows and selecting the result cost values + Q' 5-11% more);
+      evaluating both rows and selecting the result cost values + Q' up to 11% more);
     - otherwise by ``pointwise``, which gathers every coefficient per point (that fix-up
       cost about as much as all the other blocks together).
 
@@ -545,7 +546,15 @@ def _block_rows(curve: AbstractBetaSpline, table, segment: Int[Array, " b"], tb:
     return taylor(lambda x: curve._eval_columns(columns, x), u, order)
 
 
-def _two_rows(curve, table, low, up, on_up, tb, order: int):
+def _two_rows(
+    curve: AbstractBetaSpline,
+    table,
+    low: Int[Array, " b"],
+    up: Int[Array, " b"],
+    on_up: Bool[Array, "b k"],
+    tb: Float[Array, "b k"],
+    order: int,
+):
     """``taylor`` at ``tb[b, i]`` on segment ``up[b]`` where ``on_up[b, i]``, else ``low[b]``:
     each point takes its coefficients from one of the two rows broadcast over the block."""
     rows_low, rows_up = table[low], table[up]
