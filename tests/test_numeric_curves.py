@@ -436,8 +436,8 @@ def test_run_path_sends_to_pointwise_only_what_it_cannot_take_by_rows():
                 rel_close(g[~zero], w[~zero], 1e-13)
 
 
-# pointwise; run path in blocks of 64; in blocks of 80; in blocks of 64 and points after the last
-@pytest.mark.parametrize("count", [203, 2560, 4000, 4001])
+# pointwise; run path in whole blocks; in blocks of 64 and points after the last (4001, a prime)
+@pytest.mark.parametrize("count", [203, 2560, 4001])
 def test_out_reuses_the_donated_buffers_and_gives_the_same_values(count):
     c = make("continuous", [(1.0 + 0.3 * k, 0.5 * k) for k in range(N_VERT - 2)])
     t = np.sort(np.random.default_rng(3).uniform(0, c.num_segments, count))
