@@ -74,9 +74,9 @@ def best_time(fn, reps: int) -> float:
 ROUNDS = 4
 
 #: Timed calls per implementation and row, at least (the NumPy twin, at 10^6 points and
-#: more, a quarter of that but 2 per round). The two-thread JAX calls spread far more than
-#: scipy's single-threaded ones here (10^6 sorted values + Q': best 5.4 ms, median 6.7 ms
-#: in one process): the best of 8, as before, often missed the fast ones.
+#: more, a quarter of that but 2 per round). The two-thread JAX calls spread widely here
+#: (10^6 sorted values + Q': best 5.4 ms, median 6.7 ms in one process): the best of 8,
+#: as before, can miss the fast ones.
 MIN_REPS = 16
 
 
