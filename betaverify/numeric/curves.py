@@ -409,9 +409,9 @@ def _run_block(n: int, block: int, segments: int, min_blocks: int) -> int:
     outputs, a copy of every output. Side by side with blocks of 64 and the last points
     joined, values + Q' sorted: 10^6 + 1 points in blocks of 101 1.2x faster with freed
     memory reused (1.8x under glibc's defaults, where the copy's output is new pages too),
-    10^6 + 40 in blocks of 92 1.3x. Per point, blocks of 80, 92 and 100 ran at 0.94-1.01 times the speed
-    of blocks of 64, odd ones (63, 99, 101) at 0.76-0.87 (their vector loop ends in scalar
-    iterations).
+    10^6 + 40 in blocks of 92 1.3x. Per point, blocks of 80, 92 and 100 ran at 0.94-1.01
+    times the speed of blocks of 64, odd ones (63, 99, 101) at 0.76-0.87 (their vector loop
+    ends in scalar iterations).
     """
     if n % block == 0:
         return block
@@ -537,13 +537,7 @@ def _block_rows(curve: AbstractBetaSpline, table, segment: Int[Array, " b"], tb:
     broadcast over the block; outputs of shape ``(b, k, d)``."""
     # One (b, width) row table, not width gathered columns: the output loops then load
     # every coefficient from one base, and ran about twice as fast (measured side by side).
-    rows = table[segment]
-    columns = [rows[:, k : k + 1] for k in range(rows.shape[1])]
-    u = tb - segment.astype(tb.dtype)[:, None]
-    # No _one_fusion: with the coefficients read per block, recomputing the shared part of
-    # the kernel in each output loop costs less than stacking the outputs and splitting
-    # them again (values + Q' 1.6-2x faster).
-    return taylor(lambda x: curve._eval_columns(columns, x), u, order)
+    return _block_taylor(curve, _row_columns(table[segment]), segment[:, None], tb, order)
 
 
 def _two_rows(
@@ -557,10 +551,21 @@ def _two_rows(
 ):
     """``taylor`` at ``tb[b, i]`` on segment ``up[b]`` where ``on_up[b, i]``, else ``low[b]``:
     each point takes its coefficients from one of the two rows broadcast over the block."""
-    rows_low, rows_up = table[low], table[up]
-    columns = [jnp.where(on_up, rows_up[:, k : k + 1], rows_low[:, k : k + 1]) for k in range(table.shape[1])]
-    segment = jnp.where(on_up, up[:, None], low[:, None])
+    columns = [jnp.where(on_up, a, b) for a, b in zip(_row_columns(table[up]), _row_columns(table[low]))]
+    return _block_taylor(curve, columns, jnp.where(on_up, up[:, None], low[:, None]), tb, order)
+
+
+def _row_columns(rows: Float[Array, "b width"]) -> list[Float[Array, "b 1"]]:
+    return [rows[:, k : k + 1] for k in range(rows.shape[1])]
+
+
+def _block_taylor(curve: AbstractBetaSpline, columns, segment: Int[Array, "b _"], tb: Float[Array, "b k"], order: int):
+    """``taylor`` at ``tb`` with the coefficient ``columns`` of segment ``segment``, both
+    broadcast against ``tb`` (per block, or per point)."""
     u = tb - segment.astype(tb.dtype)
+    # No _one_fusion: with the coefficients read per block, recomputing the shared part of
+    # the kernel in each output loop costs less than stacking the outputs and splitting
+    # them again (values + Q' 1.6-2x faster).
     return taylor(lambda x: curve._eval_columns(columns, x), u, order)
 
 
