@@ -61,6 +61,14 @@ def outcome_of(claim, papers: Path = ROOT / "papers"):
     return result.outcome
 
 
+def pytest_collection_modifyitems(items):
+    """Tests that use :func:`all_results` form one xdist group (``--dist loadgroup`` in
+    pyproject.toml), so one worker checks every claim, not each worker that gets one."""
+    for item in items:
+        if "all_results" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.xdist_group("all_results"))
+
+
 @pytest.fixture(scope="session")
 def all_results():
     """Every registered claim checked once per test process, by id (shared by the
