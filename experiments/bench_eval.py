@@ -378,16 +378,17 @@ def write_report(path: Path, rows, bw, err_np, err_bs, quick, load, reused=None)
 def replace_section(text: str, generated: str) -> str:
     """``text`` with the generated part of its evaluation section replaced by ``generated``.
 
-    The part runs from ``# Evaluation benchmark`` to the section's ``## Reading the numbers``
-    (kept, it is written by hand) or else to the next ``#``/``##`` heading; without an
-    evaluation section, ``generated`` goes first.
+    The part runs from ``# Evaluation benchmark`` to the next ``#`` or ``##`` heading: the
+    section's ``## Reading the numbers``, written by hand and kept, or the next section
+    (the generated part has only ``###`` headings). Without an evaluation section,
+    ``generated`` goes first.
     """
     head = "# Evaluation benchmark"
     start = text.find(head)
     if start < 0:
         return generated + ("\n" + text if text else "")
     rest = text[start + len(head) :]
-    ends = [i for i in (rest.find("\n## Reading the numbers"), rest.find("\n## "), rest.find("\n# ")) if i >= 0]
+    ends = [i for i in (rest.find("\n## "), rest.find("\n# ")) if i >= 0]
     end = start + len(head) + min(ends) + 1 if ends else len(text)
     return text[:start] + generated + "\n" + text[end:]
 

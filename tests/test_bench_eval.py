@@ -1,0 +1,92 @@
+"""experiments/bench_eval.py: its baselines compute the same curve as betaverify (else the
+ratios in reports/bench.md compare different work), it runs end to end, and rewriting the
+report keeps the hand-written reading and the other sections."""
+
+import importlib.util
+import json
+import sys
+
+import numpy as np
+import pytest
+
+from .conftest import ROOT
+
+
+@pytest.fixture(scope="module")
+def bench():
+    path = ROOT / "experiments" / "bench_eval.py"
+    spec = importlib.util.spec_from_file_location("bench_eval_under_test", path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    yield module
+    del sys.modules[spec.name]
+
+
+def test_numpy_twin_computes_the_continuous_curve_and_its_derivative(bench):
+    import betaverify.numeric as bn
+
+    rng = np.random.default_rng(3)
+    n = 23
+    vertices = rng.normal(size=(n, 2)).cumsum(axis=0)
+    alpha1, alpha2 = rng.uniform(0.5, 3.0, n - 2), rng.uniform(0.0, 5.0, n - 2)
+    t = np.concatenate([rng.uniform(0, n - 3, 500), np.arange(n - 2.0)])
+    q, dq = bench.NumpyContinuous(vertices, alpha1, alpha2)(t, derivative=True)
+    want_q, want_dq = (np.asarray(x) for x in bn.ContinuousBetaSpline(vertices, alpha1, alpha2).derivatives(t, 1))
+    np.testing.assert_allclose(q, want_q, rtol=0, atol=1e-12 * np.abs(want_q).max())
+    np.testing.assert_allclose(dq, want_dq, rtol=0, atol=1e-11 * np.abs(want_dq).max())
+    # Not vacuous: the twin with alpha2 of another joint is another curve.
+    other = bench.NumpyContinuous(vertices, alpha1, np.roll(alpha2, 1))(t)
+    assert np.abs(other - want_q).max() > 1e-3
+
+
+def test_scipy_baseline_is_the_curve_with_alphas_one_and_zero(bench):
+    import betaverify.numeric as bn
+
+    rng = np.random.default_rng(4)
+    n = 20
+    vertices = rng.normal(size=(n, 2))
+    t = rng.uniform(0, n - 3, 400)
+    scipy_curve = bench.BSpline(np.arange(n + 4, dtype=float) - 3.0, vertices, 3)
+    ours = np.asarray(bn.ContinuousBetaSpline(vertices, np.ones(n - 2), np.zeros(n - 2))(t))
+    np.testing.assert_allclose(scipy_curve(t), ours, rtol=0, atol=1e-13)
+
+
+READING = "## Reading the numbers\n\nWritten by hand.\n"
+LATER = "# Fit benchmark\n\nKept as it is.\n"
+
+
+def test_replace_section_keeps_the_reading_and_later_sections(bench):
+    old = "# Evaluation benchmark\n\n| old table |\n\n" + READING + "\n" + LATER
+    new = bench.replace_section(old, "# Evaluation benchmark\n\n| new table |\n")
+    assert new == "# Evaluation benchmark\n\n| new table |\n\n" + READING + "\n" + LATER
+    # Without a reading, the generated part ends at the next section.
+    new = bench.replace_section("# Evaluation benchmark\n\n| old |\n" + LATER, "# Evaluation benchmark\n\n| new |\n")
+    assert new == "# Evaluation benchmark\n\n| new |\n\n" + LATER
+    # Without an evaluation section, the generated part goes first.
+    assert bench.replace_section(LATER, "# Evaluation benchmark\n") == "# Evaluation benchmark\n\n" + LATER
+
+
+@pytest.mark.parametrize("text", ["1e6,x", "0", "1.5", "inf"])
+def test_bad_sizes_are_refused_naming_the_rule(bench, text, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        bench.main(["--sizes", text])
+    assert exit_info.value.code == 2
+    assert "sizes must be" in capsys.readouterr().err
+
+
+def test_a_small_run_writes_every_row_and_keeps_the_reading(bench, tmp_path, capsys):
+    report = tmp_path / "bench.md"
+    report.write_text("# Evaluation benchmark\n\n| stale |\n\n" + READING + "\n" + LATER)
+    rows_path = tmp_path / "rows.json"
+    assert bench.main(["--sizes", "300", "--no-numpy", "--no-reuse", "--json", str(rows_path), "--out", str(report)]) == 0
+    rows = json.loads(rows_path.read_text())
+    assert {(r["N"], r["order"], r["kind"]) for r in rows} == {(300, o, k) for o in (0, 1) for k in ("random", "sorted")}
+    for r in rows:
+        timed = [r[k] for k in ("jax", "jax out=", "jax+check", "scipy", "copy", "copy out=", "bound")]
+        assert all(np.isfinite(x) and x > 0 for x in timed), r
+        assert np.isnan(r["numpy"])
+    text = report.read_text()
+    assert "| stale |" not in text and text.count("| 3e+02 | ") == 4
+    assert text.endswith(READING + "\n" + LATER)
+    assert "max |numpy - jax|" in capsys.readouterr().out
