@@ -21,11 +21,14 @@ output arrays (fresh buffers, as every evaluation without ``out=`` does): the fl
 JAX kernel that allocates its outputs, in that process; ``out/copy`` compares ``jax out=``
 with that kernel writing into donated buffers.
 Besides the powers of ten, ``N = 10^6 + 1`` shows the cost of a size that is not a whole
-number of the sorted path's blocks. Afterwards 10^6 and 10^7 are measured again in a new
-process with ``GLIBC_TUNABLES`` set so that glibc reuses freed memory
-(:data:`betaverify.numeric.GLIBC_REUSE_TUNABLES`): how much of each implementation's time
-with fresh outputs is the operating system faulting in and zeroing new pages (without the
-NumPy twin; skipped with ``--quick``, ``--sizes`` or ``--no-reuse``).
+number of the sorted path's blocks. Afterwards 10^6 and 10^7 are measured again in two new
+processes with ``GLIBC_TUNABLES`` set (:data:`ALLOCATOR_SETTINGS`): so that glibc reuses
+freed memory (:data:`betaverify.numeric.GLIBC_REUSE_TUNABLES`), which shows how much of each
+implementation's time with fresh outputs is the operating system faulting in and zeroing
+new pages; and so that glibc asks for huge pages for the blocks it maps
+(:data:`betaverify.numeric.GLIBC_HUGEPAGE_TUNABLES`), which keeps fresh pages but faults
+them in 2 MB at a time (without the NumPy twin; skipped with ``--quick``, ``--sizes`` or
+``--no-reuse``).
 
     python experiments/bench_eval.py [--quick] [--sizes 1e6,1e7] [--no-reuse] [--json rows.json] [--out reports/bench.md]
 
@@ -45,6 +48,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -59,6 +63,18 @@ from betaverify.numeric import basis as nb  # noqa: E402
 
 SEGMENTS = 1000
 D = 2
+
+
+def _thp_mode() -> str:
+    """The kernel's transparent huge page mode (``always``, ``madvise`` or ``never``)."""
+    try:
+        text = Path("/sys/kernel/mm/transparent_hugepage/enabled").read_text()
+    except OSError:
+        return "unknown"
+    return text[text.find("[") + 1 : text.find("]")] if "[" in text else text.strip()
+
+
+THP_MODE = _thp_mode()
 
 
 def best_time(fn, reps: int) -> float:
@@ -172,7 +188,7 @@ def main(argv=None) -> int:
     parser.add_argument("--json", type=Path, default=None, help="also write the rows as JSON here")
     parser.add_argument("--no-numpy", action="store_true", help="skip the NumPy twin (seconds per call at 10^7)")
     parser.add_argument(
-        "--no-reuse", action="store_true", help="skip the rerun of the large sizes with freed memory reused (GLIBC_REUSE_TUNABLES)"
+        "--no-reuse", action="store_true", help="skip the reruns of the large sizes under other allocator settings (ALLOCATOR_SETTINGS)"
     )
     args = parser.parse_args(argv)
 
@@ -274,15 +290,15 @@ def main(argv=None) -> int:
                     + f" | {pps['jax'] / pps['scipy']:>9.2f} {pps['jax out='] / pps['scipy']:>9.2f} {pps['jax'] / pps['numpy']:>9.2f}"
                     + f" {pps['jax'] / bound:>9.3f} {pps['jax'] / pps['copy']:>9.3f} {pps['jax out='] / pps['copy out=']:>9.3f}"
                 )
-    reused = None
+    reruns = []
     if not (args.quick or args.no_reuse or args.sizes):
-        reused = rerun_with_reuse([10**6, 10**7])
+        reruns = [(setting, rerun_with_tunables([10**6, 10**7], setting.tunables)) for setting in ALLOCATOR_SETTINGS]
     load = (load_before, os.getloadavg()[0])
     print(f"load average (1 min) before / after: {load[0]:.2f} / {load[1]:.2f}")
     if args.json:
         args.json.write_text(json.dumps(rows))
     if args.out:
-        write_report(args.out, rows, bw, err_np, err_bs, args.quick, load, reused)
+        write_report(args.out, rows, bw, err_np, err_bs, args.quick, load, reruns)
     return 0
 
 
@@ -296,16 +312,42 @@ def _sizes(text: str) -> list[int]:
     return [int(v) for v in values]
 
 
-def rerun_with_reuse(sizes: list[int]) -> list[dict]:
-    """The rows of ``sizes``, measured by this script in a new process with ``GLIBC_TUNABLES``
-    set to :data:`betaverify.numeric.GLIBC_REUSE_TUNABLES`: every implementation's fresh
-    outputs then come from memory the allocator kept, not from pages the operating system
-    faults in and zeroes."""
+class AllocatorSetting(NamedTuple):
+    """A ``GLIBC_TUNABLES`` value the large sizes are measured again under, and how the
+    report presents it."""
+
+    title: str
+    tunables: str
+    explanation: str
+
+
+#: The reruns, each in a new process (glibc reads its tunables at start-up).
+ALLOCATOR_SETTINGS = (
+    AllocatorSetting(
+        "Freed memory reused",
+        bn.GLIBC_REUSE_TUNABLES,
+        "glibc keeps freed memory for reuse instead of unmapping blocks over 32 MB, from one arena "
+        "for all threads. Without it, every fresh output over 32 MB is new pages that the operating "
+        "system faults in and zeroes on first write.",
+    ),
+    AllocatorSetting(
+        "Huge pages",
+        bn.GLIBC_HUGEPAGE_TUNABLES,
+        "glibc advises transparent huge pages for the blocks it maps (the kernel's THP setting here: "
+        f"`{THP_MODE}`), so each fresh output is still new memory, but faulted in 2 MB at a time "
+        "rather than 4 KB; the process does not keep freed memory.",
+    ),
+)
+
+
+def rerun_with_tunables(sizes: list[int], tunables: str) -> list[dict]:
+    """The rows of ``sizes``, measured by this script in a new process with
+    ``GLIBC_TUNABLES=tunables``."""
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "rows.json"
-        env = dict(os.environ, GLIBC_TUNABLES=bn.GLIBC_REUSE_TUNABLES)
+        env = dict(os.environ, GLIBC_TUNABLES=tunables)
         cmd = [sys.executable, __file__, "--sizes", ",".join(str(n) for n in sizes), "--json", str(out), "--no-numpy"]
-        print(f"rerun with GLIBC_TUNABLES={bn.GLIBC_REUSE_TUNABLES}:", flush=True)
+        print(f"rerun with GLIBC_TUNABLES={tunables}:", flush=True)
         subprocess.run(cmd, env=env, check=True)
         return json.loads(out.read_text())
 
@@ -329,7 +371,7 @@ def _table(rows) -> list[str]:
     return lines
 
 
-def write_report(path: Path, rows, bw, err_np, err_bs, quick, load, reused=None):
+def write_report(path: Path, rows, bw, err_np, err_bs, quick, load, reruns=()):
     lines = [
         "# Evaluation benchmark",
         "",
@@ -357,19 +399,18 @@ def write_report(path: Path, rows, bw, err_np, err_bs, quick, load, reused=None)
         "",
         *_table(rows),
     ]
-    if reused:
+    for setting, rerun in reruns:
         lines += [
             "",
-            "### Freed memory reused",
+            f"### {setting.title}",
             "",
-            f"The same measurements for N = {', '.join(f'{n:.0e}' for n in sorted({r['N'] for r in reused}))} in a process started with",
-            f"`GLIBC_TUNABLES={bn.GLIBC_REUSE_TUNABLES}`",
-            "(glibc keeps freed memory for reuse instead of unmapping blocks over 32 MB, from one arena",
-            "for all threads). A process-wide setting of the allocator, read at start-up: the library does",
-            "not set it. Without it, every fresh output over 32 MB is new pages that the operating system",
-            "faults in and zeroes on first write. The NumPy twin is not run again (`-`).",
+            f"The same measurements for N = {', '.join(f'{n:.0e}' for n in sorted({r['N'] for r in rerun}))} in a process started with",
+            f"`GLIBC_TUNABLES={setting.tunables}`.",
+            setting.explanation,
+            "A process-wide setting of the allocator, read at start-up: the library does not set it.",
+            "The NumPy twin is not run again (`-`).",
             "",
-            *_table(reused),
+            *_table(rerun),
         ]
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(replace_section(path.read_text() if path.exists() else "", "\n".join(lines) + "\n"))

@@ -27,7 +27,8 @@ sorted ``t`` at 10^7 points that took longer than the evaluation itself
 (``reports/bench.md``). Evaluating repeatedly, pass the previous result as ``out=``
 (its buffers are reused), or start the process with ``GLIBC_TUNABLES`` set to
 :data:`GLIBC_REUSE_TUNABLES` so that glibc keeps freed memory for reuse (process-wide;
-the package sets nothing).
+the package sets nothing). Where the process must give freed memory back,
+:data:`GLIBC_HUGEPAGE_TUNABLES` still has new pages faulted in, but 2 MB at a time.
 """
 
 from .basis import Interpolant, delta, naive_basis_coefficients, uniform_basis, uniform_coefficients
@@ -43,11 +44,18 @@ from .surfaces import AbstractBetaSplineSurface, ContinuousBetaSplineSurface, Un
 #: ``experiments/bench_eval.py``.
 GLIBC_REUSE_TUNABLES = "glibc.malloc.arena_max=1:glibc.malloc.mmap_threshold=4294967296:glibc.malloc.trim_threshold=4294967296"
 
+#: ``GLIBC_TUNABLES`` under which glibc advises transparent huge pages for the blocks it
+#: maps (glibc 2.35 and later, with the kernel's THP mode ``madvise`` or ``always``): fresh
+#: outputs stay new memory, given back when freed, but are faulted in 2 MB at a time rather
+#: than 4 KB. Read at process start; measured in ``experiments/bench_eval.py``.
+GLIBC_HUGEPAGE_TUNABLES = "glibc.malloc.hugetlb=1"
+
 __all__ = [
     "AbstractBetaSpline",
     "AbstractBetaSplineSurface",
     "ContinuousBetaSpline",
     "ContinuousBetaSplineSurface",
+    "GLIBC_HUGEPAGE_TUNABLES",
     "GLIBC_REUSE_TUNABLES",
     "Interpolant",
     "JointResiduals",
