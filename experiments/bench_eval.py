@@ -20,8 +20,9 @@ all the implementations (the machine is shared). The memory bound is ``bandwidth
 output arrays (fresh buffers, as every evaluation without ``out=`` does): the floor for any
 JAX kernel that allocates its outputs, in that process; ``out/copy`` compares ``jax out=``
 with that kernel writing into donated buffers.
-Besides the powers of ten, ``N = 10^6 + 1`` shows the cost of a size that is not a whole
-number of the sorted path's blocks. Afterwards 10^6 and 10^7 are measured again in two new
+Besides the powers of ten, ``N = 10^6 + 1`` (101 x 9901) is a size the sorted path cuts into
+blocks of another divisor than its 64 points, and ``N = 10^6 + 3``, a prime, one with no
+such divisor, whose last points are joined to the blocks' outputs by a copy. Afterwards 10^6 and 10^7 are measured again in two new
 processes with ``GLIBC_TUNABLES`` set (:data:`ALLOCATOR_SETTINGS`): so that glibc reuses
 freed memory (:data:`betaverify.numeric.GLIBC_REUSE_TUNABLES`), which shows how much of each
 implementation's time with fresh outputs is the operating system faulting in and zeroing
@@ -184,7 +185,7 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="stop at 10^6 points")
     parser.add_argument("--out", type=Path, default=None, help="write a Markdown report here")
-    parser.add_argument("--sizes", type=_sizes, default=None, help="comma-separated N (default: 10^3 .. 10^7 and 10^6 + 1)")
+    parser.add_argument("--sizes", type=_sizes, default=None, help="comma-separated N (default: 10^3 .. 10^7, 10^6 + 1 and 10^6 + 3)")
     parser.add_argument("--json", type=Path, default=None, help="also write the rows as JSON here")
     parser.add_argument("--no-numpy", action="store_true", help="skip the NumPy twin (seconds per call at 10^7)")
     parser.add_argument(
@@ -248,7 +249,7 @@ def main(argv=None) -> int:
     sizes = args.sizes
     if sizes is None:
         sizes = [10**e for e in range(3, top + 1)]
-        sizes.insert(sizes.index(10**6) + 1, 10**6 + 1)
+        sizes[sizes.index(10**6) + 1 : sizes.index(10**6) + 1] = [10**6 + 1, 10**6 + 3]
     for N in sizes:
         reps = max(MIN_REPS, min(50, 10**7 // (N * 2)))
         for order in (0, 1):
