@@ -133,6 +133,12 @@ def bandwidth() -> float:
     return 2 * a.nbytes / dt
 
 
+def scipy_cubic(vertices) -> BSpline:
+    """The scipy baseline: the uniform cubic B-spline on ``vertices``, with integer knots
+    placed so that its parameter is the Beta-spline's global ``t``."""
+    return BSpline(np.arange(len(vertices) + 4, dtype=float) - 3.0, vertices, 3)
+
+
 class NumpyContinuous:
     """Continuous Beta-spline in plain vectorised NumPy (same exact formulas, lambdified)."""
 
@@ -199,7 +205,7 @@ def main(argv=None) -> int:
     alpha1 = rng.uniform(0.5, 3.0, n - 2)
     alpha2 = rng.uniform(0.0, 5.0, n - 2)
     curve = bn.ContinuousBetaSpline(vertices, alpha1, alpha2)
-    ref = BSpline(np.arange(n + 4, dtype=float) - 3.0, vertices, 3)
+    ref = scipy_cubic(vertices)
     dref = ref.derivative()
     plain = NumpyContinuous(vertices, alpha1, alpha2)
 
@@ -237,7 +243,6 @@ def main(argv=None) -> int:
 
     load_before = os.getloadavg()[0]
     bw = bandwidth()
-    top = 6 if args.quick else 7
     rows = []
     print(f"memory bandwidth (numpy copyto, read+write): {bw / 1e9:.2f} GB/s")
     print(f"max |numpy - jax| = {err_np:.1e}; max |B-spline(1,0) - scipy| = {err_bs:.1e}")
@@ -248,8 +253,7 @@ def main(argv=None) -> int:
     print(header)
     sizes = args.sizes
     if sizes is None:
-        sizes = [10**e for e in range(3, top + 1)]
-        sizes[sizes.index(10**6) + 1 : sizes.index(10**6) + 1] = [10**6 + 1, 10**6 + 3]
+        sizes = [10**3, 10**4, 10**5, 10**6, 10**6 + 1, 10**6 + 3] + ([] if args.quick else [10**7])
     for N in sizes:
         reps = max(MIN_REPS, min(50, 10**7 // (N * 2)))
         for order in (0, 1):

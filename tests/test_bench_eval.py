@@ -47,9 +47,10 @@ def test_scipy_baseline_is_the_curve_with_alphas_one_and_zero(bench):
     n = 20
     vertices = rng.normal(size=(n, 2))
     t = rng.uniform(0, n - 3, 400)
-    scipy_curve = bench.BSpline(np.arange(n + 4, dtype=float) - 3.0, vertices, 3)
-    ours = np.asarray(bn.ContinuousBetaSpline(vertices, np.ones(n - 2), np.zeros(n - 2))(t))
-    np.testing.assert_allclose(scipy_curve(t), ours, rtol=0, atol=1e-13)
+    baseline = bench.scipy_cubic(vertices)
+    q, dq = (np.asarray(x) for x in bn.ContinuousBetaSpline(vertices, np.ones(n - 2), np.zeros(n - 2)).derivatives(t, 1))
+    np.testing.assert_allclose(baseline(t), q, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(baseline.derivative()(t), dq, rtol=0, atol=1e-12)
 
 
 READING = "## Reading the numbers\n\nWritten by hand.\n"

@@ -530,7 +530,7 @@ def test_sorted_path_takes_another_divisor_as_block_when_points_are_no_whole_num
     assert _run_block(10**6, 64, 1000, 8) == 64
     assert _run_block(10**6 + 1, 64, 1000, 8) == 101  # 101 * 9901, odd: the only divisor in 48..128
     assert _run_block(1000040, 64, 1000, 8) == 92  # 92 and 115 divide it in 48..128: 92 a multiple of 4
-    assert _run_block(4000, 64, 5, 8) == 80  # 50, 80, 100, 125: 80 and 100 multiples of 4, 80 nearer
+    assert _run_block(4000, 64, 5, 8) == 80  # 50, 80, 100 (125 leaves 32 < 40 blocks): 80 and 100 multiples of 4, 80 nearer
     assert _run_block(999999, 64, 1000, 8) == 63  # 63, 77, 99, 117: all odd, 63 nearest to 64
     assert _run_block(10**6 + 3, 64, 1000, 8) == 64  # a prime: blocks of 64 and 3 points after them
     assert _run_block(707101, 64, 1000, 8) == 64  # 101 * 7001: 7001 blocks of 101, < 8 per segment
