@@ -457,9 +457,10 @@ def _eval_runs(curve: AbstractBetaSpline, table, t, order: int, block: int, poin
 
     Everything goes through ``pointwise`` when the segments ``first`` are not monotone over
     the blocks, or when more blocks than segments are mixed. One ``lax.switch`` picks the
-    case, after one reduction over ``t``. The last ``n - m`` points go through
-    ``pointwise``. Needs ``n >= block`` (:func:`_eval_t` takes this path only with several
-    blocks per segment).
+    case, after one reduction over ``t``. In the block cases the last ``n - m`` points go
+    through ``pointwise`` and are joined to the blocks' outputs, a copy of every output; in
+    the pointwise case all ``n`` points do, with nothing to join. Needs ``n >= block``
+    (:func:`_eval_t` takes this path only with several blocks per segment).
     """
     n = t.shape[0]
     nb = n // block
@@ -515,21 +516,25 @@ def _eval_runs(curve: AbstractBetaSpline, table, t, order: int, block: int, poin
             outs = _block_rows(curve, table, first, tb, order)
             # Indices >= nb are padding, dropped by the scatter.
             redo, fixed = fix(tb, first, last, mixed, slots)
-            return tuple(o.at[redo].set(f, mode="drop").reshape((m,) + o.shape[2:]) for o, f in zip(outs, fixed))
+            outs = tuple(o.at[redo].set(f, mode="drop").reshape((m,) + o.shape[2:]) for o, f in zip(outs, fixed))
+            if m == n:
+                return outs
+            # Joined inside the branch, so that the pointwise case has no join; behind a
+            # barrier, without which the concatenation fused the last points' kernel into
+            # its copy loop (measured 2x slower). Side by side with the join after the
+            # switch, at 10^6 + 3 and 3 * 10^6 + 17 points (primes): random t 1.04-1.19x
+            # faster, sorted t 0.97-1.05x.
+            outs, rest = jax.lax.optimization_barrier((outs, pointwise(t[m:])))
+            return tuple(jnp.concatenate([o, r]) for o, r in zip(outs, rest))
 
         return branch
 
     case = jnp.where(by_rows, 2, jnp.where(runs, 1, 0))
-    outs = jax.lax.switch(
+    return jax.lax.switch(
         case,
-        [lambda t, *_: pointwise(t[:m]), blocks(fixed_by_points), blocks(fixed_by_rows)],
+        [lambda t, *_: pointwise(t), blocks(fixed_by_points), blocks(fixed_by_rows)],
         t, first, last, mixed, slots,
     )
-    if m == n:
-        return outs
-    # Joined outside the branches, which returns materialised arrays: a concatenation
-    # inside fused the last points' kernel into the copy loop (measured 2x slower).
-    return tuple(jnp.concatenate([o, r]) for o, r in zip(outs, pointwise(t[m:])))
 
 
 def _block_rows(curve: AbstractBetaSpline, table, segment: Int[Array, " b"], tb: Float[Array, "b k"], order: int):
