@@ -367,13 +367,95 @@ def _table(rows) -> list[str]:
         "|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in rows:
-        size = f"{r['N']:.0e}" if float(f"{r['N']:.0e}") == r["N"] else str(r["N"])
         lines.append(
-            f"| {size} | {'Q' if r['order'] == 0 else 'Q, Q1'} | {r['kind']} | {r['jax']:.3e} | {r['jax out=']:.3e} | {r['jax+check']:.3e} | "
+            f"| {_size_label(r['N'])} | {_outputs(r)} | {r['kind']} | {r['jax']:.3e} | {r['jax out=']:.3e} | {r['jax+check']:.3e} | "
             f"{r['scipy']:.3e} | {_cell(r['numpy'], '.3e')} | {r['jax'] / r['scipy']:.2f} | {r['jax out='] / r['scipy']:.2f} | "
             f"{_cell(r['jax'] / r['numpy'], '.2f')} | {r['jax'] / r['bound']:.3f} | {r['jax'] / r['copy']:.3f} | {r['jax out='] / r['copy out=']:.3f} |"
         )
     return lines
+
+
+#: Issue #5's goal: at least ``GOAL_RATIO`` times scipy's throughput at ``GOAL_FROM`` points
+#: and more, with throughput flat, read as the largest size keeping at least ``FLAT_SHARE`` of
+#: the throughput at the smallest (runs an hour apart have moved single rows by half; a tenth
+#: is read as noise).
+GOAL_RATIO = 10.0
+GOAL_FROM = 10**6
+FLAT_SHARE = 0.9
+
+
+def goal_verdict(fresh: float, reused: float, floor: float) -> str:
+    """The goal for one row, from its ratios to scipy: ``fresh`` (fresh outputs), ``reused``
+    (``out=``) and ``floor`` (the copy kernel writing fresh outputs, which no evaluation that
+    allocates its outputs can beat in that process)."""
+    if fresh >= GOAL_RATIO:
+        return "met"
+    if reused < GOAL_RATIO:
+        return "not met"
+    if floor < GOAL_RATIO:
+        return f"met with `out=`; fresh outputs cannot be (copy kernel {floor:.1f}x)"
+    return "met with `out=` only"
+
+
+def flatness_verdict(low: float, high: float, low_copy: float, high_copy: float) -> str:
+    """Flatness of one row from ``low`` to ``high`` throughput (smallest to largest size
+    from :data:`GOAL_FROM`), beside the copy kernel's ``low_copy`` and ``high_copy``."""
+    if high >= FLAT_SHARE * low:
+        return "flat"
+    if high / low > high_copy / low_copy:
+        return "falls, less than the copy kernel"
+    return "falls"
+
+
+def _goal_tables(rows) -> list[str]:
+    """The goal per row at :data:`GOAL_FROM` points and more, and flatness with ``out=``
+    from the smallest such size to the largest; nothing without such rows."""
+    big = [r for r in rows if r["N"] >= GOAL_FROM]
+    if not big:
+        return []
+    lines = [
+        "",
+        f"### Goal: {GOAL_RATIO:.0f}x scipy at {GOAL_FROM:.0e} points and more, flat",
+        "",
+        "Computed from the table above: `copy kernel` is that kernel's ratio to scipy with fresh outputs, the",
+        f"most any evaluation allocating its outputs could reach here. Flat: the largest size keeps {FLAT_SHARE:.0%}",
+        "of the smallest size's throughput with `out=`; the copy kernel is shown beside (into donated buffers).",
+        "",
+        "| N | outputs | t | jax/scipy | out/scipy | copy kernel | goal |",
+        "|---:|---|---|---:|---:|---:|---|",
+    ]
+    for r in big:
+        fresh, reused, floor = r["jax"] / r["scipy"], r["jax out="] / r["scipy"], r["copy"] / r["scipy"]
+        lines.append(
+            f"| {_size_label(r['N'])} | {_outputs(r)} | {r['kind']} | {fresh:.2f} | {reused:.2f} | {floor:.2f} | {goal_verdict(fresh, reused, floor)} |"
+        )
+    low_n, high_n = min(r["N"] for r in big), max(r["N"] for r in big)
+    if low_n == high_n:
+        return lines
+    lines += [
+        "",
+        f"| outputs | t | out= pts/s at {_size_label(low_n)} | at {_size_label(high_n)} | ratio | copy kernel ratio | flatness |",
+        "|---|---|---:|---:|---:|---:|---|",
+    ]
+    at = {(r["N"], r["order"], r["kind"]): r for r in big}
+    for order in (0, 1):
+        for kind in ("random", "sorted"):
+            lo, hi = at.get((low_n, order, kind)), at.get((high_n, order, kind))
+            if lo is None or hi is None:
+                continue
+            a, b, ca, cb = lo["jax out="], hi["jax out="], lo["copy out="], hi["copy out="]
+            lines.append(
+                f"| {_outputs(lo)} | {kind} | {a:.3e} | {b:.3e} | {b / a:.2f} | {cb / ca:.2f} | {flatness_verdict(a, b, ca, cb)} |"
+            )
+    return lines
+
+
+def _size_label(n: int) -> str:
+    return f"{n:.0e}" if float(f"{n:.0e}") == n else str(n)
+
+
+def _outputs(row) -> str:
+    return "Q" if row["order"] == 0 else "Q, Q1"
 
 
 def write_report(path: Path, rows, bw, err_np, err_bs, quick, load, reruns=()):
@@ -403,6 +485,7 @@ def write_report(path: Path, rows, bw, err_np, err_bs, quick, load, reruns=()):
         "  `out/copy` = `jax out=` against that kernel writing into donated buffers.",
         "",
         *_table(rows),
+        *_goal_tables(rows),
     ]
     for setting, rerun in reruns:
         lines += [

@@ -91,3 +91,36 @@ def test_a_small_run_writes_every_row_and_keeps_the_reading(bench, tmp_path, cap
     assert "| stale |" not in text and text.count("| 3e+02 | ") == 4
     assert text.endswith(READING + "\n" + LATER)
     assert "max |numpy - jax|" in capsys.readouterr().out
+
+
+def test_goal_verdicts_follow_the_ratios(bench):
+    assert bench.goal_verdict(10.0, 12.0, 30.0) == "met"
+    assert bench.goal_verdict(9.9, 12.0, 30.0) == "met with `out=` only"
+    assert bench.goal_verdict(6.4, 12.4, 9.7) == "met with `out=`; fresh outputs cannot be (copy kernel 9.7x)"
+    assert bench.goal_verdict(6.6, 6.7, 32.0) == "not met"
+    assert bench.flatness_verdict(4.0e8, 3.7e8, 1.0e9, 4.0e8) == "flat"
+    assert bench.flatness_verdict(4.0e8, 2.9e8, 1.0e9, 4.6e8) == "falls, less than the copy kernel"
+    assert bench.flatness_verdict(4.0e8, 2.9e8, 1.0e9, 9.0e8) == "falls"
+
+
+def _row(n, order, kind, jax, scipy, copy=1e9, out=None, copy_out=None):
+    return {"N": n, "order": order, "kind": kind, "jax": jax, "jax out=": out or jax, "scipy": scipy, "copy": copy,
+            "copy out=": copy_out or copy}
+
+
+def test_goal_tables_judge_every_large_row_and_only_those(bench):
+    rows = [_row(10**5, 0, "random", 1.0, 1.0)]
+    assert bench._goal_tables(rows) == []
+    rows += [_row(10**6, 0, "sorted", 4.0e8, 2.4e7, copy_out=1.0e9), _row(10**6 + 3, 1, "sorted", 1.0e8, 1.5e7),
+             _row(10**7, 0, "sorted", 1.5e8, 2.3e7, copy=2.2e8, out=2.9e8, copy_out=4.6e8)]
+    text = "\n".join(bench._goal_tables(rows))
+    assert "| 1e+05 |" not in text
+    assert "| 1e+06 | Q | sorted | 16.67 | 16.67 | 41.67 | met |" in text
+    assert "| 1000003 | Q, Q1 | sorted | 6.67 | 6.67 | 66.67 | not met |" in text
+    assert "| 1e+07 | Q | sorted | 6.52 | 12.61 | 9.57 | met with `out=`; fresh outputs cannot be (copy kernel 9.6x) |" in text
+    assert "| Q | sorted | 4.000e+08 | 2.900e+08 | 0.72 | 0.46 | falls, less than the copy kernel |" in text
+    # Not fixed text: slower at 10^6 the same row is met by nothing but out=, and flat.
+    rows[1] = _row(10**6, 0, "sorted", 2.0e8, 2.4e7, out=3.0e8, copy_out=1.0e9)
+    text = "\n".join(bench._goal_tables(rows))
+    assert "| 1e+06 | Q | sorted | 8.33 | 12.50 | 41.67 | met with `out=` only |" in text
+    assert "| 0.97 | 0.46 | flat |" in text
