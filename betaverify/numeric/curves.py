@@ -357,6 +357,26 @@ def _one_fusion(outs):
     return tuple(both[i] for i in range(len(outs)))
 
 
+def _own_gathers(curve: AbstractBetaSpline, table, segment, u, order: int) -> tuple[Array, ...]:
+    """``taylor`` of ``curve._eval_columns`` at ``u`` with the coefficients of ``segment``
+    gathered from ``table`` per point, each output from its own gathers.
+
+    The gathers of different outputs read copies of ``table`` that XLA cannot tell apart
+    (one barrier), so it does not materialise the gathered columns they would share
+    (hundreds of bytes per point) and each output is one loop writing its array. Against
+    :func:`_one_fusion` (all outputs stacked, then split: a temporary of all the outputs and
+    a copy of them), side by side in one process with results bit-identical, random ``t``,
+    values + Q': 0.90-1.25x at 10^6 points in four trials (median 1.15x), 1.10-1.36x at
+    10^7 in three, where the temporaries shrink from 306 MiB to 39 MiB; values + Q' + Q''
+    1.27x at 10^6; values alone 1.01-1.04x, sorted ``t`` (blocks) 0.90-1.17x.
+    """
+    tables = jax.lax.optimization_barrier((table,) * (order + 1))
+    return tuple(
+        taylor(lambda x, columns=_gather_columns(tab.T, segment): curve._eval_columns(columns, x), u, k)[k]
+        for k, tab in enumerate(tables)
+    )
+
+
 #: Points per block of the run path (see :func:`_eval_runs`).
 RUN_BLOCK = 64
 
@@ -388,8 +408,7 @@ def _eval_t(
             return _one_fusion(taylor(lambda x: curve._kernel(seg, x), u, order))
         # The table given or built above, also inside the branches of _eval_runs, where
         # XLA would otherwise build it again.
-        columns = _gather_columns(table.T, seg)
-        return _one_fusion(taylor(lambda x: curve._eval_columns(columns, x), u, order))
+        return _own_gathers(curve, table, seg, u, order)
 
     if table is not None and flat.shape[0] >= min_blocks * block * curve.num_segments:
         block = _run_block(flat.shape[0], block, curve.num_segments, min_blocks)
