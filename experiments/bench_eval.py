@@ -22,7 +22,7 @@ JAX kernel that allocates its outputs, in that process; ``out/copy`` compares ``
 with that kernel writing into donated buffers.
 Besides the powers of ten, ``N = 10^6 + 1`` (101 x 9901) is a size the sorted path cuts into
 blocks of another divisor than its 64 points, and ``N = 10^6 + 3``, a prime, one with no
-such divisor, whose last points are joined to the blocks' outputs by a copy. Afterwards 10^6 and 10^7 are measured again in two new
+such divisor, whose last points are joined to the blocks' outputs by a copy (sorted ``t``). Afterwards 10^6 and 10^7 are measured again in two new
 processes with ``GLIBC_TUNABLES`` set (:data:`ALLOCATOR_SETTINGS`): so that glibc reuses
 freed memory (:data:`betaverify.numeric.GLIBC_REUSE_TUNABLES`), which shows how much of each
 implementation's time with fresh outputs is the operating system faulting in and zeroing

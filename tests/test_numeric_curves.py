@@ -349,6 +349,30 @@ def test_blocked_evaluation_matches_unblocked():
         rel_close(a, b, 1e-14)
 
 
+def test_many_points_take_each_output_from_its_own_gathers_with_the_same_results():
+    """From OWN_GATHERS_FROM points pointwise evaluation builds each output on its own
+    (_own_gathers); values and derivatives agree with evaluation in halves, which stays below
+    that size and stacks the outputs in one loop (_one_fusion)."""
+    from betaverify.numeric.curves import OWN_GATHERS_FROM, _gather_columns, _one_fusion, _own_gathers, taylor
+
+    c = make("continuous", [(1.0 + 0.3 * k, 0.5 * k) for k in range(N_VERT - 2)])
+    t = np.random.default_rng(12).uniform(0, c.num_segments, OWN_GATHERS_FROM)
+    whole = c.derivatives(t, 2, check=False)
+    halves = [c.derivatives(h, 2, check=False) for h in np.split(t, 2)]
+    for k in range(3):
+        rel_close(whole[k], np.concatenate([h[k] for h in halves]), 1e-14)
+    # The two forms side by side on the same points, each output its own derivative.
+    with jax.enable_x64(True):
+        table = c._segment_table()
+        seg, u = c.locate(jax.numpy.asarray(t[:1000]))
+        own = _own_gathers(c, table, seg, u, 2)
+        columns = _gather_columns(table.T, seg)
+        stacked = _one_fusion(taylor(lambda x: c._eval_columns(columns, x), u, 2))
+    for a, b in zip(own, stacked, strict=True):
+        rel_close(a, b, 1e-14)
+    assert np.abs(np.asarray(own[1]) - np.asarray(own[0])).max() > 1e-3
+
+
 def _pointwise(c, order):
     from betaverify.numeric.curves import _one_fusion, taylor
 

@@ -368,7 +368,9 @@ def _own_gathers(curve: AbstractBetaSpline, table, segment, u, order: int) -> tu
     a copy of them), side by side in one process with results bit-identical, random ``t``,
     values + Q': 0.90-1.25x at 10^6 points in four trials (median 1.15x), 1.10-1.36x at
     10^7 in three, where the temporaries shrink from 306 MiB to 39 MiB; values + Q' + Q''
-    1.27x at 10^6; values alone 1.01-1.04x, sorted ``t`` (blocks) 0.90-1.17x.
+    1.27x at 10^6; values alone 1.01-1.04x, sorted ``t`` (blocks) 0.90-1.17x. Below
+    :data:`OWN_GATHERS_FROM` points it was slower (values + Q' 0.80-0.90x at 10^4 to
+    2 * 10^5 points, 1.15-1.18x at 3 * 10^5 and 5 * 10^5).
     """
     tables = jax.lax.optimization_barrier((table,) * (order + 1))
     return tuple(
@@ -376,6 +378,10 @@ def _own_gathers(curve: AbstractBetaSpline, table, segment, u, order: int) -> tu
         for k, tab in enumerate(tables)
     )
 
+
+#: Pointwise evaluation of at least this many points takes each output from its own
+#: gathers (:func:`_own_gathers`), of fewer all outputs from one loop (:func:`_one_fusion`).
+OWN_GATHERS_FROM = 2**18
 
 #: Points per block of the run path (see :func:`_eval_runs`).
 RUN_BLOCK = 64
@@ -408,7 +414,10 @@ def _eval_t(
             return _one_fusion(taylor(lambda x: curve._kernel(seg, x), u, order))
         # The table given or built above, also inside the branches of _eval_runs, where
         # XLA would otherwise build it again.
-        return _own_gathers(curve, table, seg, u, order)
+        if tt.shape[0] >= OWN_GATHERS_FROM:
+            return _own_gathers(curve, table, seg, u, order)
+        columns = _gather_columns(table.T, seg)
+        return _one_fusion(taylor(lambda x: curve._eval_columns(columns, x), u, order))
 
     if table is not None and flat.shape[0] >= min_blocks * block * curve.num_segments:
         block = _run_block(flat.shape[0], block, curve.num_segments, min_blocks)
