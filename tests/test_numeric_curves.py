@@ -350,17 +350,20 @@ def test_blocked_evaluation_matches_unblocked():
 
 
 def test_many_points_take_each_output_from_its_own_gathers_with_the_same_results():
-    """From OWN_GATHERS_FROM points pointwise evaluation builds each output on its own
-    (_own_gathers); values and derivatives agree with evaluation in halves, which stays below
-    that size and stacks the outputs in one loop (_one_fusion)."""
+    """From OWN_GATHERS_FROM points pointwise evaluation, at t or at (segment, u) pairs, builds
+    each output on its own (_own_gathers); values and derivatives agree with evaluation in
+    halves, which stays below that size and stacks the outputs in one loop (_one_fusion)."""
     from betaverify.numeric.curves import OWN_GATHERS_FROM, _gather_columns, _one_fusion, _own_gathers, taylor
 
     c = make("continuous", [(1.0 + 0.3 * k, 0.5 * k) for k in range(N_VERT - 2)])
     t = np.random.default_rng(12).uniform(0, c.num_segments, OWN_GATHERS_FROM)
     whole = c.derivatives(t, 2, check=False)
     halves = [c.derivatives(h, 2, check=False) for h in np.split(t, 2)]
+    segment = np.clip(np.floor(t), 0, c.num_segments - 1).astype(int)
+    pairs = c.derivatives_at(segment, t - segment, 2)  # (segment, u) pairs take the same route
     for k in range(3):
         rel_close(whole[k], np.concatenate([h[k] for h in halves]), 1e-14)
+        rel_close(pairs[k], whole[k], 1e-14)
     # The two forms side by side on the same points, each output its own derivative.
     with jax.enable_x64(True):
         table = c._segment_table()

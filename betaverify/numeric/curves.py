@@ -665,6 +665,11 @@ def _check_out(out, shape: tuple[int, ...], order: int) -> None:
 
 @eqx.filter_jit
 def _eval_su(curve: AbstractBetaSpline, seg, u, order: int):
+    table = curve._segment_table()
+    # As in _eval_t; side by side, random pairs, values + Q' 1.35x at 10^6 and 1.31x at 10^7,
+    # values + Q' + Q'' 1.39x and 1.46x, 0.99-1.02x at 10^5.
+    if table is not None and np.prod(np.broadcast_shapes(seg.shape, u.shape)) >= OWN_GATHERS_FROM:
+        return _own_gathers(curve, table, seg, u, order)
     return _one_fusion(taylor(lambda x: curve._kernel(seg, x), u, order))
 
 
