@@ -22,9 +22,10 @@ JAX kernel that allocates its outputs, in that process; ``out/copy`` compares ``
 with that kernel writing into donated buffers.
 Besides the powers of ten, ``N = 10^6 + 1`` (101 x 9901) is a size the sorted path cuts into
 blocks of another divisor than its 64 points, and ``N = 10^6 + 3``, a prime, one with no
-such divisor, whose last points are joined to the blocks' outputs by a copy (sorted ``t``). Afterwards 10^6 and 10^7 are measured again in two new
-processes with ``GLIBC_TUNABLES`` set (:data:`ALLOCATOR_SETTINGS`): so that glibc reuses
-freed memory (:data:`betaverify.numeric.GLIBC_REUSE_TUNABLES`), which shows how much of each
+such divisor, whose last points are joined to the blocks' outputs by a copy (sorted ``t``).
+Afterwards 10^6 and 10^7 are measured again in two new processes with ``GLIBC_TUNABLES``
+set (:data:`ALLOCATOR_SETTINGS`): so that glibc reuses freed memory
+(:data:`betaverify.numeric.GLIBC_REUSE_TUNABLES`), which shows how much of each
 implementation's time with fresh outputs is the operating system faulting in and zeroing
 new pages; and so that glibc asks for huge pages for the blocks it maps
 (:data:`betaverify.numeric.GLIBC_HUGEPAGE_TUNABLES`), which keeps fresh pages but faults
@@ -437,16 +438,13 @@ def _goal_tables(rows) -> list[str]:
         f"| outputs | t | out= pts/s at {_size_label(low_n)} | at {_size_label(high_n)} | ratio | copy kernel ratio | flatness |",
         "|---|---|---:|---:|---:|---:|---|",
     ]
-    at = {(r["N"], r["order"], r["kind"]): r for r in big}
-    for order in (0, 1):
-        for kind in ("random", "sorted"):
-            lo, hi = at.get((low_n, order, kind)), at.get((high_n, order, kind))
-            if lo is None or hi is None:
-                continue
-            a, b, ca, cb = lo["jax out="], hi["jax out="], lo["copy out="], hi["copy out="]
-            lines.append(
-                f"| {_outputs(lo)} | {kind} | {a:.3e} | {b:.3e} | {b / a:.2f} | {cb / ca:.2f} | {flatness_verdict(a, b, ca, cb)} |"
-            )
+    at_high = {(r["order"], r["kind"]): r for r in big if r["N"] == high_n}
+    for lo in (r for r in big if r["N"] == low_n and (r["order"], r["kind"]) in at_high):
+        hi = at_high[lo["order"], lo["kind"]]
+        a, b, ca, cb = lo["jax out="], hi["jax out="], lo["copy out="], hi["copy out="]
+        lines.append(
+            f"| {_outputs(lo)} | {lo['kind']} | {a:.3e} | {b:.3e} | {b / a:.2f} | {cb / ca:.2f} | {flatness_verdict(a, b, ca, cb)} |"
+        )
     return lines
 
 

@@ -353,7 +353,7 @@ def test_many_points_take_each_output_from_its_own_gathers_with_the_same_results
     """From OWN_GATHERS_FROM points pointwise evaluation, at t or at (segment, u) pairs, builds
     each output on its own (_own_gathers); values and derivatives agree with evaluation in
     halves, which stays below that size and stacks the outputs in one loop (_one_fusion)."""
-    from betaverify.numeric.curves import OWN_GATHERS_FROM, _gather_columns, _one_fusion, _own_gathers, taylor
+    from betaverify.numeric.curves import OWN_GATHERS_FROM, _own_gathers, _pointwise_taylor
 
     c = make("continuous", [(1.0 + 0.3 * k, 0.5 * k) for k in range(N_VERT - 2)])
     t = np.random.default_rng(12).uniform(0, c.num_segments, OWN_GATHERS_FROM)
@@ -369,8 +369,7 @@ def test_many_points_take_each_output_from_its_own_gathers_with_the_same_results
         table = c._segment_table()
         seg, u = c.locate(jax.numpy.asarray(t[:1000]))
         own = _own_gathers(c, table, seg, u, 2)
-        columns = _gather_columns(table.T, seg)
-        stacked = _one_fusion(taylor(lambda x: c._eval_columns(columns, x), u, 2))
+        stacked = _pointwise_taylor(c, table, seg, u, 2)  # 1000 points: one loop
     for a, b in zip(own, stacked, strict=True):
         rel_close(a, b, 1e-14)
     assert np.abs(np.asarray(own[1]) - np.asarray(own[0])).max() > 1e-3

@@ -383,6 +383,19 @@ def _own_gathers(curve: AbstractBetaSpline, table, segment, u, order: int) -> tu
 #: gathers (:func:`_own_gathers`), of fewer all outputs from one loop (:func:`_one_fusion`).
 OWN_GATHERS_FROM = 2**18
 
+
+def _pointwise_taylor(curve: AbstractBetaSpline, table, segment, u, order: int) -> tuple[Array, ...]:
+    """``(Q_s(u), .., Q_s^(order)(u))`` with ``s = segment``, every point gathering its own
+    segment's coefficients; ``table`` is ``curve._segment_table()`` (``None``: the curve's
+    general kernel)."""
+    if table is None:
+        return _one_fusion(taylor(lambda x: curve._kernel(segment, x), u, order))
+    if np.prod(np.broadcast_shapes(segment.shape, u.shape)) >= OWN_GATHERS_FROM:
+        return _own_gathers(curve, table, segment, u, order)
+    columns = _gather_columns(table.T, segment)
+    return _one_fusion(taylor(lambda x: curve._eval_columns(columns, x), u, order))
+
+
 #: Points per block of the run path (see :func:`_eval_runs`).
 RUN_BLOCK = 64
 
@@ -409,15 +422,9 @@ def _eval_t(
         table = curve._segment_table()
 
     def fn(tt):
-        seg, u = curve.locate(tt)
-        if table is None:
-            return _one_fusion(taylor(lambda x: curve._kernel(seg, x), u, order))
         # The table given or built above, also inside the branches of _eval_runs, where
         # XLA would otherwise build it again.
-        if tt.shape[0] >= OWN_GATHERS_FROM:
-            return _own_gathers(curve, table, seg, u, order)
-        columns = _gather_columns(table.T, seg)
-        return _one_fusion(taylor(lambda x: curve._eval_columns(columns, x), u, order))
+        return _pointwise_taylor(curve, table, *curve.locate(tt), order)
 
     if table is not None and flat.shape[0] >= min_blocks * block * curve.num_segments:
         block = _run_block(flat.shape[0], block, curve.num_segments, min_blocks)
@@ -665,12 +672,9 @@ def _check_out(out, shape: tuple[int, ...], order: int) -> None:
 
 @eqx.filter_jit
 def _eval_su(curve: AbstractBetaSpline, seg, u, order: int):
-    table = curve._segment_table()
-    # As in _eval_t; side by side, random pairs, values + Q' 1.35x at 10^6 and 1.31x at 10^7,
-    # values + Q' + Q'' 1.39x and 1.46x, 0.99-1.02x at 10^5.
-    if table is not None and np.prod(np.broadcast_shapes(seg.shape, u.shape)) >= OWN_GATHERS_FROM:
-        return _own_gathers(curve, table, seg, u, order)
-    return _one_fusion(taylor(lambda x: curve._kernel(seg, x), u, order))
+    # From OWN_GATHERS_FROM pairs, side by side, random pairs: values + Q' 1.35x at 10^6 and
+    # 1.31x at 10^7, values + Q' + Q'' 1.39x and 1.46x (0.99-1.02x at 10^5).
+    return _pointwise_taylor(curve, curve._segment_table(), seg, u, order)
 
 
 @eqx.filter_jit
