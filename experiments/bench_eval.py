@@ -29,10 +29,15 @@ set (:data:`ALLOCATOR_SETTINGS`): so that glibc reuses freed memory
 implementation's time with fresh outputs is the operating system faulting in and zeroing
 new pages; and so that glibc asks for huge pages for the blocks it maps
 (:data:`betaverify.numeric.GLIBC_HUGEPAGE_TUNABLES`), which keeps fresh pages but faults
-them in 2 MB at a time (without the NumPy twin; skipped with ``--quick``, ``--sizes`` or
-``--no-reuse``).
+them in 2 MB at a time (without the NumPy twin). Last, each row of 10^6 and 10^7 is timed
+again in one loop in a process of its own (``--loop``), as a script would call it, once with
+glibc's defaults and once after :func:`betaverify.numeric.retain_freed_memory`, counting the
+pages faulted in per call: the main run's other implementations change what glibc gives
+back between calls, and so how often fresh outputs are new pages. Reruns and loops are
+skipped with ``--quick``, ``--sizes`` or ``--no-reuse``.
 
     python experiments/bench_eval.py [--quick] [--sizes 1e6,1e7] [--no-reuse] [--json rows.json] [--out reports/bench.md]
+    python experiments/bench_eval.py --loop 1e6,1,sorted [--retain] [--json row.json]
 
 ``--out`` rewrites only the generated part of the evaluation section of that file (from
 ``# Evaluation benchmark`` up to its ``## Reading the numbers``, which is written by hand,
@@ -188,6 +193,22 @@ class NumpyContinuous:
         return q, dq
 
 
+def curve_data(rng):
+    """``(vertices, alpha1, alpha2)`` of the benchmark curve: :data:`SEGMENTS` segments in
+    ``D`` dimensions, random alphas."""
+    n = SEGMENTS + 3
+    vertices = rng.normal(size=(n, D)).cumsum(axis=0)
+    return vertices, rng.uniform(0.5, 3.0, n - 2), rng.uniform(0.0, 5.0, n - 2)
+
+
+def bench_points(rng, n: int, kind: str) -> np.ndarray:
+    """``n`` uniform random parameters on the curve's domain, sorted for ``kind == "sorted"``."""
+    t = rng.uniform(0, SEGMENTS, n)
+    if kind == "sorted":
+        t.sort()
+    return t
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="stop at 10^6 points")
@@ -196,15 +217,27 @@ def main(argv=None) -> int:
     parser.add_argument("--json", type=Path, default=None, help="also write the rows as JSON here")
     parser.add_argument("--no-numpy", action="store_true", help="skip the NumPy twin (seconds per call at 10^7)")
     parser.add_argument(
-        "--no-reuse", action="store_true", help="skip the reruns of the large sizes under other allocator settings (ALLOCATOR_SETTINGS)"
+        "--no-reuse",
+        action="store_true",
+        help="skip the reruns of the large sizes under other allocator settings (ALLOCATOR_SETTINGS) and the loops in new processes",
     )
+    parser.add_argument(
+        "--loop",
+        type=_loop_spec,
+        default=None,
+        metavar="N,ORDER,KIND",
+        help="only time one loop of that evaluation in this process (see fresh_process_loops)",
+    )
+    parser.add_argument("--retain", action="store_true", help="with --loop: call retain_freed_memory() first")
     args = parser.parse_args(argv)
 
+    if args.loop is not None:
+        return loop_main(args)
+    if args.retain:
+        parser.error("--retain goes with --loop")
     rng = np.random.default_rng(0)
-    n = SEGMENTS + 3
-    vertices = rng.normal(size=(n, D)).cumsum(axis=0)
-    alpha1 = rng.uniform(0.5, 3.0, n - 2)
-    alpha2 = rng.uniform(0.0, 5.0, n - 2)
+    vertices, alpha1, alpha2 = curve_data(rng)
+    n = len(vertices)
     curve = bn.ContinuousBetaSpline(vertices, alpha1, alpha2)
     ref = scipy_cubic(vertices)
     dref = ref.derivative()
@@ -259,9 +292,7 @@ def main(argv=None) -> int:
         reps = max(MIN_REPS, min(50, 10**7 // (N * 2)))
         for order in (0, 1):
             for kind in ("random", "sorted"):
-                t = rng.uniform(0, SEGMENTS, N)
-                if kind == "sorted":
-                    t.sort()
+                t = bench_points(rng, N, kind)
                 with jax.enable_x64(True):
                     tj = jnp.asarray(t)
 
@@ -296,15 +327,16 @@ def main(argv=None) -> int:
                     + f" | {pps['jax'] / pps['scipy']:>9.2f} {pps['jax out='] / pps['scipy']:>9.2f} {pps['jax'] / pps['numpy']:>9.2f}"
                     + f" {pps['jax'] / bound:>9.3f} {pps['jax'] / pps['copy']:>9.3f} {pps['jax out='] / pps['copy out=']:>9.3f}"
                 )
-    reruns = []
+    reruns, loops = [], []
     if not (args.quick or args.no_reuse or args.sizes):
         reruns = [(setting, rerun_with_tunables([10**6, 10**7], setting.tunables)) for setting in ALLOCATOR_SETTINGS]
+        loops = fresh_process_loops(LOOP_SIZES)
     load = (load_before, os.getloadavg()[0])
     print(f"load average (1 min) before / after: {load[0]:.2f} / {load[1]:.2f}")
     if args.json:
         args.json.write_text(json.dumps(rows))
     if args.out:
-        write_report(args.out, rows, bw, err_np, err_bs, args.quick, load, reruns)
+        write_report(args.out, rows, bw, err_np, err_bs, args.quick, load, reruns, loops)
     return 0
 
 
@@ -332,9 +364,10 @@ ALLOCATOR_SETTINGS = (
     AllocatorSetting(
         "Freed memory reused",
         bn.GLIBC_REUSE_TUNABLES,
-        "glibc keeps freed memory for reuse instead of unmapping blocks over 32 MB, from one arena "
-        "for all threads. Without it, every fresh output over 32 MB is new pages that the operating "
-        "system faults in and zeroes on first write.",
+        "glibc serves no block by `mmap`, never trims its heap and has one arena for all threads, so "
+        "freed memory is reused (the settings of `retain_freed_memory()`, made at start-up). Without "
+        "it, every fresh output over 32 MB is new pages that the operating system faults in and zeroes "
+        "on first write.",
     ),
     AllocatorSetting(
         "Huge pages",
@@ -356,6 +389,107 @@ def rerun_with_tunables(sizes: list[int], tunables: str) -> list[dict]:
         print(f"rerun with GLIBC_TUNABLES={tunables}:", flush=True)
         subprocess.run(cmd, env=env, check=True)
         return json.loads(out.read_text())
+
+
+#: Sizes timed again one loop per new process (:func:`fresh_process_loops`), and the calls
+#: per loop.
+LOOP_SIZES = (10**6, 10**7)
+LOOP_CALLS = 16
+
+
+def _loop_spec(text: str) -> tuple[int, int, str]:
+    try:
+        n, order, kind = text.split(",")
+        n, order = _sizes(n)[0], int(order)
+    except (ValueError, argparse.ArgumentTypeError):
+        raise argparse.ArgumentTypeError(f"--loop must be N,ORDER,KIND such as 1e6,1,sorted; got {text!r}") from None
+    if order not in (0, 1) or kind not in ("random", "sorted"):
+        raise argparse.ArgumentTypeError(f"--loop needs ORDER 0 or 1 and KIND random or sorted; got {text!r}")
+    return n, order, kind
+
+
+def time_one_loop(n: int, order: int, kind: str) -> dict:
+    """One evaluation of the benchmark curve called :data:`LOOP_CALLS` times in a row with
+    fresh outputs, each result dropped before the next call (as in the main table), then as
+    many times with ``out=`` its previous result: points per second of the best call, and
+    bytes per call (median) of the pages the operating system gave the process anew (minor
+    page faults)."""
+    import resource
+
+    rng = np.random.default_rng(0)
+    curve = bn.ContinuousBetaSpline(*curve_data(rng))
+    with jax.enable_x64(True):
+        tj = jnp.asarray(bench_points(rng, n, kind))
+    if order == 0:
+        call = lambda out: curve(tj, check=False, out=out)  # noqa: E731
+    else:
+        call = lambda out: curve.derivatives(tj, order, check=False, out=out)  # noqa: E731
+
+    def loop(reuse: bool) -> tuple[float, float]:
+        result = jax.block_until_ready(call(None))
+        times, faults = [], []
+        for _ in range(LOOP_CALLS):
+            before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+            t0 = time.perf_counter()
+            if reuse:
+                result = jax.block_until_ready(call(result))
+            else:
+                jax.block_until_ready(call(None))
+            times.append(time.perf_counter() - t0)
+            faults.append(resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before)
+        return n / min(times), float(np.median(faults)) * resource.getpagesize()
+
+    (jax_pps, jax_faulted), (out_pps, out_faulted) = loop(False), loop(True)
+    return {"N": n, "order": order, "kind": kind, "jax": jax_pps, "faulted": jax_faulted, "jax out=": out_pps, "faulted out=": out_faulted}
+
+
+def loop_main(args) -> int:
+    """``--loop``: :func:`time_one_loop` in this process, after :func:`retain_freed_memory`
+    with ``--retain``."""
+    if args.retain and not bn.retain_freed_memory():
+        print("retain_freed_memory() did not take effect (no glibc?)", file=sys.stderr)
+        return 1
+    row = dict(time_one_loop(*args.loop), retain=args.retain)
+    print(json.dumps(row))
+    if args.json:
+        args.json.write_text(json.dumps([row]))
+    return 0
+
+
+def fresh_process_loops(sizes) -> list[dict]:
+    """:func:`time_one_loop` for every row of ``sizes``, each in a new process with glibc's
+    defaults (``GLIBC_TUNABLES`` unset), then each in a new process that first calls
+    :func:`betaverify.numeric.retain_freed_memory`: what a script evaluating in a loop gets,
+    with no other allocations of this benchmark between its calls."""
+    env = {k: v for k, v in os.environ.items() if k != "GLIBC_TUNABLES"}
+    rows = []
+    for retain in (False, True):
+        print(f"one loop per new process{', retain_freed_memory()' if retain else ''}:", flush=True)
+        for n in sizes:
+            for order in (0, 1):
+                for kind in ("random", "sorted"):
+                    with tempfile.TemporaryDirectory() as tmp:
+                        out = Path(tmp) / "row.json"
+                        cmd = [sys.executable, __file__, "--loop", f"{n},{order},{kind}", "--json", str(out)]
+                        subprocess.run(cmd + (["--retain"] if retain else []), env=env, check=True)
+                        rows += json.loads(out.read_text())
+    return rows
+
+
+def _loop_table(loops, rows) -> list[str]:
+    scipy = {(r["N"], r["order"], r["kind"]): r["scipy"] for r in rows}
+    lines = [
+        "| N | outputs | t | malloc | jax pts/s | new pages per call | jax out= | new pages per call | jax/scipy | out/scipy |",
+        "|---:|---|---|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    for r in loops:
+        sp = scipy.get((r["N"], r["order"], r["kind"]), float("nan"))
+        lines.append(
+            f"| {_size_label(r['N'])} | {_outputs(r)} | {r['kind']} | {'retained' if r['retain'] else 'defaults'} | "
+            f"{r['jax']:.3e} | {r['faulted'] / 2**20:.1f} MiB | {r['jax out=']:.3e} | {r['faulted out='] / 2**20:.1f} MiB | "
+            f"{_cell(r['jax'] / sp, '.2f')} | {_cell(r['jax out='] / sp, '.2f')} |"
+        )
+    return lines
 
 
 def _cell(x: float, fmt: str) -> str:
@@ -385,14 +519,17 @@ GOAL_FROM = 10**6
 FLAT_SHARE = 0.9
 
 
-def goal_verdict(fresh: float, reused: float, floor: float) -> str:
-    """The goal for one row, from its ratios to scipy: ``fresh`` (fresh outputs), ``reused``
-    (``out=``) and ``floor`` (the copy kernel writing fresh outputs, which no evaluation that
-    allocates its outputs can beat in that process)."""
+def goal_verdict(fresh: float, reused: float, floor: float, retained: float = float("nan")) -> str:
+    """The goal for one row, from its ratios to scipy: ``fresh`` (fresh outputs under glibc's
+    defaults, the worst measurement), ``reused`` (``out=``), ``floor`` (the copy kernel writing
+    fresh outputs, which no evaluation that allocates its outputs can beat in that process)
+    and ``retained`` (fresh outputs after ``retain_freed_memory()``; NaN: not measured)."""
     if fresh >= GOAL_RATIO:
         return "met"
     if reused < GOAL_RATIO:
         return "not met"
+    if retained >= GOAL_RATIO:
+        return "met with `out=` or `retain_freed_memory()`"
     if floor < GOAL_RATIO:
         return f"met with `out=`; fresh outputs cannot be (copy kernel {floor:.1f}x)"
     return "met with `out=` only"
@@ -408,9 +545,12 @@ def flatness_verdict(low: float, high: float, low_copy: float, high_copy: float)
     return "falls"
 
 
-def _goal_tables(rows) -> list[str]:
+def _goal_tables(rows, loops=()) -> list[str]:
     """The goal per row at :data:`GOAL_FROM` points and more, and flatness with ``out=``
-    from the smallest such size to the largest; nothing without such rows."""
+    from the smallest such size to the largest; nothing without such rows. ``loops``
+    (:func:`fresh_process_loops`) add each row's loop in a new process, with glibc's
+    defaults (its fresh outputs count, when slower) and with freed memory retained."""
+    loop = {(r["N"], r["order"], r["kind"], r["retain"]): r["jax"] for r in loops}
     big = [r for r in rows if r["N"] >= GOAL_FROM]
     if not big:
         return []
@@ -418,17 +558,24 @@ def _goal_tables(rows) -> list[str]:
         "",
         f"### Goal: {GOAL_RATIO:.0f}x scipy at {GOAL_FROM:.0e} points and more, flat",
         "",
-        "Computed from the table above: `copy kernel` is that kernel's ratio to scipy with fresh outputs, the",
-        f"most any evaluation allocating its outputs could reach here. Flat: the largest size keeps {FLAT_SHARE:.0%}",
-        "of the smallest size's throughput with `out=`; the copy kernel is shown beside (into donated buffers).",
+        "Computed from the tables above, ratios to scipy: `jax/scipy` with fresh outputs in this run, `new process`",
+        "and `retained` the same in one loop per new process (glibc's defaults, then after `retain_freed_memory()`;",
+        "`-`: not measured); fresh outputs count with the slower of `jax/scipy` and `new process`. `copy kernel` is",
+        "that kernel's ratio with fresh outputs, the most any evaluation allocating its outputs could reach in",
+        f"this run. Flat: the largest size keeps {FLAT_SHARE:.0%} of the smallest size's throughput with `out=`; the",
+        "copy kernel is shown beside (into donated buffers).",
         "",
-        "| N | outputs | t | jax/scipy | out/scipy | copy kernel | goal |",
-        "|---:|---|---|---:|---:|---:|---|",
+        "| N | outputs | t | jax/scipy | new process | retained | out/scipy | copy kernel | goal |",
+        "|---:|---|---|---:|---:|---:|---:|---:|---|",
     ]
     for r in big:
+        key = (r["N"], r["order"], r["kind"])
         fresh, reused, floor = r["jax"] / r["scipy"], r["jax out="] / r["scipy"], r["copy"] / r["scipy"]
+        new, retained = (loop.get(key + (retain,), float("nan")) / r["scipy"] for retain in (False, True))
+        verdict = goal_verdict(min(fresh, new) if np.isfinite(new) else fresh, reused, floor, retained)
         lines.append(
-            f"| {_size_label(r['N'])} | {_outputs(r)} | {r['kind']} | {fresh:.2f} | {reused:.2f} | {floor:.2f} | {goal_verdict(fresh, reused, floor)} |"
+            f"| {_size_label(r['N'])} | {_outputs(r)} | {r['kind']} | {fresh:.2f} | {_cell(new, '.2f')} | {_cell(retained, '.2f')} | "
+            f"{reused:.2f} | {floor:.2f} | {verdict} |"
         )
     low_n, high_n = min(r["N"] for r in big), max(r["N"] for r in big)
     if low_n == high_n:
@@ -456,7 +603,7 @@ def _outputs(row) -> str:
     return "Q" if row["order"] == 0 else "Q, Q1"
 
 
-def write_report(path: Path, rows, bw, err_np, err_bs, quick, load, reruns=()):
+def write_report(path: Path, rows, bw, err_np, err_bs, quick, load, reruns=(), loops=()):
     lines = [
         "# Evaluation benchmark",
         "",
@@ -483,8 +630,21 @@ def write_report(path: Path, rows, bw, err_np, err_bs, quick, load, reruns=()):
         "  `out/copy` = `jax out=` against that kernel writing into donated buffers.",
         "",
         *_table(rows),
-        *_goal_tables(rows),
+        *_goal_tables(rows, loops),
     ]
+    if loops:
+        lines += [
+            "",
+            "### One loop in a new process",
+            "",
+            f"Each row of N = {', '.join(f'{n:.0e}' for n in sorted({r['N'] for r in loops}))} timed again in a process of its own, as a script evaluating in a",
+            f"loop would: {LOOP_CALLS} calls in a row with fresh outputs (each result dropped before the next call),",
+            f"then {LOOP_CALLS} with `out=`; best call, and the median per call of the memory the operating system",
+            "faulted in anew (minor page faults times the page size). `defaults`: glibc as configured; `retained`:",
+            "the process first called `betaverify.numeric.retain_freed_memory()`. Ratios against scipy in the main table.",
+            "",
+            *_loop_table(loops, rows),
+        ]
     for setting, rerun in reruns:
         lines += [
             "",

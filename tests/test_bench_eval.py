@@ -98,6 +98,9 @@ def test_goal_verdicts_follow_the_ratios(bench):
     assert bench.goal_verdict(9.9, 12.0, 30.0) == "met with `out=` only"
     assert bench.goal_verdict(6.4, 12.4, 9.7) == "met with `out=`; fresh outputs cannot be (copy kernel 9.7x)"
     assert bench.goal_verdict(6.6, 6.7, 32.0) == "not met"
+    assert bench.goal_verdict(6.0, 12.0, 30.0, 10.5) == "met with `out=` or `retain_freed_memory()`"
+    assert bench.goal_verdict(6.0, 12.0, 9.0, 9.5) == "met with `out=`; fresh outputs cannot be (copy kernel 9.0x)"
+    assert bench.goal_verdict(6.0, 9.0, 30.0, 10.5) == "not met"
     assert bench.flatness_verdict(4.0e8, 3.7e8, 1.0e9, 4.0e8) == "flat"
     assert bench.flatness_verdict(4.0e8, 2.9e8, 1.0e9, 4.6e8) == "falls, less than the copy kernel"
     assert bench.flatness_verdict(4.0e8, 2.9e8, 1.0e9, 9.0e8) == "falls"
@@ -115,12 +118,50 @@ def test_goal_tables_judge_every_large_row_and_only_those(bench):
              _row(10**7, 0, "sorted", 1.5e8, 2.3e7, copy=2.2e8, out=2.9e8, copy_out=4.6e8)]
     text = "\n".join(bench._goal_tables(rows))
     assert "| 1e+05 |" not in text
-    assert "| 1e+06 | Q | sorted | 16.67 | 16.67 | 41.67 | met |" in text
-    assert "| 1000003 | Q, Q1 | sorted | 6.67 | 6.67 | 66.67 | not met |" in text
-    assert "| 1e+07 | Q | sorted | 6.52 | 12.61 | 9.57 | met with `out=`; fresh outputs cannot be (copy kernel 9.6x) |" in text
+    assert "| 1e+06 | Q | sorted | 16.67 | - | - | 16.67 | 41.67 | met |" in text
+    assert "| 1000003 | Q, Q1 | sorted | 6.67 | - | - | 6.67 | 66.67 | not met |" in text
+    assert "| 1e+07 | Q | sorted | 6.52 | - | - | 12.61 | 9.57 | met with `out=`; fresh outputs cannot be (copy kernel 9.6x) |" in text
     assert "| Q | sorted | 4.000e+08 | 2.900e+08 | 0.72 | 0.46 | falls, less than the copy kernel |" in text
     # Not fixed text: slower at 10^6 the same row is met by nothing but out=, and flat.
     rows[1] = _row(10**6, 0, "sorted", 2.0e8, 2.4e7, out=3.0e8, copy_out=1.0e9)
     text = "\n".join(bench._goal_tables(rows))
-    assert "| 1e+06 | Q | sorted | 8.33 | 12.50 | 41.67 | met with `out=` only |" in text
+    assert "| 1e+06 | Q | sorted | 8.33 | - | - | 12.50 | 41.67 | met with `out=` only |" in text
     assert "| 0.97 | 0.46 | flat |" in text
+
+
+def _loop_row(n, order, kind, retain, jax, out=None):
+    return {"N": n, "order": order, "kind": kind, "retain": retain, "jax": jax, "faulted": 3.5 * 2**20 if not retain else 0.0,
+            "jax out=": out or jax, "faulted out=": 0.0}
+
+
+def test_a_slower_loop_in_a_new_process_lowers_the_verdict(bench):
+    rows = [_row(10**6, 1, "sorted", 2.1e8, 1.45e7)]
+    loops = [_loop_row(10**6, 1, "sorted", False, 2.0e8), _loop_row(10**6, 1, "sorted", True, 2.1e8)]
+    text = "\n".join(bench._goal_tables(rows, loops))
+    assert "| 1e+06 | Q, Q1 | sorted | 14.48 | 13.79 | 14.48 | 14.48 | 68.97 | met |" in text
+    # Fresh outputs count with the slower measurement: faulting in a new process, the row is
+    # met with out= or with freed memory retained, and without that by out= alone.
+    loops[0] = _loop_row(10**6, 1, "sorted", False, 7.0e7)
+    text = "\n".join(bench._goal_tables(rows, loops))
+    assert "| 14.48 | 4.83 | 14.48 | 14.48 | 68.97 | met with `out=` or `retain_freed_memory()` |" in text
+    loops[1] = _loop_row(10**6, 1, "sorted", True, 1.2e8)
+    assert "| 4.83 | 8.28 | 14.48 | 68.97 | met with `out=` only |" in "\n".join(bench._goal_tables(rows, loops))
+    table = "\n".join(bench._loop_table(loops, rows))
+    assert "| 1e+06 | Q, Q1 | sorted | defaults | 7.000e+07 | 3.5 MiB | 7.000e+07 | 0.0 MiB | 4.83 | 4.83 |" in table
+
+
+def test_one_loop_runs_in_this_process(bench, tmp_path):
+    path = tmp_path / "loop.json"
+    assert bench.main(["--loop", "300,1,sorted", "--json", str(path)]) == 0
+    (row,) = json.loads(path.read_text())
+    assert (row["N"], row["order"], row["kind"], row["retain"]) == (300, 1, "sorted", False)
+    assert all(np.isfinite(row[k]) and row[k] > 0 for k in ("jax", "jax out="))
+    assert row["faulted"] >= 0 and row["faulted out="] >= 0
+
+
+@pytest.mark.parametrize("argv", [["--loop", "1e6,2,sorted"], ["--loop", "1e6,1,shuffled"], ["--loop", "1e6"], ["--retain"]])
+def test_bad_loop_arguments_are_refused(bench, argv, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        bench.main(argv)
+    assert exit_info.value.code == 2
+    assert "--loop" in capsys.readouterr().err
