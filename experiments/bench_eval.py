@@ -630,21 +630,7 @@ def write_report(path: Path, rows, bw, err_np, err_bs, quick, load, reruns=(), l
         "  `out/copy` = `jax out=` against that kernel writing into donated buffers.",
         "",
         *_table(rows),
-        *_goal_tables(rows, loops),
     ]
-    if loops:
-        lines += [
-            "",
-            "### One loop in a new process",
-            "",
-            f"Each row of N = {', '.join(f'{n:.0e}' for n in sorted({r['N'] for r in loops}))} timed again in a process of its own, as a script evaluating in a",
-            f"loop would: {LOOP_CALLS} calls in a row with fresh outputs (each result dropped before the next call),",
-            f"then {LOOP_CALLS} with `out=`; best call, and the median per call of the memory the operating system",
-            "faulted in anew (minor page faults times the page size). `defaults`: glibc as configured; `retained`:",
-            "the process first called `betaverify.numeric.retain_freed_memory()`. Ratios against scipy in the main table.",
-            "",
-            *_loop_table(loops, rows),
-        ]
     for setting, rerun in reruns:
         lines += [
             "",
@@ -658,6 +644,20 @@ def write_report(path: Path, rows, bw, err_np, err_bs, quick, load, reruns=(), l
             "",
             *_table(rerun),
         ]
+    if loops:
+        lines += [
+            "",
+            "### One loop in a new process",
+            "",
+            f"Each row of N = {', '.join(f'{n:.0e}' for n in sorted({r['N'] for r in loops}))} timed again in a process of its own, as a script evaluating in a",
+            f"loop would: {LOOP_CALLS} calls in a row with fresh outputs (each result dropped before the next call),",
+            f"then {LOOP_CALLS} with `out=`; best call, and the median per call of the memory the operating system",
+            "faulted in anew (minor page faults times the page size). `defaults`: glibc as configured; `retained`:",
+            "the process first called `betaverify.numeric.retain_freed_memory()`. Ratios against scipy in the main table.",
+            "",
+            *_loop_table(loops, rows),
+        ]
+    lines += _goal_tables(rows, loops)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(replace_section(path.read_text() if path.exists() else "", "\n".join(lines) + "\n"))
 

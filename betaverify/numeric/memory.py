@@ -5,9 +5,10 @@ with ``malloc``. Under glibc's defaults a block over the dynamic mmap threshold 
 32 MB) is mapped afresh and unmapped when freed, and freed memory at the top of a heap
 over twice that threshold is given back to the operating system. Either way the next
 call's blocks are new pages, faulted in and zeroed one 4 KB page at a time as they are
-written: measured here, a loop of ``curve.derivatives(t, 1)`` on 10^6 points in a new
-process faulted in all of its 37 MB (two 16 MB outputs and a 5 MB temporary) on every call,
-and took about three times as long as with ``out=`` (``experiments/bench_eval.py``).
+written. Measured here (``reports/bench.md``, one loop per new process): a loop of
+``curve.derivatives(t, 1)`` on 10^6 sorted points faulted in all of its 35 MiB (two 16 MB
+outputs and a 5 MB temporary) on every call, and ran at less than half its speed with
+freed memory retained.
 
 :func:`retain_freed_memory` changes glibc's policy for the rest of the process, and
 :data:`GLIBC_REUSE_TUNABLES` makes the same change at process start through the
