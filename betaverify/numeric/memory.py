@@ -6,9 +6,10 @@ with ``malloc``. Under glibc's defaults a block over the dynamic mmap threshold 
 over twice that threshold is given back to the operating system. Either way the next
 call's blocks are new pages, faulted in and zeroed one 4 KB page at a time as they are
 written. Measured here (``reports/bench.md``, one loop per new process): a loop of
-``curve.derivatives(t, 1)`` on 10^6 sorted points faulted in all of its 35 MiB (two 16 MB
-outputs and a 5 MB temporary) on every call, and ran at less than half its speed with
-freed memory retained.
+``curve.derivatives(t, 1)`` on 10^6 points can fault in all of its 35 MiB (two 16 MB
+outputs and a 5 MB temporary) on every call, depending on what the process allocated
+before; at 10^7 points every call does, and sorted ``t`` ran at less than half the speed it
+has with freed memory retained.
 
 :func:`retain_freed_memory` changes glibc's policy for the rest of the process, and
 :data:`GLIBC_REUSE_TUNABLES` makes the same change at process start through the
