@@ -24,11 +24,13 @@ retained = bn.retain_freed_memory() if sys.argv[1] == "call" else None
 curve = bn.ContinuousBetaSpline(np.random.default_rng(0).normal(size=(13, 2)), np.full(11, 2.0), np.full(11, 1.0))
 t = np.random.default_rng(1).uniform(0, curve.num_segments, {POINTS})
 faults = []
-for _ in range(6):
+for _ in range(12):
     before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
     curve(t, check=False).block_until_ready()
     faults.append((resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before) * resource.getpagesize())
-print(json.dumps({{"retained": retained, "faulted": sorted(faults[2:])[1]}}))
+# The median of the last 8 calls: until the heap has grown to what the calls' outputs and
+# temporaries need side by side, a retained heap still takes new pages now and then.
+print(json.dumps({{"retained": retained, "faulted": float(np.median(faults[4:]))}}))
 """
 
 
