@@ -209,6 +209,14 @@ def bench_points(rng, n: int, kind: str) -> np.ndarray:
     return t
 
 
+def evaluation(curve, t, order: int, check: bool = False):
+    """``call(out)``: the evaluation every ``jax`` column times, ``curve(t)`` (``order`` 0)
+    or ``curve.derivatives(t, order)``, into ``out`` unless it is ``None``."""
+    if order == 0:
+        return lambda out: curve(t, check=check, out=out)
+    return lambda out: curve.derivatives(t, order, check=check, out=out)
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="stop at 10^6 points")
@@ -296,16 +304,14 @@ def main(argv=None) -> int:
                 with jax.enable_x64(True):
                     tj = jnp.asarray(t)
 
+                call, checked = evaluation(curve, tj, order), evaluation(curve, tj, order, check=True)
+                f_jax = lambda: jax.block_until_ready(call(None))  # noqa: E731
+                f_out = reusing(call)
+                f_chk = lambda: jax.block_until_ready(checked(None))  # noqa: E731
                 if order == 0:
-                    f_jax = lambda: curve(tj, check=False).block_until_ready()  # noqa: E731
-                    f_out = reusing(lambda out: curve(tj, check=False, out=out))
-                    f_chk = lambda: curve(tj).block_until_ready()  # noqa: E731
                     f_sp = lambda: ref(t)  # noqa: E731
                     f_np = lambda: plain(t)  # noqa: E731
                 else:
-                    f_jax = lambda: jax.block_until_ready(curve.derivatives(tj, 1, check=False))  # noqa: E731
-                    f_out = reusing(lambda out: curve.derivatives(tj, 1, check=False, out=out))
-                    f_chk = lambda: jax.block_until_ready(curve.derivatives(tj, 1))  # noqa: E731
                     f_sp = lambda: (ref(t), dref(t))  # noqa: E731
                     f_np = lambda: plain(t, derivative=True)  # noqa: E731
                 f_copy = lambda: jax.block_until_ready(copy_kernel(tj, order))  # noqa: E731
@@ -329,8 +335,8 @@ def main(argv=None) -> int:
                 )
     reruns, loops = [], []
     if not (args.quick or args.no_reuse or args.sizes):
-        reruns = [(setting, rerun_with_tunables([10**6, 10**7], setting.tunables)) for setting in ALLOCATOR_SETTINGS]
-        loops = fresh_process_loops(LOOP_SIZES)
+        reruns = [(setting, rerun_with_tunables(LARGE_SIZES, setting.tunables)) for setting in ALLOCATOR_SETTINGS]
+        loops = fresh_process_loops(LARGE_SIZES)
     load = (load_before, os.getloadavg()[0])
     print(f"load average (1 min) before / after: {load[0]:.2f} / {load[1]:.2f}")
     if args.json:
@@ -359,6 +365,10 @@ class AllocatorSetting(NamedTuple):
     explanation: str
 
 
+#: Sizes measured again in new processes: under :data:`ALLOCATOR_SETTINGS`, and one loop
+#: per process (:func:`fresh_process_loops`).
+LARGE_SIZES = (10**6, 10**7)
+
 #: The reruns, each in a new process (glibc reads its tunables at start-up).
 ALLOCATOR_SETTINGS = (
     AllocatorSetting(
@@ -379,21 +389,26 @@ ALLOCATOR_SETTINGS = (
 )
 
 
-def rerun_with_tunables(sizes: list[int], tunables: str) -> list[dict]:
-    """The rows of ``sizes``, measured by this script in a new process with
-    ``GLIBC_TUNABLES=tunables``."""
+def in_new_process(args: list[str], tunables: str | None) -> list[dict]:
+    """The rows this script writes with ``--json`` when run with ``args`` in a new process,
+    ``GLIBC_TUNABLES=tunables`` (``None``: unset, glibc's defaults)."""
+    env = {k: v for k, v in os.environ.items() if k != "GLIBC_TUNABLES"}
+    if tunables is not None:
+        env["GLIBC_TUNABLES"] = tunables
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "rows.json"
-        env = dict(os.environ, GLIBC_TUNABLES=tunables)
-        cmd = [sys.executable, __file__, "--sizes", ",".join(str(n) for n in sizes), "--json", str(out), "--no-numpy"]
-        print(f"rerun with GLIBC_TUNABLES={tunables}:", flush=True)
-        subprocess.run(cmd, env=env, check=True)
+        subprocess.run([sys.executable, __file__, *args, "--json", str(out)], env=env, check=True)
         return json.loads(out.read_text())
 
 
-#: Sizes timed again one loop per new process (:func:`fresh_process_loops`), and the calls
-#: per loop.
-LOOP_SIZES = (10**6, 10**7)
+def rerun_with_tunables(sizes, tunables: str) -> list[dict]:
+    """The rows of ``sizes``, measured by this script in a new process with
+    ``GLIBC_TUNABLES=tunables``."""
+    print(f"rerun with GLIBC_TUNABLES={tunables}:", flush=True)
+    return in_new_process(["--sizes", ",".join(str(n) for n in sizes), "--no-numpy"], tunables)
+
+
+#: Calls per loop of :func:`time_one_loop`.
 LOOP_CALLS = 16
 
 
@@ -420,10 +435,7 @@ def time_one_loop(n: int, order: int, kind: str) -> dict:
     curve = bn.ContinuousBetaSpline(*curve_data(rng))
     with jax.enable_x64(True):
         tj = jnp.asarray(bench_points(rng, n, kind))
-    if order == 0:
-        call = lambda out: curve(tj, check=False, out=out)  # noqa: E731
-    else:
-        call = lambda out: curve.derivatives(tj, order, check=False, out=out)  # noqa: E731
+    call = evaluation(curve, tj, order)
 
     def loop(reuse: bool) -> tuple[float, float]:
         result = jax.block_until_ready(call(None))
@@ -461,18 +473,13 @@ def fresh_process_loops(sizes) -> list[dict]:
     defaults (``GLIBC_TUNABLES`` unset), then each in a new process that first calls
     :func:`betaverify.numeric.retain_freed_memory`: what a script evaluating in a loop gets,
     with no other allocations of this benchmark between its calls."""
-    env = {k: v for k, v in os.environ.items() if k != "GLIBC_TUNABLES"}
     rows = []
     for retain in (False, True):
         print(f"one loop per new process{', retain_freed_memory()' if retain else ''}:", flush=True)
         for n in sizes:
             for order in (0, 1):
                 for kind in ("random", "sorted"):
-                    with tempfile.TemporaryDirectory() as tmp:
-                        out = Path(tmp) / "row.json"
-                        cmd = [sys.executable, __file__, "--loop", f"{n},{order},{kind}", "--json", str(out)]
-                        subprocess.run(cmd + (["--retain"] if retain else []), env=env, check=True)
-                        rows += json.loads(out.read_text())
+                    rows += in_new_process(["--loop", f"{n},{order},{kind}"] + (["--retain"] if retain else []), None)
     return rows
 
 
@@ -572,7 +579,7 @@ def _goal_tables(rows, loops=()) -> list[str]:
         key = (r["N"], r["order"], r["kind"])
         fresh, reused, floor = r["jax"] / r["scipy"], r["jax out="] / r["scipy"], r["copy"] / r["scipy"]
         new, retained = (loop.get(key + (retain,), float("nan")) / r["scipy"] for retain in (False, True))
-        verdict = goal_verdict(min(fresh, new) if np.isfinite(new) else fresh, reused, floor, retained)
+        verdict = goal_verdict(float(np.fmin(fresh, new)), reused, floor, retained)
         lines.append(
             f"| {_size_label(r['N'])} | {_outputs(r)} | {r['kind']} | {fresh:.2f} | {_cell(new, '.2f')} | {_cell(retained, '.2f')} | "
             f"{reused:.2f} | {floor:.2f} | {verdict} |"

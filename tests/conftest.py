@@ -1,12 +1,27 @@
 """Shared fixtures and helpers: the project root, scratch copies of the transcriptions
-(whole or with one printed item changed), and checking one claim on them."""
+(whole or with one printed item changed), checking one claim on them, and the evaluation
+benchmark's script as a module."""
 
+import importlib.util
 import shutil
+import sys
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def bench():
+    """``experiments/bench_eval.py``, loaded as a module."""
+    path = ROOT / "experiments" / "bench_eval.py"
+    spec = importlib.util.spec_from_file_location("bench_eval_under_test", path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    yield module
+    del sys.modules[spec.name]
 
 
 @pytest.fixture

@@ -2,25 +2,10 @@
 ratios in reports/bench.md compare different work), it runs end to end, and rewriting the
 report keeps the hand-written reading and the other sections."""
 
-import importlib.util
 import json
-import sys
 
 import numpy as np
 import pytest
-
-from .conftest import ROOT
-
-
-@pytest.fixture(scope="module")
-def bench():
-    path = ROOT / "experiments" / "bench_eval.py"
-    spec = importlib.util.spec_from_file_location("bench_eval_under_test", path)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
-    yield module
-    del sys.modules[spec.name]
 
 
 def test_numpy_twin_computes_the_continuous_curve_and_its_derivative(bench):

@@ -147,7 +147,7 @@ class AbstractBetaSpline(eqx.Module):
         """Position of segment ``segment`` at ``u`` (pointwise in ``u``)."""
         table = self._segment_table()
         if table is not None:
-            return self._eval_columns(_gather_columns(table.T, segment), u)
+            return _gathered_kernel(self, table, segment)(u)
         w = self.basis(segment, u)
         idx = segment[..., None] + jnp.arange(4)
         v = self.vertices[idx]
@@ -373,10 +373,13 @@ def _own_gathers(curve: AbstractBetaSpline, table, segment, u, order: int) -> tu
     2 * 10^5 points, 1.15-1.18x at 3 * 10^5 and 5 * 10^5).
     """
     tables = jax.lax.optimization_barrier((table,) * (order + 1))
-    return tuple(
-        taylor(lambda x, columns=_gather_columns(tab.T, segment): curve._eval_columns(columns, x), u, k)[k]
-        for k, tab in enumerate(tables)
-    )
+    return tuple(taylor(_gathered_kernel(curve, tab, segment), u, k)[k] for k, tab in enumerate(tables))
+
+
+def _gathered_kernel(curve: AbstractBetaSpline, table, segment):
+    """``u -> Q_s(u)`` with ``s = segment``, the coefficients gathered from ``table`` per point."""
+    columns = _gather_columns(table.T, segment)
+    return lambda x: curve._eval_columns(columns, x)
 
 
 #: Pointwise evaluation of at least this many points takes each output from its own
@@ -392,8 +395,7 @@ def _pointwise_taylor(curve: AbstractBetaSpline, table, segment, u, order: int) 
         return _one_fusion(taylor(lambda x: curve._kernel(segment, x), u, order))
     if np.prod(np.broadcast_shapes(segment.shape, u.shape)) >= OWN_GATHERS_FROM:
         return _own_gathers(curve, table, segment, u, order)
-    columns = _gather_columns(table.T, segment)
-    return _one_fusion(taylor(lambda x: curve._eval_columns(columns, x), u, order))
+    return _one_fusion(taylor(_gathered_kernel(curve, table, segment), u, order))
 
 
 #: Points per block of the run path (see :func:`_eval_runs`).
