@@ -64,6 +64,11 @@ P5_INTERPOLANT = Interpolant.hermite(2, 5, 3)
 
 COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#17becf"]
 
+#: What float64 evaluation of these curves cannot tell from zero. A printed or plotted
+#: value under it would be rounding noise, which differs between CPUs (SIMD code paths),
+#: so a figure shows "< ROUNDING" or draws it at ROUNDING instead.
+ROUNDING = 1e-12
+
 
 # ----------------------------------------------------------------------------- helpers
 
@@ -71,6 +76,18 @@ COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#17
 def _t(curve, k: int = K) -> np.ndarray:
     """Global parameters covering the whole curve, ``k`` per segment (ends included)."""
     return np.linspace(0.0, float(curve.num_segments), curve.num_segments * k + 1)
+
+
+def _at_least_rounding(x: float, floor: float = ROUNDING) -> str:
+    """``x`` to two digits, or ``"< floor"`` if it is below it (rounding noise)."""
+    return f"{x:.1e}" if x >= floor else f"< {floor:.0e}"
+
+
+def _rounding_floor(ax) -> None:
+    """The log-scaled bar panel ``ax`` with bars under ROUNDING drawn at it, and the line that says so."""
+    ax.axhline(ROUNDING, color="k", ls=":", lw=0.8, label=f"rounding floor {ROUNDING:.0e}")
+    ax.set_yscale("log")
+    ax.set_ylim(ROUNDING / 100, 10)
 
 
 def _points(curve, k: int = K) -> np.ndarray:
@@ -374,7 +391,7 @@ def tension_curves():
     axs[1].scatter(joint[:, 0], joint[:, 1], c=np.log1p(sweep), cmap="viridis", s=10, zorder=3,
                    label="joint, $\\beta_2$ = 0 .. 1000")
     off = np.abs((joint - v) @ np.array([-d[1], d[0]])) / np.linalg.norm(d)
-    axs[1].set_title(f"largest distance of a joint from the line: {off.max():.1e}", fontsize=8)
+    axs[1].set_title(f"largest distance of a joint from the line: {_at_least_rounding(off.max())}", fontsize=8)
     lo, hi = np.minimum(joint.min(0), v) - 0.35, np.maximum(joint.max(0), v) + 0.35
     axs[1].set_xlim(lo[0], hi[0])
     axs[1].set_ylim(lo[1], hi[1])
@@ -605,7 +622,7 @@ WAVE = np.array([[0.0, 0.0], [1.0, 2.0], [2.0, 0.0], [3.0, 2.0], [4.0, 0.0], [5.
         "Here: a zig-zag polygon with all alpha1 = 1, alpha2 = 0 (black), then alpha1 = 4 or 0.25, or "
         "alpha2 = 10, at the single joint near V_3 only. Right: the largest change of each segment Q(t), "
         "t in [s, s+1]: only the two segments meeting at that joint move (the others are unchanged to "
-        "rounding), the locality of §5.1."
+        "rounding: changes under 1e-12 are drawn at 1e-12), the locality of §5.1."
     ),
 )
 def alpha_effects():
@@ -626,18 +643,17 @@ def alpha_effects():
         axs[0].plot(q[:, 0], q[:, 1], color=COLORS[k + 1], lw=1.2, label=name + " at the joint near $V_3$")
         change = np.linalg.norm(q - q0, axis=1)
         per = [change[s * K : (s + 1) * K + 1].max() for s in range(base.num_segments)]
-        axs[1].bar(np.arange(base.num_segments) + (k - 1) * width, np.maximum(per, 1e-17), width,
+        axs[1].bar(np.arange(base.num_segments) + (k - 1) * width, np.maximum(per, ROUNDING), width,
                    color=COLORS[k + 1], label=name)
     j = _joints(q0)[2]
     axs[0].plot(*j, "ks", ms=4)
     _label_vertices(axs[0], WAVE)
     axs[0].legend(fontsize=6.5, loc="upper center", ncol=2, bbox_to_anchor=(0.5, 1.22))
     _equal(axs[0])
-    axs[1].set_yscale("log")
-    axs[1].set_ylim(1e-17, 10)
+    _rounding_floor(axs[1])
     axs[1].set_xlabel("segment s (t in [s, s+1]); the joint is t = 2", fontsize=8)
     axs[1].set_ylabel("max |change of Q|", fontsize=8)
-    axs[1].legend(fontsize=7)
+    axs[1].legend(fontsize=6.5, loc="center left")
     axs[1].tick_params(labelsize=7)
     return fig
 
@@ -815,11 +831,12 @@ def _end_figure(curve, extended, title: str, extra_segments: int):
     axs[1].set_xlabel("t (added segments in red)", fontsize=8)
     axs[1].set_ylabel("curvature $\\kappa$", fontsize=8)
     if extra_segments == 1:
-        axs[1].set_title(f"$\\kappa$ at the start: {kappa[0, 0]:.1e}", fontsize=8)
+        axs[1].set_title(f"$\\kappa$ at the start: {_at_least_rounding(abs(kappa[0, 0]))}", fontsize=8)
     else:
-        # Q'(0) = 0 at V_0 itself, so kappa is 0/0 there; the straight segment has kappa = 0 after it.
+        # Q'(0) = 0 at V_0 itself, so kappa is 0/0 there; the straight segment has kappa = 0 after it,
+        # computed as a ratio of small numbers next to u = 0, hence a coarser floor.
         axs[1].set_title(f"largest $\\kappa$ on the first (straight) segment after $u = 0$: "
-                         f"{np.abs(kappa[0, 1:]).max():.1e}", fontsize=8)
+                         f"{_at_least_rounding(np.abs(kappa[0, 1:]).max(), 1e-9)}", fontsize=8)
     axs[1].tick_params(labelsize=7)
     return fig, axs
 
@@ -992,7 +1009,7 @@ def naive_translation():
         _polygon(ax, NAIVE_POLYGON)
         ax.plot(q[:, 0], q[:, 1], color=COLORS[0], lw=1.6, label="Q(V)")
         ax.plot(back[:, 0], back[:, 1], color=COLORS[1], lw=1.4, ls="--", label="Q(V + t) - t")
-        ax.set_title(f"{name}: max |Q(V + t) - t - Q(V)| = {np.abs(back - q).max():.1e}", fontsize=8)
+        ax.set_title(f"{name}: max |Q(V + t) - t - Q(V)| = {_at_least_rounding(np.abs(back - q).max())}", fontsize=8)
         ax.legend(fontsize=7, loc="lower center")
         _equal(ax)
     return fig
@@ -1122,7 +1139,8 @@ def p5_tangents():
             ax.annotate("", j + 1.6 * t, j, arrowprops=dict(arrowstyle="->", color=c, lw=1.4))
             ax.plot([], [], color=c, label=f"{side} unit tangent ({t[0]:.5f}, {t[1]:.5f})")
         ax.plot(*j, "ko", ms=3)
-        ax.set_title(f"{name}; angle between them {angle:.2g}°", fontsize=8)
+        # Fixed decimals: a zero angle comes out as rounding noise (~1e-15°) that varies by CPU.
+        ax.set_title(f"{name}; angle between them {angle:.4f}°", fontsize=8)
         ax.legend(fontsize=7, loc="upper right")
         _label_vertices(ax, P5_VERTICES, names=["", "", "(-2,4)", "(-3,2)", "(1,1)", "", ""])
         _equal(ax)
@@ -1145,7 +1163,8 @@ CURV_POLYGON = np.array([[0.0, 0.0], [1.0, 2.0], [3.0, 2.8], [4.5, 1.0], [6.0, 0
         "of constant nonzero end derivatives of program P5 (d1 = 5, d2 = 3; red) the betas are still C2 "
         "in t, yet the curvature jumps at each interior joint (each segment is drawn separately, so a jump "
         "shows as a gap; the P5 curve also overshoots to a curvature spike inside its last segment); right, the size of the curvature-vector jump and of the unit-tangent jump at each "
-        "joint (engine's joint_continuity). C2 shape functions alone do not give G2."
+        "joint (engine's joint_continuity; jumps under 1e-12, rounding, are drawn at 1e-12). C2 shape functions "
+        "alone do not give G2."
     ),
 )
 def curvature_e26_vs_p5():
@@ -1162,8 +1181,8 @@ def curvature_e26_vs_p5():
         joints = np.asarray(res.joints)
         kj = np.linalg.norm(np.asarray(res.curvature_jump), axis=-1)
         tj = np.linalg.norm(np.asarray(res.tangent_jump), axis=-1)
-        axs[1].bar(joints + (2 * k - 1.5) * width, np.maximum(kj, 1e-17), width, color=c, label=f"{name}: |K jump|")
-        axs[1].bar(joints + (2 * k - 0.5) * width, np.maximum(tj, 1e-17), width, color=c, alpha=0.45,
+        axs[1].bar(joints + (2 * k - 1.5) * width, np.maximum(kj, ROUNDING), width, color=c, label=f"{name}: |K jump|")
+        axs[1].bar(joints + (2 * k - 0.5) * width, np.maximum(tj, ROUNDING), width, color=c, alpha=0.45,
                    label=f"{name}: |T jump|")
     for j in range(1, 4):
         axs[0].axvline(j, color="0.85", lw=0.6, zorder=0)
@@ -1171,8 +1190,7 @@ def curvature_e26_vs_p5():
     axs[0].set_ylabel("curvature $\\kappa$", fontsize=8)
     axs[0].set_yscale("log")
     axs[0].legend(fontsize=7)
-    axs[1].set_yscale("log")
-    axs[1].set_ylim(1e-17, 10)
+    _rounding_floor(axs[1])
     axs[1].set_xlabel("joint", fontsize=8)
     axs[1].legend(fontsize=6.5, loc="center right")
     for ax in axs:

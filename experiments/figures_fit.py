@@ -72,4 +72,6 @@ def glyph_fit_figure():
     if result.at_bound:
         state += f", {len(result.at_bound)} tensions on their bound 0"
     title = f"glyph '{GLYPH}': RMS {result.rms:.2g}, max {result.max_residual:.2g} (font units), {state}"
-    return draw_fit(result, samples, title=title)
+    # Not the step count: the path of Levenberg-Marquardt to the same minimum, and so the
+    # count, changes with the last bits the CPU's SIMD code rounds (seen: 168 and 186).
+    return draw_fit(result, samples, title=title, show_iterations=False)

@@ -87,12 +87,21 @@ def test_report_command_writes_lock_and_markdown(capsys, tmp_path, monkeypatch):
 
 def test_committed_reports_are_what_the_code_generates(all_results):
     """Regenerating gives byte-identical files: the committed reports/ (written by an
-    earlier, separate run) equal a fresh rendering of the same results and figures."""
+    earlier, separate run, maybe on another CPU) equal a fresh rendering of the same
+    results and figures, each figure up to rendering noise."""
     from betaverify.claims import Context
-    from betaverify.report import collect_figures, render_reports
+    from betaverify.report import collect_figures, previous_figures, render_reports
+    from betaverify.report.figures import render_png, rendering_difference
 
     results = list(all_results.values())
-    files = render_reports(results, Context(ROOT / "papers"), collect_figures(ROOT))
+    figures = collect_figures(ROOT)
+    committed_figures = previous_figures(ROOT / "reports")
+    files = render_reports(results, Context(ROOT / "papers"), figures, committed_figures)
+    for fig in figures:
+        name = f"figures/{fig.name}.png"
+        if files[name] != committed_figures.get(name):
+            difference = rendering_difference(committed_figures[name], render_png(fig.draw())) if name in committed_figures else "new"
+            raise AssertionError(f"reports/{name} is stale ({difference}): run 'betaverify report'")
     for name, content in files.items():
         committed = (ROOT / "reports" / name).read_bytes()
         fresh = content.encode() if isinstance(content, str) else content

@@ -90,8 +90,9 @@ def plot_fit(path, result: FitResult, samples: np.ndarray, *, title: str = "") -
     plt.close(fig)
 
 
-def draw_fit(result: FitResult, samples: np.ndarray, *, title: str = "", ax=None):
-    """The figure of :func:`plot_fit` (returned, for the report figures)."""
+def draw_fit(result: FitResult, samples: np.ndarray, *, title: str = "", show_iterations: bool = True):
+    """The figure of :func:`plot_fit` (returned, for the report figures, which
+    leave out the solver's step count: it varies with the CPU's rounding)."""
     import matplotlib.pyplot as plt
 
     from ..numeric import ContinuousBetaSpline
@@ -112,6 +113,7 @@ def draw_fit(result: FitResult, samples: np.ndarray, *, title: str = "", ax=None
     right.plot(joints, result.alpha2, "s-", ms=3, label="alpha2 (tension)")
     right.set_xlabel("joint")
     right.legend(fontsize=7)
-    right.set_title(f"{result.options.mode}, {result.iterations} iterations", fontsize=9)
+    steps = f", {result.iterations} iterations" if show_iterations else ""
+    right.set_title(f"{result.options.mode}{steps}", fontsize=9)
     fig.tight_layout()
     return fig

@@ -11,19 +11,27 @@ from pathlib import Path
 
 from ..claims.engine import Context, Result
 from ..claims.lock import lock_json
-from .figures import Figure, collect_figures, render_png
+from .figures import Figure, collect_figures, render_png, rendering_difference
 from .html import render_html
 from .markdown import PAPER_REPORTS, render_index, render_paper
 
-__all__ = ["collect_figures", "render_reports", "write_reports"]
+__all__ = ["collect_figures", "previous_figures", "render_reports", "write_reports"]
 
 BEYOND_TITLE = "Beyond the papers: new results proved with the same exact machinery"
 
 
 def render_reports(
-    results: Sequence[Result], context: Context, figures: Sequence[Figure] = ()
+    results: Sequence[Result], context: Context, figures: Sequence[Figure] = (),
+    previous: Mapping[str, bytes] | None = None,
 ) -> dict[str, str | bytes]:
-    """Every report file's content, by name relative to the reports folder."""
+    """Every report file's content, by name relative to the reports folder.
+
+    ``previous`` holds PNGs written before (by name, as :func:`previous_figures`
+    reads them); a figure whose fresh rendering shows no
+    :func:`~betaverify.report.figures.rendering_difference` from its previous
+    PNG keeps those bytes, so regenerating on another machine changes nothing.
+    """
+    previous = previous or {}
     papers = sorted({r.claim.paper for r in results} | {f.paper for f in figures}, key=list(PAPER_REPORTS).index)
     transcriptions = {p: context.paper(p) for p in papers if p in ("BB83", "BD85")}
     titles = {p: t.title for p, t in transcriptions.items()}
@@ -36,11 +44,21 @@ def render_reports(
         )
     files["claims.json"] = lock_json(results)
     for fig in figures:
-        files[f"figures/{fig.name}.png"] = render_png(fig.draw())
+        name = f"figures/{fig.name}.png"
+        fresh = render_png(fig.draw())
+        before = previous.get(name)
+        files[name] = before if before is not None and not rendering_difference(before, fresh) else fresh
     documents = {name: text for name, text in files.items() if name.endswith(".md")}
     images = {name: data for name, data in files.items() if name.endswith(".png")}
     files["index.html"] = render_html(documents, images)
     return files
+
+
+def previous_figures(out_dir: Path) -> dict[str, bytes]:
+    """The PNGs in ``out_dir/figures``, by name relative to ``out_dir`` (none if
+    the folder does not exist)."""
+    folder = Path(out_dir) / "figures"
+    return {f"figures/{p.name}": p.read_bytes() for p in sorted(folder.glob("*.png"))} if folder.is_dir() else {}
 
 
 def _summaries(results: Sequence[Result], paper: str) -> str:
