@@ -159,7 +159,7 @@ def cmd_check(args) -> int:
 
 
 def cmd_report(args) -> int:
-    from .report import collect_figures, previous_figures, render_reports, write_reports
+    from .report import collect_figures, previous_figures, render_figures, render_reports, write_reports
 
     root, context, reports = _project(args)
     out = Path(args.out).resolve() if args.out else reports
@@ -179,7 +179,7 @@ def cmd_report(args) -> int:
         previous = previous_figures(out)
     except OSError as exc:
         raise UsageError(f"cannot read the figures in {out}: {exc.strerror or exc}") from None
-    files = render_reports(results, context, figures, previous)
+    files = render_reports(results, context, figures, render_figures(figures, previous))
     try:
         write_reports(out, files, prune=("figures",))
     except OSError as exc:

@@ -170,11 +170,3 @@ def test_scheme_numeric_joint_continuity():
     assert max(res.values()) < 1e-11, res
 
 
-def test_hull_figure_is_deterministic():
-    sys.path.insert(0, str(ROOT / "experiments"))
-    import figures_beyond as beyond_figures
-    from betaverify.report.figures import render_png
-
-    first = render_png(beyond_figures.hull_region_figure.draw())
-    second = render_png(beyond_figures.hull_region_figure.draw())
-    assert first == second and first[:8] == b"\x89PNG\r\n\x1a\n"

@@ -87,27 +87,22 @@ def test_report_command_writes_lock_and_markdown(capsys, tmp_path, monkeypatch):
 
 def test_committed_reports_are_what_the_code_generates(all_results):
     """Regenerating gives byte-identical files: the committed reports/ (written by an
-    earlier, separate run, maybe on another CPU) equal a fresh rendering of the same
-    results and figures, each figure up to rendering noise."""
+    earlier, separate run) equal a fresh rendering of the same results. The figures
+    are the committed PNGs here; that each still shows what its code draws is
+    tests/test_figure_comparison.py's test, one figure at a time."""
     from betaverify.claims import Context
     from betaverify.report import collect_figures, previous_figures, render_reports
-    from betaverify.report.figures import render_png, rendering_difference
 
-    results = list(all_results.values())
     figures = collect_figures(ROOT)
     committed_figures = previous_figures(ROOT / "reports")
-    files = render_reports(results, Context(ROOT / "papers"), figures, committed_figures)
-    for fig in figures:
-        name = f"figures/{fig.name}.png"
-        if files[name] != committed_figures.get(name):
-            difference = rendering_difference(committed_figures[name], render_png(fig.draw())) if name in committed_figures else "new"
-            raise AssertionError(f"reports/{name} is stale ({difference}): run 'betaverify report'")
+    drawn = {f"figures/{f.name}.png" for f in figures}
+    assert not drawn - set(committed_figures), f"figures not committed: {sorted(drawn - set(committed_figures))}"
+    assert not set(committed_figures) - drawn, f"figures no longer generated: {sorted(set(committed_figures) - drawn)}"
+    files = render_reports(list(all_results.values()), Context(ROOT / "papers"), figures, committed_figures)
     for name, content in files.items():
         committed = (ROOT / "reports" / name).read_bytes()
         fresh = content.encode() if isinstance(content, str) else content
         assert fresh == committed, f"reports/{name} is stale: run 'betaverify report'"
-    stale = {str(p.relative_to(ROOT / "reports")) for p in (ROOT / "reports" / "figures").glob("*.png")} - set(files)
-    assert not stale, f"figures no longer generated: {sorted(stale)}"
 
 
 def test_list_shows_locked_verdicts(capsys):

@@ -1,12 +1,35 @@
-"""rendering_difference: rendering noise is no difference, a changed figure is one,
-and render_reports keeps a previous PNG only when it shows the same figure."""
+"""Every committed figure shows what its code draws now (each figure drawn once);
+rendering_difference: rendering noise is no difference, a changed figure is one;
+render_figures keeps a previous PNG only when it shows the same figure."""
 
 import numpy as np
 import pytest
 
-from betaverify.report.figures import NOISE_LEVELS, render_png, rendering_difference
+from betaverify.report import collect_figures, render_figures
+from betaverify.report.figures import NOISE_LEVELS, Figure, render_png, rendering_difference
 
 import matplotlib.pyplot as plt  # noqa: E402  (after betaverify chose the Agg backend)
+
+from .conftest import ROOT
+
+FIGURES = collect_figures(ROOT)
+
+
+@pytest.mark.parametrize("fig", FIGURES, ids=[f.name for f in FIGURES])
+def test_committed_figure_is_what_its_code_draws(fig: Figure):
+    """Drawn in this process, compared with the PNG an earlier run committed: the same
+    figure up to rendering noise (which also shows that drawing is deterministic:
+    seeded, no timestamps)."""
+    drawn = fig.draw()
+    assert isinstance(drawn, plt.Figure)
+    axes = drawn.get_axes()
+    assert axes and all(ax.lines or ax.collections or ax.patches or ax.images for ax in axes), "an empty panel"
+    fresh = render_png(drawn)
+    assert fresh[:8] == b"\x89PNG\r\n\x1a\n" and b"tIME" not in fresh and b"Software" not in fresh
+    committed = ROOT / "reports" / "figures" / f"{fig.name}.png"
+    assert committed.exists(), f"{committed.name} is not committed: run 'betaverify report'"
+    difference = rendering_difference(committed.read_bytes(), fresh)
+    assert not difference, f"reports/figures/{fig.name}.png is stale ({difference}): run 'betaverify report'"
 
 
 def _curve_figure(shift: float = 0.0, title: str = "a curve"):
@@ -63,20 +86,14 @@ def test_size_and_unreadable_files_are_differences():
     assert rendering_difference(b"not a png", _curve_png()).startswith("the old file is not a readable PNG")
 
 
-def test_render_reports_keeps_the_previous_png_only_when_it_shows_the_same_figure():
-    from betaverify.claims import Context
-    from betaverify.report import render_reports
-    from betaverify.report.figures import Figure
-
-    from .conftest import ROOT
-
+def test_render_figures_keeps_the_previous_png_only_when_it_shows_the_same_figure():
     def figures(shift):
         return [Figure("tiny", "BB83", "4", "", "Paper: none. Here: a curve.", lambda: _curve_figure(shift))]
 
-    context = Context(ROOT / "papers")
-    first = render_reports([], context, figures(0.0))["figures/tiny.png"]
+    first = render_figures(figures(0.0))["figures/tiny.png"]
     # Rendering noise keeps the previous bytes (and so index.html, which embeds them); a change replaces them.
-    kept = render_reports([], context, figures(1e-6), {"figures/tiny.png": first})
-    assert kept["figures/tiny.png"] is first and first != _curve_png(shift=1e-6)
-    moved = render_reports([], context, figures(0.01), {"figures/tiny.png": first})["figures/tiny.png"]
+    assert render_figures(figures(1e-6), {"figures/tiny.png": first})["figures/tiny.png"] is first
+    assert first != _curve_png(shift=1e-6)
+    moved = render_figures(figures(0.01), {"figures/tiny.png": first})["figures/tiny.png"]
     assert moved != first and rendering_difference(first, moved)
+    assert render_figures(figures(0.0), {"figures/other.png": first})["figures/tiny.png"] == first

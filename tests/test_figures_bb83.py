@@ -1,16 +1,16 @@
-"""The BB83 figures (experiments/figures_bb83.py): each draws, renders deterministically,
-belongs to a section of the paper and names a registered claim; a few captions are
-checked against what the engine computes for the figure's own data."""
+"""The BB83 figures (experiments/figures_bb83.py): each belongs to a section of the
+paper and names a registered claim; a few captions are checked against what the
+engine computes for the figure's own data. (That each draws what is committed:
+tests/test_figure_comparison.py.)"""
 
 import re
 import sys
 
-import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
 from betaverify.claims import Context, collect
-from betaverify.report.figures import Figure, collect_figures, render_png
+from betaverify.report.figures import Figure, collect_figures
 
 from .conftest import ROOT
 
@@ -42,19 +42,6 @@ def test_figure_metadata_names_the_paper_a_section_and_a_registered_claim(fig: F
     assert fig.claim == "" or fig.claim in CLAIM_IDS, f"{fig.claim!r} is not a registered claim"
     # A caption says what the paper showed and what this figure shows.
     assert fig.caption.startswith(("Paper", "Beyond the paper")) and "Here" in fig.caption
-
-
-@pytest.mark.parametrize("fig", FIGURES, ids=[f.name for f in FIGURES])
-def test_figure_draws_and_renders_identically_twice(fig: Figure):
-    drawn = fig.draw()
-    assert isinstance(drawn, plt.Figure)
-    axes = drawn.get_axes()
-    assert axes and all(ax.lines or ax.collections or ax.patches for ax in axes), "an empty panel"
-    first = render_png(drawn)
-    second = render_png(fig.draw())
-    assert first[:8] == b"\x89PNG\r\n\x1a\n"
-    assert first == second, "rendering is not deterministic"
-    assert b"tIME" not in first and b"Software" not in first
 
 
 # ----------------------------------------------------------------------------- captions vs engine

@@ -1,7 +1,7 @@
 """Tests of the BD85 figures (experiments/figures_bd85.py).
 
-Each figure must draw, render to identical PNG bytes twice, belong to a BD85
-section and name an existing claim (in that section) or none. The ``*_data``
+Each figure must belong to a BD85 section and name an existing claim (in that
+section) or none (that it draws what is committed: tests/test_figure_comparison.py). The ``*_data``
 functions behind the figures are checked against what the captions say, using
 routes independent of the drawing (e.g. the spline evaluated at the renderer's
 parameters, the joint formula of E6 at u = 0).
@@ -14,7 +14,7 @@ import pytest
 
 from betaverify.claims import collect, load_paper
 from betaverify.numeric import UniformBetaSpline
-from betaverify.report.figures import collect_figures, render_png
+from betaverify.report.figures import collect_figures
 
 from .conftest import ROOT
 
@@ -52,16 +52,6 @@ def test_every_figure_is_in_a_bd85_section_and_names_an_existing_claim_or_none()
         if f.claim:
             assert f.claim in claims, f"{f.name}: claim {f.claim!r} is not registered"
             assert claims[f.claim].section == f.section, f"{f.name}: claim {f.claim} is in another section"
-
-
-@pytest.mark.parametrize("name", sorted(EXPECTED))
-def test_figure_draws_and_renders_deterministically(name):
-    fig = BY_NAME[name].draw()
-    assert fig.axes, f"{name} drew no axes"
-    first = render_png(fig)
-    second = render_png(BY_NAME[name].draw())
-    assert first[:8] == b"\x89PNG\r\n\x1a\n"
-    assert first == second, f"{name}: two renderings differ"
 
 
 def test_fig4_tension_pulls_the_curve_to_the_polygon(fb):

@@ -15,23 +15,46 @@ from .figures import Figure, collect_figures, render_png, rendering_difference
 from .html import render_html
 from .markdown import PAPER_REPORTS, render_index, render_paper
 
-__all__ = ["collect_figures", "previous_figures", "render_reports", "write_reports"]
+__all__ = ["collect_figures", "previous_figures", "render_figures", "render_reports", "write_reports"]
 
 BEYOND_TITLE = "Beyond the papers: new results proved with the same exact machinery"
 
 
+def render_figures(figures: Sequence[Figure], previous: Mapping[str, bytes] | None = None) -> dict[str, bytes]:
+    """The PNG of each figure, by name relative to the reports folder
+    (``figures/<name>.png``).
+
+    ``previous`` holds PNGs written before (as :func:`previous_figures` reads them);
+    a figure whose fresh rendering shows no
+    :func:`~betaverify.report.figures.rendering_difference` from its previous PNG
+    keeps those bytes, so regenerating on another machine changes nothing.
+    """
+    previous = previous or {}
+    images = {}
+    for fig in figures:
+        name = f"figures/{fig.name}.png"
+        fresh = render_png(fig.draw())
+        before = previous.get(name)
+        images[name] = before if before is not None and not rendering_difference(before, fresh) else fresh
+    return images
+
+
+def previous_figures(out_dir: Path) -> dict[str, bytes]:
+    """The PNGs in ``out_dir/figures``, by name relative to ``out_dir`` (none if
+    the folder does not exist)."""
+    folder = Path(out_dir) / "figures"
+    return {f"figures/{p.name}": p.read_bytes() for p in sorted(folder.glob("*.png"))} if folder.is_dir() else {}
+
+
 def render_reports(
     results: Sequence[Result], context: Context, figures: Sequence[Figure] = (),
-    previous: Mapping[str, bytes] | None = None,
+    images: Mapping[str, bytes] | None = None,
 ) -> dict[str, str | bytes]:
     """Every report file's content, by name relative to the reports folder.
 
-    ``previous`` holds PNGs written before (by name, as :func:`previous_figures`
-    reads them); a figure whose fresh rendering shows no
-    :func:`~betaverify.report.figures.rendering_difference` from its previous
-    PNG keeps those bytes, so regenerating on another machine changes nothing.
+    ``images`` are the figures' PNGs as :func:`render_figures` gives them; when
+    not given, they are rendered here.
     """
-    previous = previous or {}
     papers = sorted({r.claim.paper for r in results} | {f.paper for f in figures}, key=list(PAPER_REPORTS).index)
     transcriptions = {p: context.paper(p) for p in papers if p in ("BB83", "BD85")}
     titles = {p: t.title for p, t in transcriptions.items()}
@@ -43,22 +66,14 @@ def render_reports(
             preamble=_summaries(results, paper),
         )
     files["claims.json"] = lock_json(results)
+    images = render_figures(figures) if images is None else images
     for fig in figures:
         name = f"figures/{fig.name}.png"
-        fresh = render_png(fig.draw())
-        before = previous.get(name)
-        files[name] = before if before is not None and not rendering_difference(before, fresh) else fresh
+        files[name] = images[name]
     documents = {name: text for name, text in files.items() if name.endswith(".md")}
-    images = {name: data for name, data in files.items() if name.endswith(".png")}
-    files["index.html"] = render_html(documents, images)
+    pngs = {name: data for name, data in files.items() if name.endswith(".png")}
+    files["index.html"] = render_html(documents, pngs)
     return files
-
-
-def previous_figures(out_dir: Path) -> dict[str, bytes]:
-    """The PNGs in ``out_dir/figures``, by name relative to ``out_dir`` (none if
-    the folder does not exist)."""
-    folder = Path(out_dir) / "figures"
-    return {f"figures/{p.name}": p.read_bytes() for p in sorted(folder.glob("*.png"))} if folder.is_dir() else {}
 
 
 def _summaries(results: Sequence[Result], paper: str) -> str:
