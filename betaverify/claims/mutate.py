@@ -47,7 +47,7 @@ from pathlib import Path
 
 import sympy
 
-from .engine import Context, run_one
+from .engine import Context, Result, run_one
 from .model import Claim
 from .transcription import TranscriptionError, load_paper
 
@@ -313,7 +313,12 @@ def run_mutants(
 ) -> list[MutantResult]:
     """Run each mutant against the claims that use its entry; classify it."""
     baseline_context = Context(papers_dir)
-    baseline = {c.id: run_one(c, baseline_context) for c in claims}
+    baseline: dict[str, Result] = {}  # a claim's unmutated result, computed when a mutant first needs it
+
+    def unmutated(c: Claim) -> Result:
+        if c.id not in baseline:
+            baseline[c.id] = run_one(c, baseline_context)
+        return baseline[c.id]
     results = []
     with tempfile.TemporaryDirectory(prefix="betaverify-mutant-") as tmp:
         work = Path(tmp) / "papers"
@@ -339,11 +344,11 @@ def run_mutants(
                 changed, still_wrong = [], []
                 for c in users:
                     r = run_one(c, context)
-                    before = baseline[c.id].outcome
+                    before = unmutated(c).outcome
                     if r.outcome is None:
                         changed.append(f"{c.id}: check failed ({r.error})")
-                    elif before is None or r.verdict != baseline[c.id].verdict:
-                        changed.append(f"{c.id}: {baseline[c.id].verdict} -> {r.verdict}")
+                    elif before is None or r.verdict != unmutated(c).verdict:
+                        changed.append(f"{c.id}: {unmutated(c).verdict} -> {r.verdict}")
                     elif _wrong_parts(r.outcome) != _wrong_parts(before):
                         changed.append(
                             f"{c.id}: {r.verdict}, wrong parts {sorted(_wrong_parts(before))} -> {sorted(_wrong_parts(r.outcome))}"
