@@ -3,13 +3,40 @@
 benchmark's script as a module."""
 
 import importlib.util
+import os
 import shutil
 import sys
+import tempfile
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
+
+_JAX_CACHE = {}
+
+
+def pytest_configure(config):
+    """One JAX compilation cache for the run (unless the caller set one), made before
+    the xdist workers start, so they and the tests' subprocesses inherit it: most of
+    the suite's time is XLA compiling, and the workers compile many of the same
+    programs (a file's tests are spread over both). It starts empty, so a run still
+    compiles everything once; every entry is kept (thresholds 0)."""
+    if os.environ.get("PYTEST_XDIST_WORKER") or "JAX_COMPILATION_CACHE_DIR" in os.environ:
+        return
+    folder = tempfile.mkdtemp(prefix="betaverify-tests-jax-cache-")
+    _JAX_CACHE["folder"] = folder
+    os.environ.update({
+        "JAX_COMPILATION_CACHE_DIR": folder,
+        "JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS": "0",
+        "JAX_PERSISTENT_CACHE_MIN_ENTRY_SIZE_BYTES": "0",
+        "BETAVERIFY_JAX_CACHE": folder,  # what `betaverify fit` would otherwise put in ~/.cache
+    })
+
+
+def pytest_unconfigure(config):
+    if "folder" in _JAX_CACHE:
+        shutil.rmtree(_JAX_CACHE.pop("folder"), ignore_errors=True)
 
 
 @pytest.fixture(scope="module")
