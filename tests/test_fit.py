@@ -113,13 +113,14 @@ def test_sparse_jacobian_matches_autodiff_through_the_numeric_curve():
             seg, u = fit_core._locate(t, n - 3)
             args = (jnp.asarray(v), jnp.zeros((count, 2)), jnp.asarray(seg), jnp.asarray(u), jnp.ones(count),
                     jnp.asarray(0.0), jnp.asarray(1.0), jnp.asarray(t))
-            ours = jax.jacfwd(lambda z: problem.residuals(z, args)[: 2 * count])(y)
+            # Jitted: op by op, each of the many small primitives would be compiled on its own.
+            ours = jax.jit(jax.jacfwd(lambda z: problem.residuals(z, args)[: 2 * count]))(y)
 
             def reference(z):
                 curve = problem.curve(z, jnp.asarray(v))
                 return curve(z[problem.num_shape :] if num_t else jnp.asarray(t), check=False).reshape(-1)
 
-            np.testing.assert_allclose(np.asarray(ours), np.asarray(jax.jacfwd(reference)(y)), atol=1e-12)
+            np.testing.assert_allclose(np.asarray(ours), np.asarray(jax.jit(jax.jacfwd(reference))(y)), atol=1e-12)
             np.testing.assert_allclose(np.asarray(problem.residuals(y, args)[: 2 * count]), np.asarray(reference(y)), atol=1e-13)
 
 

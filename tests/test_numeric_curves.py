@@ -538,6 +538,7 @@ def test_reverse_and_forward_mode_through_derivatives_agree_with_finite_differen
     a2 = np.linspace(0.0, 2.0, N_VERT - 2)
     t = np.sort(np.random.default_rng(6).uniform(0, N_VERT - 3, 40))
 
+    @jax.jit  # one compilation for the 2 (N_VERT - 2) differences, not a dispatch of every step
     def energy(alpha1):
         return jax.numpy.sum(bn.ContinuousBetaSpline(v, alpha1, a2).derivatives(t, order)[order] ** 2)
 
