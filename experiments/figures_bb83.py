@@ -79,8 +79,8 @@ def _t(curve, k: int = K) -> np.ndarray:
 
 
 def _at_least_rounding(x: float, floor: float = ROUNDING) -> str:
-    """``x`` to two digits, or ``"< floor"`` if it is below it (rounding noise)."""
-    return f"{x:.1e}" if x >= floor else f"< {floor:.0e}"
+    """``x`` to two digits, or ``"< floor"`` if it is below it (rounding noise); NaN stays NaN."""
+    return f"< {floor:.0e}" if x < floor else f"{x:.1e}"
 
 
 def _rounding_floor(ax) -> None:

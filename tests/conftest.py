@@ -13,7 +13,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 
-_JAX_CACHE = {}
+_JAX_CACHE = pytest.StashKey[str]()
 
 
 def pytest_configure(config):
@@ -24,8 +24,7 @@ def pytest_configure(config):
     compiles everything once; every entry is kept (thresholds 0)."""
     if os.environ.get("PYTEST_XDIST_WORKER") or "JAX_COMPILATION_CACHE_DIR" in os.environ:
         return
-    folder = tempfile.mkdtemp(prefix="betaverify-tests-jax-cache-")
-    _JAX_CACHE["folder"] = folder
+    folder = config.stash[_JAX_CACHE] = tempfile.mkdtemp(prefix="betaverify-tests-jax-cache-")
     os.environ.update({
         "JAX_COMPILATION_CACHE_DIR": folder,
         "JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS": "0",
@@ -35,8 +34,8 @@ def pytest_configure(config):
 
 
 def pytest_unconfigure(config):
-    if "folder" in _JAX_CACHE:
-        shutil.rmtree(_JAX_CACHE.pop("folder"), ignore_errors=True)
+    if _JAX_CACHE in config.stash:
+        shutil.rmtree(config.stash[_JAX_CACHE], ignore_errors=True)
 
 
 @pytest.fixture(scope="module")

@@ -24,9 +24,9 @@ def test_check_passes_on_main(capsys):
 
 
 def test_changing_one_coefficient_of_e17_makes_check_fail_naming_it(capsys, papers_copy):
-    """Over the claims of BB83's equations and of BD85 (68 of them), not all: that a change
-    reaches no claim that does not list the entry is the engine's gate (a check sees only
-    its declared entries; test_engine), which the full run only repeated at 100 s of CPU."""
+    """Over the claims of BB83's equations and of BD85, not all: that a change reaches no
+    claim that does not list the entry is the engine's gate (a check sees only its
+    declared entries; test_engine), which a full run only repeated at far more CPU."""
     replace_once(papers_copy / "bb83.toml", "(6*beta1)*u", "(7*beta1)*u")
     code, out, err = run(capsys, "--root", str(ROOT), "--papers", str(papers_copy), "check", "--only", "BB83:E*,BD85:*")
     assert code == 1
@@ -98,7 +98,7 @@ def test_committed_reports_are_what_the_code_generates(all_results):
 
     figures = collect_figures(ROOT)
     committed_figures = previous_figures(ROOT / "reports")
-    drawn = {f"figures/{f.name}.png" for f in figures}
+    drawn = {f.file for f in figures}
     assert not drawn - set(committed_figures), f"figures not committed: {sorted(drawn - set(committed_figures))}"
     assert not set(committed_figures) - drawn, f"figures no longer generated: {sorted(set(committed_figures) - drawn)}"
     files = render_reports(list(all_results.values()), Context(ROOT / "papers"), figures, committed_figures)

@@ -26,10 +26,10 @@ def test_committed_figure_is_what_its_code_draws(fig: Figure):
     assert axes and all(ax.lines or ax.collections or ax.patches or ax.images for ax in axes), "an empty panel"
     fresh = render_png(drawn)
     assert fresh[:8] == b"\x89PNG\r\n\x1a\n" and b"tIME" not in fresh and b"Software" not in fresh
-    committed = ROOT / "reports" / "figures" / f"{fig.name}.png"
-    assert committed.exists(), f"{committed.name} is not committed: run 'betaverify report'"
+    committed = ROOT / "reports" / fig.file
+    assert committed.exists(), f"reports/{fig.file} is not committed: run 'betaverify report'"
     difference = rendering_difference(committed.read_bytes(), fresh)
-    assert not difference, f"reports/figures/{fig.name}.png is stale ({difference}): run 'betaverify report'"
+    assert not difference, f"reports/{fig.file} is stale ({difference}): run 'betaverify report'"
 
 
 def _curve_figure(shift: float = 0.0, title: str = "a curve"):

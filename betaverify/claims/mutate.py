@@ -343,12 +343,12 @@ def run_mutants(
                     continue
                 changed, still_wrong = [], []
                 for c in users:
-                    r = run_one(c, context)
-                    before = unmutated(c).outcome
+                    r, base = run_one(c, context), unmutated(c)
+                    before = base.outcome
                     if r.outcome is None:
                         changed.append(f"{c.id}: check failed ({r.error})")
-                    elif before is None or r.verdict != unmutated(c).verdict:
-                        changed.append(f"{c.id}: {unmutated(c).verdict} -> {r.verdict}")
+                    elif before is None or r.verdict != base.verdict:
+                        changed.append(f"{c.id}: {base.verdict} -> {r.verdict}")
                     elif _wrong_parts(r.outcome) != _wrong_parts(before):
                         changed.append(
                             f"{c.id}: {r.verdict}, wrong parts {sorted(_wrong_parts(before))} -> {sorted(_wrong_parts(r.outcome))}"

@@ -32,10 +32,9 @@ def render_figures(figures: Sequence[Figure], previous: Mapping[str, bytes] | No
     previous = previous or {}
     images = {}
     for fig in figures:
-        name = f"figures/{fig.name}.png"
         fresh = render_png(fig.draw())
-        before = previous.get(name)
-        images[name] = before if before is not None and not rendering_difference(before, fresh) else fresh
+        before = previous.get(fig.file)
+        images[fig.file] = before if before is not None and not rendering_difference(before, fresh) else fresh
     return images
 
 
@@ -67,11 +66,9 @@ def render_reports(
         )
     files["claims.json"] = lock_json(results)
     images = render_figures(figures) if images is None else images
-    for fig in figures:
-        name = f"figures/{fig.name}.png"
-        files[name] = images[name]
+    pngs = {fig.file: images[fig.file] for fig in figures}
+    files.update(pngs)
     documents = {name: text for name, text in files.items() if name.endswith(".md")}
-    pngs = {name: data for name, data in files.items() if name.endswith(".png")}
     files["index.html"] = render_html(documents, pngs)
     return files
 

@@ -73,6 +73,11 @@ class Figure:
     draw: Callable[[], "plt.Figure"] = field(repr=False, compare=False)
     module: str = ""
 
+    @property
+    def file(self) -> str:
+        """Its PNG's path relative to the reports folder: ``figures/<name>.png``."""
+        return f"figures/{self.name}.png"
+
 
 def figure(name: str, *, paper: str, section: str, caption: str, claim: str = "") -> Callable:
     """Register a drawing function as a report figure::

@@ -117,7 +117,7 @@ def _claim_block(result: Result, transcription: Transcription | None) -> list[st
 
 
 def _figure_block(fig: Figure) -> list[str]:
-    return [f'<a id="fig-{anchor(fig.name)}"></a>', "", f"![{fig.name}](figures/{fig.name}.png)", "",
+    return [f'<a id="fig-{anchor(fig.name)}"></a>', "", f"![{fig.name}]({fig.file})", "",
             f"*Figure {fig.name}.* {fig.caption}", ""]
 
 
@@ -228,7 +228,7 @@ def render_index(results: Sequence[Result], titles: Mapping[str, str], figures: 
         lines += ["## Figures", ""]
         for fig in figures:
             target = f"{PAPER_REPORTS[fig.paper]}#fig-{anchor(fig.name)}"
-            lines.append(f'<a href="{target}"><img src="figures/{fig.name}.png" alt="{fig.name}" width="260"></a>')
+            lines.append(f'<a href="{target}"><img src="{fig.file}" alt="{fig.name}" width="260"></a>')
         lines.append("")
     lines += ["## All claims", "", "| id | source | verdict | evidence |", "|---|---|---|---|"]
     for r in sorted(results, key=lambda r: natural_key(r.claim.id)):
