@@ -243,15 +243,22 @@ def pointwise_uniform(ctx):
     r_curve = sum(V(r + shift) * uniform[r] for r in SEGMENTS)
     method = ("continuously-shaped segment (E17 with derived quintic Hermite betas, symbolic alphas and vertices) minus "
               "the uniformly-shaped segment with the printed vertices and constant betas evaluated at the same u; exact")
+    printed = {"beta1": entry.latex("beta1"), "beta2": entry.latex("beta2"), "shift": shift}
+    # Q - R is linear in the vertices: it vanishes identically iff each V_k's coefficient does.
+    # A coefficient that is nonzero at one exact point needs no cancelling of the whole
+    # rational function, which takes far longer when it does not vanish.
+    # generic: at u = 1/2 with alphas 1 -> 2 and 0 -> 3, beta1 = beta2 = 3/2 would hide a swap of the two
+    parameters = {a1s: sympy.Integer(1), a1e: sympy.Integer(2), a2s: sympy.Integer(0), a2e: sympy.Integer(5), u: sympy.Rational(1, 3)}
+    for k in range(-2, 3):
+        point = {**parameters, **{V(j): sympy.Integer(int(j == k)) for j in range(-2, 3)}}
+        q_at, r_at = sympy.cancel(q.subs(point)), sympy.cancel(r_curve.subs(point))
+        if q_at != r_at:
+            return refuted(method, "the continuously-shaped point is not on the uniformly-shaped curve as printed",
+                           printed=printed, witness={"point": format_point(point), "Q": sympy.latex(q_at), "R": sympy.latex(r_at)})
     diff = [sympy.cancel(sympy.together(sympy.diff(q - r_curve, V(k)))) for k in range(-2, 3)]
     if all(d == 0 for d in diff):
         return holds(method, "Q_i(u) = R(u; beta1 = beta1(u), beta2 = beta2(u)) identically in u, the alphas and the vertices",
-                     printed={"beta1": entry.latex("beta1"), "beta2": entry.latex("beta2"), "shift": shift},
-                     evidence={"d(Q - R)/dV_k, k = -2..2": "each cancels to 0 exactly"})
-    point = {a1s: sympy.Integer(1), a1e: sympy.Integer(2), a2s: sympy.Integer(0), a2e: sympy.Integer(3), u: sympy.Rational(1, 2),
-             V(-2): 0, V(-1): 0, V(0): 1, V(1): 0, V(2): 0}
-    point = {k: sympy.Integer(v) if isinstance(v, int) else v for k, v in point.items()}
+                     printed=printed, evidence={"d(Q - R)/dV_k, k = -2..2": "each cancels to 0 exactly"})
+    k, d = next((k, d) for k, d in zip(range(-2, 3), diff) if d != 0)
     return refuted(method, "the continuously-shaped point is not on the uniformly-shaped curve as printed",
-                   printed={"beta1": entry.latex("beta1"), "beta2": entry.latex("beta2"), "shift": shift},
-                   witness={"point": format_point(point), "Q": sympy.latex(sympy.cancel(q.subs(point))),
-                            "R": sympy.latex(sympy.cancel(r_curve.subs(point)))})
+                   printed=printed, witness={f"d(Q - R)/dV_{k}, cancelled": sympy.latex(d)})

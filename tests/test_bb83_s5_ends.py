@@ -112,6 +112,14 @@ def test_one_change_in_the_transcription_changes_the_verdict(papers_copy, part, 
     assert run(claim_id, papers_copy).verdict.value == expected
 
 
+@pytest.mark.parametrize("old,new", [('exprs.beta1 = "b1u"', 'exprs.beta1 = "b2u"'), ('given.shift = "0"', 'given.shift = "1"')])
+def test_pointwise_refutation_shows_a_point_where_the_curves_differ(papers_copy, old, new):
+    """Swapping the betas is invisible where beta1(u) = beta2(u): the witness must not be such a point."""
+    replace_once(papers_copy / S53, old, new)
+    witness = dict(run("BB83:5.3-pointwise-uniform", papers_copy).witness)
+    assert witness["Q"] != witness["R"]
+
+
 def test_offset_erratum_names_the_joint_and_vertex_of_e10():
     outcome = run("BB83:5.3-joint-offset", ROOT / "papers")
     correction = dict(outcome.correction)
