@@ -103,8 +103,9 @@ def outcome_of(claim, papers: Path = ROOT / "papers"):
 
 
 def pytest_collection_modifyitems(items):
-    """Tests that use :func:`all_results` form one xdist group (``--dist loadgroup`` in
-    pyproject.toml), so one worker checks every claim, not each worker that gets one."""
+    """Tests that use :func:`all_results`, directly or through :func:`checked`, form one
+    xdist group (``--dist loadgroup`` in pyproject.toml), so one worker checks every claim,
+    not each worker that gets one."""
     for item in items:
         if "all_results" in getattr(item, "fixturenames", ()):
             item.add_marker(pytest.mark.xdist_group("all_results"))
@@ -118,3 +119,18 @@ def all_results():
 
     results = run_claims(collect(ROOT), Context(ROOT / "papers"))
     return {r.claim.id: r for r in results}
+
+
+@pytest.fixture(scope="session")
+def checked(all_results):
+    """``checked(claim_id)``: the outcome of a claim on the repository's papers, taken from
+    :func:`all_results`, so a test of what an unchanged transcription decides does not check
+    the claim again (a check that failed fails the test). Tests that change the papers or
+    the checking side run the claim themselves (:func:`outcome_of`)."""
+
+    def outcome(claim_id: str):
+        result = all_results[claim_id]
+        assert result.outcome is not None, result.error
+        return result.outcome
+
+    return outcome

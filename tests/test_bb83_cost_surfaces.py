@@ -16,17 +16,21 @@ from .conftest import ROOT
 CLAIMS = {c.id: c for c in collect(ROOT) if c.module.endswith(("bb83_evaluation_cost.py", "bb83_surfaces_continuous.py", "bb83_degrees.py"))}
 
 
-def verdict(claim_id: str, papers: Path = ROOT / "papers") -> str:
+def verdict(claim_id: str, papers: Path) -> str:
     result = run_one(CLAIMS[claim_id], Context(papers))
     assert result.outcome is not None, result.error
     return result.outcome.verdict.value
 
 
-def fine_verdict(claim_id: str, papers: Path = ROOT / "papers") -> tuple[str, frozenset[str]]:
+def fine(outcome) -> tuple[str, frozenset[str]]:
     """The verdict and the parts it names wrong or unresolved, as mutation testing compares them."""
+    return outcome.verdict.value, _wrong_parts(outcome)
+
+
+def fine_verdict(claim_id: str, papers: Path) -> tuple[str, frozenset[str]]:
     result = run_one(CLAIMS[claim_id], Context(papers))
     assert result.outcome is not None, result.error
-    return result.outcome.verdict.value, _wrong_parts(result.outcome)
+    return fine(result.outcome)
 
 
 def edit_entry(papers: Path, file: str, entry: str, old: str, new: str) -> None:
@@ -85,8 +89,8 @@ def test_every_claim_of_these_modules_has_an_expected_verdict():
 
 
 @pytest.mark.parametrize("claim_id", sorted(EXPECTED))
-def test_verdict_on_the_transcription(claim_id):
-    assert verdict(claim_id) == EXPECTED[claim_id]
+def test_verdict_on_the_transcription(claim_id, checked):
+    assert checked(claim_id).verdict.value == EXPECTED[claim_id]
 
 
 # -- §5.7 mutations ---------------------------------------------------------------
@@ -187,8 +191,8 @@ def test_a_wrong_degree_is_an_erratum(papers_copy, key, old, new, claim_id):
     ('"5.6-horner-uniform"', '"49 + 6*r"', '"49 + 5*r"', "BB83:5.6-horner-uniform", "open"),
     ('"5.6-forward-differencing"', 'factor = "17"', 'factor = "12"', "BB83:5.6-forward-differencing", "erratum"),
 ])
-def test_a_changed_count_changes_the_verdict(papers_copy, key, old, new, claim_id, expected):
-    assert verdict(claim_id) != expected
+def test_a_changed_count_changes_the_verdict(papers_copy, key, old, new, claim_id, expected, checked):
+    assert checked(claim_id).verdict.value != expected
     edit_entry(papers_copy, S56, key, old, new)
     assert verdict(claim_id, papers_copy) == expected
 
@@ -196,10 +200,10 @@ def test_a_changed_count_changes_the_verdict(papers_copy, key, old, new, claim_i
 MULT_STEP = "mult_div 3D - 2D per point"  # violated by the printed continuous counts (41 - 36, 75 - 55)
 
 
-def test_printed_continuous_counts_violate_only_the_mult_div_dimension_step():
+def test_printed_continuous_counts_violate_only_the_mult_div_dimension_step(checked):
     # one more coordinate costs 4 mult (an E9 row) and 16 + 3 = 19 (E10 sum and Horner); printed 5 and 20
-    assert fine_verdict("BB83:5.6-continuous-r") == ("open", {MULT_STEP})
-    assert fine_verdict("BB83:5.6-horner-continuous") == ("open", {MULT_STEP})
+    assert fine(checked("BB83:5.6-continuous-r")) == ("open", {MULT_STEP})
+    assert fine(checked("BB83:5.6-horner-continuous")) == ("open", {MULT_STEP})
 
 
 @pytest.mark.parametrize("key, old, new, claim_id, expected", [
@@ -229,8 +233,8 @@ def test_printed_continuous_counts_violate_only_the_mult_div_dimension_step():
     ('"5.6-horner-uniform"', '"49 + 6*r"', '"49 + 5*r"', "BB83:5.6-horner-uniform",
      ("open", {"mult_div_2d per point", "mult_div_2d not reached"})),
 ])
-def test_a_larger_or_smaller_count_changes_the_fine_verdict(papers_copy, key, old, new, claim_id, expected):
-    assert fine_verdict(claim_id) != expected
+def test_a_larger_or_smaller_count_changes_the_fine_verdict(papers_copy, key, old, new, claim_id, expected, checked):
+    assert fine(checked(claim_id)) != expected
     edit_entry(papers_copy, S56, key, old, new)
     assert fine_verdict(claim_id, papers_copy) == (expected[0], frozenset(expected[1]))
 
@@ -303,14 +307,14 @@ def test_split_by_parameter_hoists_exactly_the_u_independent_operations():
     assert (segment.mult_div, segment.adds) == (1, 2) and (point.mult_div, point.adds) == (2, 0)
 
 
-def test_an_open_outcome_carries_its_unresolved_parts_into_the_lock_and_report():
+def test_an_open_outcome_carries_its_unresolved_parts_into_the_lock_and_report(all_results):
     import json
 
     from betaverify.claims import holds, undecided
     from betaverify.claims.lock import compare, lock_json
     from betaverify.report.markdown import _claim_block
 
-    result = run_one(CLAIMS["BB83:5.6-continuous-r"], Context(ROOT / "papers"))
+    result = all_results["BB83:5.6-continuous-r"]
     assert json.loads(lock_json([result]))["claims"]["BB83:5.6-continuous-r"]["unresolved"] == [MULT_STEP]
     assert f"- {MULT_STEP}: " in "\n".join(_claim_block(result, None))
     locked = json.loads(lock_json([result]))["claims"]

@@ -39,7 +39,7 @@ def claims():
     return {c.id: c for c in collect(ROOT)}
 
 
-def verdict(claims, claim_id, papers=ROOT / "papers"):
+def verdict(claims, claim_id, papers):
     return outcome_of(claims[claim_id], papers)
 
 
@@ -82,41 +82,41 @@ EXPECTED = {
 
 
 @pytest.mark.parametrize("claim_id", sorted(EXPECTED), ids=lambda c: f"{c} has its expected verdict")
-def test_verdict(claims, claim_id):
-    assert verdict(claims, claim_id).verdict.value == EXPECTED[claim_id]
+def test_verdict(checked, claim_id):
+    assert checked(claim_id).verdict.value == EXPECTED[claim_id]
 
 
-def test_midpoint_erratum_names_the_corrected_index(claims):
-    outcome = verdict(claims, "BB83:5.4-hermite-midpoint")
+def test_midpoint_erratum_names_the_corrected_index(checked):
+    outcome = checked("BB83:5.4-hermite-midpoint")
     correction = dict(outcome.correction)["midpoint"]
     assert "alpha_{im1}" in correction and "ip1" not in correction
     assert "printed} = \\frac{1}{2}" in dict(outcome.witness)["midpoint"]
 
 
-def test_range_certificate_lists_bernstein_coefficients(claims):
-    evidence = dict(verdict(claims, "BB83:E26-range").evidence)
+def test_range_certificate_lists_bernstein_coefficients(checked):
+    evidence = dict(checked("BB83:E26-range").evidence)
     assert evidence["Bernstein coefficients of s on [0,1]"].startswith("0, 0, 0, 1, 1, 1")
 
 
-def test_p5_far_data_do_not_matter(claims):
-    evidence = dict(verdict(claims, "BB83:P5-d1lft").evidence)
+def test_p5_far_data_do_not_matter(checked):
+    evidence = dict(checked("BB83:P5-d1lft").evidence)
     assert evidence["symbols left in d1lft (v0, v4, far alphas, d2u absent)"] == "v1, v2, v3"
 
 
-def test_p5_tangents_differ_exactly(claims):
-    evidence = dict(verdict(claims, "BB83:P5-tangents").evidence)
+def test_p5_tangents_differ_exactly(checked):
+    evidence = dict(checked("BB83:P5-tangents").evidence)
     assert evidence["cross product z (exact)"] == r"\frac{324000}{6539203}"
 
 
-def test_cubic_hermite_fails_first_at_g2(claims):
-    evidence = dict(verdict(claims, "BB83:5-cubic-hermite-fails").evidence)
+def test_cubic_hermite_fails_first_at_g2(checked):
+    evidence = dict(checked("BB83:5-cubic-hermite-fails").evidence)
     assert evidence["first failing order"] == "G2"
     assert evidence["cross product z of the tangents"] == "0"
 
 
 @pytest.mark.parametrize("claim_id", ["BB83:5-linear-fails", "BB83:5-quintic-constant-derivative-fails"])
-def test_other_schemes_fail_already_at_g1(claims, claim_id):
-    assert dict(verdict(claims, claim_id).evidence)["first failing order"] == "G1"
+def test_other_schemes_fail_already_at_g1(checked, claim_id):
+    assert dict(checked(claim_id).evidence)["first failing order"] == "G1"
 
 
 # ----------------------------------------------------------------------------- transcription mutations

@@ -15,7 +15,7 @@ from .conftest import ROOT, mutated_papers, outcome_of
 CLAIMS = {c.id: c for c in collect(ROOT)}
 
 
-def verdict(claim_id, papers=ROOT / "papers"):
+def verdict(claim_id, papers):
     return outcome_of(CLAIMS[claim_id], papers)
 
 
@@ -45,18 +45,18 @@ def test_certificate_rejects_negative_and_tampered():
     "BB83:5.4-partition-of-unity", "BB83:5.4-segments-nonnegative", "BB83:5.4-b-1-terms-nonnegative",
     "BB83:5.4-hermite-nonnegative", "BB83:5.4-hull",
 ])
-def test_hull_pieces_hold(claim_id):
-    assert verdict(claim_id).verdict.value == "holds"
+def test_hull_pieces_hold(claim_id, checked):
+    assert checked(claim_id).verdict.value == "holds"
 
 
-def test_segment_certificate_coefficients_are_printed_in_evidence():
-    evidence = dict(verdict("BB83:5.4-segments-nonnegative").evidence)
+def test_segment_certificate_coefficients_are_printed_in_evidence(checked):
+    evidence = dict(checked("BB83:5.4-segments-nonnegative").evidence)
     assert "Bernstein coefficients of delta*bm1 in u" in evidence
     assert r"2 \beta_{1}^{3}" in evidence["Bernstein coefficients of delta*bm1 in u"]
 
 
-def test_b_minus1_derivative_erratum():
-    out = verdict("BB83:5.4-b-1-derivatives")
+def test_b_minus1_derivative_erratum(checked):
+    out = checked("BB83:5.4-b-1-derivatives")
     assert out.verdict.value == "erratum"
     assert dict(out.correction) == {"d2": r"3 \left(u - 1\right) \left(u + 1\right)"}
     assert "printed} = 3" in dict(out.witness)["d2"] and "derived} = -3" in dict(out.witness)["d2"]
@@ -111,18 +111,18 @@ def test_hull_range_must_be_the_vertices_of_nonzero_weight(tmp_path, old, new, n
     ("BB83:6-dependencies", "holds"), ("BB83:6-sum-not-one", "holds"), ("BB83:6-translation", "holds"),
     ("BB83:6-independent-of-alpha2", "erratum"), ("BB83:6-sum-below-one", "refuted"),
 ])
-def test_naive_verdicts(claim_id, expected):
-    assert verdict(claim_id).verdict.value == expected
+def test_naive_verdicts(claim_id, expected, checked):
+    assert checked(claim_id).verdict.value == expected
 
 
-def test_translation_witness_is_exact():
-    evidence = dict(verdict("BB83:6-translation").evidence)
+def test_translation_witness_is_exact(checked):
+    evidence = dict(checked("BB83:6-translation").evidence)
     assert evidence["Q(V + t)"] != evidence["Q(V) + t"]
     assert evidence["sum of weights"] == r"\frac{1297}{1296}"
 
 
-def test_sum_below_one_witness_exceeds_one():
-    out = verdict("BB83:6-sum-below-one")
+def test_sum_below_one_witness_exceeds_one(checked):
+    out = checked("BB83:6-sum-below-one")
     value = dict(out.witness)["sum at u_i after raising"].split(r" \approx")[0]
     assert value == r"\frac{146900297790}{146807036629}"
 

@@ -48,8 +48,8 @@ def test_every_claim_of_the_modules_is_expected():
 
 
 @pytest.mark.parametrize("claim_id", sorted(EXPECTED))
-def test_verdict_on_the_transcription(claim_id):
-    assert run(claim_id, ROOT / "papers").verdict.value == EXPECTED[claim_id]
+def test_verdict_on_the_transcription(claim_id, checked):
+    assert checked(claim_id).verdict.value == EXPECTED[claim_id]
 
 
 S51, S53, S55 = "bb83.s5_1.toml", "bb83.s5_3.toml", "bb83.s5_5.toml"
@@ -120,23 +120,23 @@ def test_pointwise_refutation_shows_a_point_where_the_curves_differ(papers_copy,
     assert witness["Q"] != witness["R"]
 
 
-def test_offset_erratum_names_the_joint_and_vertex_of_e10():
-    outcome = run("BB83:5.3-joint-offset", ROOT / "papers")
+def test_offset_erratum_names_the_joint_and_vertex_of_e10(checked):
+    outcome = checked("BB83:5.3-joint-offset")
     correction = dict(outcome.correction)
     assert "Q_(i)(0) - V_(i-1)" in correction["statement"]
     assert "Q_(i+1)(0) - V_(i)" in correction["equivalently"]
     assert dict(outcome.witness)["printed"] != dict(outcome.witness)["derived"]
 
 
-def test_triple_vertex_correction_weights_v1(papers_copy):
-    outcome = run("BB83:5.5-triple-vertex", ROOT / "papers")
+def test_triple_vertex_correction_weights_v1(checked):
+    outcome = checked("BB83:5.5-triple-vertex")
     assert "Q0" in dict(outcome.correction) and "Q1" not in dict(outcome.correction)
     assert "Q_1(0)" in dict(outcome.witness)["printed Q_0(1) vs Q_1(0)"]
 
 
-def test_phantom_v0_is_v0_plus_scaled_edge():
+def test_phantom_v0_is_v0_plus_scaled_edge(checked):
     module = _import(ROOT / "proofs/bb83_end_conditions.py", ROOT)
-    outcome = run("BB83:5.5-phantom-V0", ROOT / "papers")
+    outcome = checked("BB83:5.5-phantom-V0")
     text = dict(outcome.derived)["V_(-1)"]
     assert "\\beta_{1}^{3}" in text
     # Independent check of the solved phantom vertex: V_-1 = V_0 + (V_0 - V_1)/beta1^3 interpolates V_0.

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from .conftest import ROOT, claims_of, outcome_of, replace_once
+from .conftest import claims_of, outcome_of, replace_once
 
 MODULES = ["derivations/bb83_systems.py", "proofs/bb83_limits.py", "proofs/bb83_surfaces_uniform.py"]
 
@@ -45,8 +45,8 @@ def verdict(claim_id: str, papers: Path) -> str:
 
 
 @pytest.mark.parametrize("claim_id", sorted(EXPECTED))
-def test_verdict_on_the_transcription(claim_id):
-    assert verdict(claim_id, ROOT / "papers") == EXPECTED[claim_id]
+def test_verdict_on_the_transcription(claim_id, checked):
+    assert checked(claim_id).verdict.value == EXPECTED[claim_id]
 
 
 MUTATIONS = [
@@ -112,13 +112,13 @@ def test_e16_scaled_equation_still_matches(papers_copy):
     assert verdict("BB83:E16", papers_copy) == "holds"
 
 
-def test_tension_joint_erratum_names_the_right_vertex():
-    outcome = outcome_of(CLAIMS["BB83:4-tension-joint"])
+def test_tension_joint_erratum_names_the_right_vertex(checked):
+    outcome = checked("BB83:4-tension-joint")
     assert "V_{i-1}" in dict(outcome.correction)["vertex"]
 
 
-def test_e3_e5_correction_is_the_shared_knot():
-    outcome = outcome_of(CLAIMS["BB83:E3-E5"])
+def test_e3_e5_correction_is_the_shared_knot(checked):
+    outcome = checked("BB83:E3-E5")
     correction = dict(outcome.correction)
     assert correction["knot"] == "u_{i-1}" and correction["check"] == "all differences vanish there"
 

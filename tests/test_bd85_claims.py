@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from .conftest import ROOT, claims_of, mutated_papers, outcome_of
+from .conftest import claims_of, mutated_papers, outcome_of
 
 MODULES = ["derivations/bd85_constraints.py", "derivations/bd85_procedures.py",
            "derivations/bd85_subdivision.py", "proofs/bd85_properties.py"]
@@ -15,13 +15,12 @@ MODULES = ["derivations/bd85_constraints.py", "derivations/bd85_procedures.py",
 CLAIMS = claims_of(*MODULES)
 
 
-def verdict(claim_id: str, papers: Path = ROOT / "papers") -> str:
+def verdict(claim_id: str, papers: Path) -> str:
     return outcome_of(CLAIMS[claim_id], papers).verdict.value
 
 
-def signature(claim_id: str, papers: Path = ROOT / "papers") -> tuple:
+def signature(outcome) -> tuple:
     """The verdict and, for an erratum, which parts are corrected."""
-    outcome = outcome_of(CLAIMS[claim_id], papers)
     return outcome.verdict.value, tuple(sorted(name for name, _ in outcome.correction))
 
 
@@ -46,17 +45,17 @@ def test_every_bd85_helper_claim_has_an_expected_verdict():
 
 
 @pytest.mark.parametrize("claim_id", sorted(EXPECTED))
-def test_verdict_on_the_transcription(claim_id):
-    assert verdict(claim_id) == EXPECTED[claim_id]
+def test_verdict_on_the_transcription(claim_id, checked):
+    assert checked(claim_id).verdict.value == EXPECTED[claim_id]
 
 
-def test_surface_map_errata_are_the_three_entries():
-    outcome = outcome_of(CLAIMS["BD85:Map_Beta2_Surface_To_Bezier"])
+def test_surface_map_errata_are_the_three_entries(checked):
+    outcome = checked("BD85:Map_Beta2_Surface_To_Bezier")
     assert {name for name, _ in outcome.correction} == {"W[0,3]", "W[3,1]", "W[3,2]"}
 
 
-def test_surface_count_errata():
-    corrected = dict(outcome_of(CLAIMS["BD85:surface-total-count"]).correction)
+def test_surface_count_errata(checked):
+    corrected = dict(checked("BD85:surface-total-count").correction)
     assert set(corrected) == {"map_adds", "map_mults", "poly_mults", "adds", "mults"}
     assert corrected["poly_mults"].replace(" ", "") == "dk+d"
 
@@ -97,12 +96,13 @@ MUTATIONS = [
 
 
 @pytest.mark.parametrize("file,old,new,claim_id", MUTATIONS, ids=[f"{m[3]}: {m[2][:40]}" for m in MUTATIONS])
-def test_mutated_transcription_changes_the_verdict(tmp_path, file, old, new, claim_id):
-    assert signature(claim_id, mutated_papers(tmp_path, file, old, new)) != signature(claim_id)
+def test_mutated_transcription_changes_the_verdict(tmp_path, file, old, new, claim_id, checked):
+    mutated = outcome_of(CLAIMS[claim_id], mutated_papers(tmp_path, file, old, new))
+    assert signature(mutated) != signature(checked(claim_id))
 
 
-def test_map_curve_repair_is_reported():
-    assert any(label == "repair check" for label, _ in outcome_of(CLAIMS["BD85:Map_Beta2_Curve_To_Bezier"]).evidence)
+def test_map_curve_repair_is_reported(checked):
+    assert any(label == "repair check" for label, _ in checked("BD85:Map_Beta2_Curve_To_Bezier").evidence)
 
 
 def test_surface_map_fixed_entries_hold(papers_copy):

@@ -43,8 +43,8 @@ def test_all_beyond_claims_are_registered():
 
 
 @pytest.mark.parametrize("claim_id", sorted(EXPECTED), ids=lambda c: c.split(":")[1])
-def test_beyond_claim_verdict(claim_id):
-    outcome = run(claim_id)
+def test_beyond_claim_verdict(claim_id, checked):
+    outcome = checked(claim_id)
     assert outcome.verdict is EXPECTED[claim_id], outcome.summary
     assert outcome.method and (outcome.derived or outcome.evidence)
 

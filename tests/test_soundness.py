@@ -13,9 +13,9 @@ from .conftest import ROOT
 CLAIMS = collect(ROOT)
 
 
-def test_order_and_parallelism_do_not_change_the_lock():
+def test_order_and_parallelism_do_not_change_the_lock(all_results):
     chosen = CLAIMS[:12]
-    sequential = run_claims(chosen, Context(ROOT / "papers"))
+    sequential = [all_results[c.id] for c in chosen]  # checked one after another, in order
     shuffled = list(chosen)
     random.Random(7).shuffle(shuffled)
     parallel = run_claims(shuffled, Context(ROOT / "papers"), jobs=2, root=ROOT)
@@ -23,13 +23,13 @@ def test_order_and_parallelism_do_not_change_the_lock():
     assert lock_json(sequential) == lock_json(parallel)
 
 
-def test_a_fixed_sample_of_mutants_is_killed_or_explained():
+def test_a_fixed_sample_of_mutants_is_killed_or_explained(all_results):
     from betaverify.report.mutation import explanation_for, load_explanations
 
     explanations = load_explanations(ROOT)
     mutants = sample(generate_mutants(ROOT / "papers"), 40)
     assert len(mutants) == 40
-    results = run_mutants(mutants, CLAIMS, ROOT / "papers")
+    results = run_mutants(mutants, CLAIMS, ROOT / "papers", baseline=all_results)
     survivors = [f"{r.mutant.label}: {r.detail}" for r in results
                  if r.status == "survived" and not explanation_for(r, explanations)]
     assert not survivors, "\n".join(survivors)

@@ -309,11 +309,14 @@ def _equivalence(mutant: Mutant, users: Sequence[Claim], original, mutated, cont
 
 
 def run_mutants(
-    mutants: Sequence[Mutant], claims: Sequence[Claim], papers_dir: Path, progress=None
+    mutants: Sequence[Mutant], claims: Sequence[Claim], papers_dir: Path, progress=None,
+    baseline: Mapping[str, Result] | None = None,
 ) -> list[MutantResult]:
-    """Run each mutant against the claims that use its entry; classify it."""
+    """Run each mutant against the claims that use its entry; classify it. ``baseline``:
+    results already checked on ``papers_dir``, by claim id; a claim's unmutated result is
+    otherwise computed when a mutant first needs it."""
     baseline_context = Context(papers_dir)
-    baseline: dict[str, Result] = {}  # a claim's unmutated result, computed when a mutant first needs it
+    baseline = dict(baseline or {})
 
     def unmutated(c: Claim) -> Result:
         if c.id not in baseline:
