@@ -610,6 +610,20 @@ def _outputs(row) -> str:
     return "Q" if row["order"] == 0 else "Q, Q1"
 
 
+def cpu_description(cpuinfo: Path = Path("/proc/cpuinfo")) -> str:
+    """The CPU's model name and the vector extensions that NumPy and XLA choose code by
+    (results move between CPUs of one machine kind), from ``cpuinfo`` where there is one."""
+    try:
+        text = cpuinfo.read_text()
+    except OSError:
+        return f"{platform.processor() or platform.machine()}, {os.cpu_count()} logical cores"
+    fields = dict(line.split(":", 1) for line in text.splitlines() if ":" in line)
+    fields = {k.strip(): v.strip() for k, v in fields.items()}
+    flags = set(fields.get("flags", "").split())
+    simd = [f for f in ("sse4_2", "avx", "avx2", "fma", "avx512f") if f in flags]
+    return f"{fields.get('model name', platform.machine())}, {os.cpu_count()} logical cores, {' '.join(simd) or 'no listed SIMD flags'}"
+
+
 def write_report(path: Path, rows, bw, err_np, err_bs, quick, load, reruns=(), loops=()):
     lines = [
         "# Evaluation benchmark",
@@ -622,6 +636,7 @@ def write_report(path: Path, rows, bw, err_np, err_bs, quick, load, reruns=(), l
         "",
         f"- Load average (1 min) before / after the run: {load[0]:.2f} / {load[1]:.2f}.",
         f"- Platform: {platform.platform()}, Python {platform.python_version()}, JAX {jax.__version__}, NumPy {np.__version__}.",
+        f"- CPU: {cpu_description()}.",
         f"- Memory bandwidth (numpy `copyto` of 80 MB, read + write): {bw / 1e9:.2f} GB/s. The bound is",
         "  bandwidth / (8 bytes of `t` read + 16 bytes per output array written).",
         f"- Agreement: NumPy twin vs JAX max difference {err_np:.1e}; JAX continuous curve with alphas (1, 0)",

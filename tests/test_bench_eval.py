@@ -150,3 +150,13 @@ def test_bad_loop_arguments_are_refused(bench, argv, capsys):
         bench.main(argv)
     assert exit_info.value.code == 2
     assert "--loop" in capsys.readouterr().err
+
+
+def test_cpu_description_names_the_model_and_its_vector_extensions(bench, tmp_path):
+    cpuinfo = tmp_path / "cpuinfo"
+    cpuinfo.write_text("processor\t: 0\nmodel name\t: Example CPU 9000\nflags\t\t: fpu sse4_2 avx avx2 fma\n\n"
+                       "processor\t: 1\nmodel name\t: Example CPU 9000\nflags\t\t: fpu sse4_2 avx avx2 fma\n")
+    text = bench.cpu_description(cpuinfo)
+    assert text.startswith("Example CPU 9000, ") and text.endswith(", sse4_2 avx avx2 fma")
+    assert "avx512f" not in text
+    assert "logical cores" in bench.cpu_description(tmp_path / "missing")
