@@ -36,6 +36,7 @@ error catches them.
 
 from __future__ import annotations
 
+import contextlib
 import random
 import re
 import shutil
@@ -308,6 +309,24 @@ def _equivalence(mutant: Mutant, users: Sequence[Claim], original, mutated, cont
                           others, read)
 
 
+def claims_using(mutant: Mutant, claims: Sequence[Claim]) -> list[Claim]:
+    """The claims that read the mutated entry (a BEYOND claim may list it without its paper)."""
+    return [c for c in claims if f"{mutant.entry}" in c.uses and c.paper in (mutant.paper, "BEYOND")
+            or f"{mutant.paper}:{mutant.entry}" in c.uses]
+
+
+@contextlib.contextmanager
+def mutant_applied(mutant: Mutant, papers_dir: Path, work: Path) -> Iterator[Path]:
+    """``work``, a copy of ``papers_dir``, with ``mutant``'s one change; restored on exit."""
+    target = work / mutant.file
+    original_text = (papers_dir / mutant.file).read_text(encoding="utf-8")
+    target.write_text(original_text.replace(f'"{mutant.original}"', f'"{mutant.mutated}"'), encoding="utf-8")
+    try:
+        yield work
+    finally:
+        target.write_text(original_text, encoding="utf-8")
+
+
 def run_mutants(
     mutants: Sequence[Mutant], claims: Sequence[Claim], papers_dir: Path, progress=None,
     baseline: Mapping[str, Result] | None = None,
@@ -329,12 +348,8 @@ def run_mutants(
         for k, mutant in enumerate(mutants):
             if progress:
                 progress(k, len(mutants), mutant)
-            users = [c for c in claims if f"{mutant.entry}" in c.uses and c.paper in (mutant.paper, "BEYOND")
-                     or f"{mutant.paper}:{mutant.entry}" in c.uses]
-            target = work / mutant.file
-            original_text = (papers_dir / mutant.file).read_text(encoding="utf-8")
-            target.write_text(original_text.replace(f'"{mutant.original}"', f'"{mutant.mutated}"'), encoding="utf-8")
-            try:
+            users = claims_using(mutant, claims)
+            with mutant_applied(mutant, papers_dir, work):
                 context = Context(work)
                 try:
                     transcription = context.paper(mutant.paper)
@@ -375,8 +390,6 @@ def run_mutants(
                     results.append(MutantResult(mutant, "equivalent", proof, ids))
                 else:
                     results.append(MutantResult(mutant, "survived", "no verdict changed", ids))
-            finally:
-                target.write_text(original_text, encoding="utf-8")
     return results
 
 
