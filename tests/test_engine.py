@@ -112,3 +112,33 @@ def test_every_registered_claim_has_source_title_and_existing_entries():
         for use in c.uses:
             paper, _, key = use.rpartition(":")
             assert key in context.paper(paper or c.paper).entries, (c.id, use)
+
+
+def test_a_witness_that_shows_no_difference_is_rejected():
+    """A refutation or erratum must show its difference: equal printed and derived sides (the
+    labels printed/derived or Q/R, or one 'printed X, derived X' text) are no witness."""
+    from betaverify.claims.model import coinciding_sides
+
+    with pytest.raises(ValueError, match="no difference: 'Q / R' is .frac.151..404. on both sides"):
+        refuted("m", "s", witness={"point": "u = 1/2", "Q": r"\frac{151}{404}", "R": r"\frac{151}{404}"})
+    assert refuted("m", "s", witness={"point": "u = 1/3", "Q": r"\frac{1}{9}", "R": "0"}).verdict is Verdict.REFUTED
+    same = r"V[1,1] = 1:\ \text{printed} = 0,\ \text{derived} = 0"
+    with pytest.raises(ValueError, match="no difference: 'W.0,3.' is 0"):
+        erratum("m", "s", correction={"W[0,3]": "1/9"}, witness={"W[0,3]": same})
+    assert coinciding_sides((("W[0,3]", same.replace(r"derived} = 0", r"derived} = \frac{1}{9}")),)) == []
+    assert coinciding_sides((("W_1", "u = 1/3: printed 64/567, derived 64/567"),)) == [("W_1", "64/567")]
+    assert coinciding_sides((("W_1", "u = 1/3: printed 64/567, derived 1/567"),)) == []
+    assert coinciding_sides((("printed", "2"), ("derived", "2"))) == [("printed / derived", "2")]
+
+
+def test_find_witness_moves_every_symbol_when_the_first_ones_hide_the_difference():
+    """BB83 E12 with |Q'|^2 printed as q1x^3 + q1y^2 + q1z^2: the difference vanishes while the
+    first symbol (in name order) stays 0, which it does for every point of the product within
+    the limit."""
+    a, b, c, d, e, f = sympy.symbols("a b c d e f")
+    printed, derived = a**3 * b + c + d + e + f, a**2 * b + c + d + e + f
+    point = find_witness(printed, derived, {})
+    assert point is not None and printed.subs(point) != derived.subs(point)
+    assert point[a] not in (0, 1)
+    assert find_witness(a * f, sympy.Integer(0), {}, limit=5)[a] != 0
+    assert find_witness(a + b, b + a, {}) is None

@@ -58,17 +58,3 @@ def test_a_mutant_is_applied_to_the_copy_and_undone_after_an_error(tmp_path):
         raise RuntimeError("a check that fails loudly")
     assert (work / mutant.file).read_text(encoding="utf-8") == before
 
-
-def test_the_witness_audit_finds_a_comparison_whose_sides_coincide():
-    import sys
-
-    sys.path.insert(0, str(ROOT / "experiments"))
-    from audit_witnesses import coinciding
-
-    assert coinciding({"point": "u = 1/2", "Q": r"\frac{151}{404}", "R": r"\frac{151}{404}"}) == [("Q / R", r"\frac{151}{404}")]
-    assert coinciding({"point": "u = 1/3", "Q": r"\frac{1}{9}", "R": "0"}) == []
-    same = r"V[1,1] = 1:\ \text{printed} = 0,\ \text{derived} = 0"
-    assert coinciding({"W[0,3]": same}) == [("W[0,3]", "0")]
-    assert coinciding({"W[0,3]": same.replace("derived} = 0", r"derived} = \frac{1}{9}")}) == []
-    assert coinciding({"W_1": "u = 1/3: printed 64/567, derived 64/567"}) == [("W_1", "64/567")]
-    assert coinciding({"W_1": "u = 1/3: printed 64/567, derived 1/567"}) == []

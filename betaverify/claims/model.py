@@ -68,6 +68,29 @@ def _items(values: Mapping[str, Any] | None) -> Items:
     return tuple(out)
 
 
+#: Witness labels that name the two sides of one comparison.
+_SIDE_PAIRS = (("printed", "derived"), ("Q", "R"))
+#: A witness text stating both sides, in the forms the checks write.
+_BOTH_SIDES = (
+    re.compile(r"\\text\{printed\} = (?P<printed>.+?),\\ \\text\{derived\} = (?P<derived>.+)$"),
+    re.compile(r"printed (?P<printed>[^,]+), derived (?P<derived>.+)$"),
+)
+
+
+def coinciding_sides(witness: Items) -> list[tuple[str, str]]:
+    """``(label, value)`` for each comparison in ``witness`` whose two sides are the same
+    text: the labels ``printed``/``derived`` or ``Q``/``R``, or one text reading
+    ``printed X, derived X``. Such a witness shows no difference where it claims one."""
+    items = dict(witness)
+    found = [(f"{a} / {b}", items[a]) for a, b in _SIDE_PAIRS if a in items and b in items and items[a] == items[b]]
+    for label, text in witness:
+        for pattern in _BOTH_SIDES:
+            m = pattern.search(text)
+            if m and m["printed"].strip() == m["derived"].strip():
+                found.append((label, m["printed"].strip()))
+    return found
+
+
 @dataclass(frozen=True)
 class Outcome:
     """What a check found.
@@ -115,6 +138,9 @@ class Outcome:
             raise ValueError("an erratum needs the correction and a witness")
         if self.verdict is Verdict.REFUTED and not self.witness:
             raise ValueError("a refutation needs a witness")
+        if self.verdict in (Verdict.ERRATUM, Verdict.REFUTED) and (same := coinciding_sides(self.witness)):
+            label, value = same[0]
+            raise ValueError(f"the witness shows no difference: {label!r} is {value} on both sides")
         if self.unresolved and self.verdict is not Verdict.OPEN:
             raise ValueError(f"a {self.verdict} verdict has no unresolved parts")
 

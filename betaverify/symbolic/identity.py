@@ -91,9 +91,12 @@ def find_witness(
     )
     avoid = [sympy.sympify(a) for a in avoid]
     choices = [CANDIDATES[domains.get(s.name, "real")] for s in symbols]
-    for k, values in enumerate(itertools.product(*choices)):
-        if k >= limit:
-            break
+    # The product varies the last symbols fastest, so within ``limit`` points the first ones
+    # keep their first candidates; a difference that vanishes there (at 0, say) is then found
+    # by the points after it, where every symbol moves through its candidates at once.
+    product = itertools.islice(itertools.product(*choices), limit)
+    diagonal = (tuple(c[(k + shift) % len(c)] for k, c in enumerate(choices)) for shift in range(max(map(len, choices), default=0)))
+    for values in itertools.chain(product, diagonal):
         point = dict(zip(symbols, values))
         if any(_value(a, point) in (None, 0) for a in avoid):
             continue
