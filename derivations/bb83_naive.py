@@ -204,12 +204,24 @@ def decide_e37(ctx, entry):
     return _DECISIONS[key]
 
 
+def _element(field, expr):
+    """``expr`` as an element of ``field``, or ``None`` when it keeps a symbol the field
+    lacks: a printed part with a symbol no joint of the segment has differs from every
+    derived part."""
+    for form in (expr, sympy.cancel(expr)):
+        try:
+            return field.from_sympy(form)
+        except ValueError:
+            continue
+    return None
+
+
 def _decide_e37(ctx, entry):
     """Parts of E37 that are wrong, with corrections and witnesses, and the solved t's."""
     k0, _ = naive_coefficients()
     ku, segments = field_with_u()
     names = [SEGMENT_NAMES[r] for r in SEGMENTS]
-    wrong_b = [SEGMENT_NAMES[r] for r in SEGMENTS if ku.from_sympy(entry.expr(SEGMENT_NAMES[r])) != segments[r]]
+    wrong_b = [SEGMENT_NAMES[r] for r in SEGMENTS if _element(ku, entry.expr(SEGMENT_NAMES[r])) != segments[r]]
     solved = _solve_ts(entry, names)
     structure_wrong = []
     if solved is None:
@@ -227,10 +239,11 @@ def _decide_e37(ctx, entry):
             r = next(r for r, n in SEGMENT_NAMES.items() if n == name)
             report["wrong"][name] = ku.to_sympy(segments[r])
         return report
-    printed_t = {n: k0.from_sympy(entry.where[n]) for n in ("t1", "t2")}
-    ratios = {n: printed_t[n] / solved[k] for k, n in enumerate(("t1", "t2"))}
-    constant = [n for n, q in ratios.items() if q.numer.is_ground and q.denom.is_ground]
-    scale = ratios["t1"] if ("t1" in constant or "t2" not in constant) else ratios["t2"]
+    printed_t = {n: _element(k0, entry.where[n]) for n in ("t1", "t2")}
+    ratios = {n: None if printed_t[n] is None else printed_t[n] / solved[k] for k, n in enumerate(("t1", "t2"))}
+    constant = [n for n, q in ratios.items() if q is not None and q.numer.is_ground and q.denom.is_ground]
+    # The printed scale: a constant ratio (t1's first), else t1's or t2's, else the solved one.
+    scale = ([ratios[n] for n in constant] + [q for q in ratios.values() if q is not None] + [k0.one])[0]
     report["scale"], report["solved"] = scale, {n: scale * solved[k] for k, n in enumerate(T_NAMES)}
     for n in ("t1", "t2"):
         if ratios[n] != scale:
@@ -238,7 +251,7 @@ def _decide_e37(ctx, entry):
     definitions = _printed_definitions(ctx, entry)
     subs = {sympy.Symbol(n): k0.to_sympy(report["solved"][n]) for n in ("t1", "t2", "t3")}
     for n in ("t3", "delta"):
-        if k0.from_sympy(sympy.cancel(definitions[n].subs(subs))) != report["solved"][n]:
+        if _element(k0, sympy.cancel(definitions[n].subs(subs))) != report["solved"][n]:
             report["wrong"][n] = k0.to_sympy(report["solved"][n])
     if not report["wrong"] and wrong_b:
         for name in wrong_b:

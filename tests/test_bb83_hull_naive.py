@@ -133,6 +133,9 @@ def test_sum_below_one_witness_exceeds_one(checked):
     ("- (6*alpha1[1]^3*t2)*u", "+ (6*alpha1[1]^3*t2)*u", "bm2"),
     ("+ (4*alpha2[0] + 8*alpha1[0]^2 + 8*alpha1[0])\"", "+ (4*alpha2[0] + 8*alpha1[0]^2 + 9*alpha1[0])\"", "t2"),
     ("/(alpha1[0] + 1)\"", "/(alpha1[0] + 2)\"", "t3"),
+    # a symbol of no joint of the segment (alpha2 at joint -2): the check once crashed converting it
+    ('where.t2 = "alpha2[-1]*', 'where.t2 = "alpha2[-2]*', "t2"),
+    ("- (alpha2[-1] + 2*(alpha1[-1] + 1)^2)*t1)", "- (alpha2[-2] + 2*(alpha1[-1] + 1)^2)*t1)", "t3"),
 ])
 def test_e37_mutations_name_the_wrong_part(tmp_path, old, new, part):
     out = verdict("BB83:E37", mutated(tmp_path, "bb83.s6.toml", old, new))
