@@ -71,6 +71,8 @@ MUTATIONS = [
     (S53, "BB83:5.3-alpha2-to-minus-c", 'where.c = "2*alpha1^3 + 4*alpha1^2 + 4*alpha1 + 2"\nexprs.pole',
      'where.c = "2*alpha1^3 + 4*alpha1^2 + 4*alpha1 + 3"\nexprs.pole', "refuted"),
     (S53, "BB83:5.3-alpha2-large", 'exprs.far = "0"', 'exprs.far = "1"', "refuted"),
+    # beta1 and beta2 swapped: invisible where beta1(u) = beta2(u), so a witness there would show
+    # Q = R, which Outcome rejects (test_engine), failing this row
     (S53, "BB83:5.3-pointwise-uniform", 'exprs.beta1 = "b1u"', 'exprs.beta1 = "b2u"', "refuted"),
     (S53, "BB83:5.3-pointwise-uniform", 'given.shift = "0"', 'given.shift = "1"', "refuted"),
     (S55, "BB83:5.5-Q2-start", 'exprs.start = "(2*alpha1^3*V[0] + (delta0 - 2*alpha1^3 - 2)*V[1] + 2*V[2])/delta0"',
@@ -110,14 +112,6 @@ def test_one_change_in_the_transcription_changes_the_verdict(papers_copy, part, 
         return
     assert expected != EXPECTED[claim_id]
     assert run(claim_id, papers_copy).verdict.value == expected
-
-
-@pytest.mark.parametrize("old,new", [('exprs.beta1 = "b1u"', 'exprs.beta1 = "b2u"'), ('given.shift = "0"', 'given.shift = "1"')])
-def test_pointwise_refutation_shows_a_point_where_the_curves_differ(papers_copy, old, new):
-    """Swapping the betas is invisible where beta1(u) = beta2(u): the witness must not be such a point."""
-    replace_once(papers_copy / S53, old, new)
-    witness = dict(run("BB83:5.3-pointwise-uniform", papers_copy).witness)
-    assert witness["Q"] != witness["R"]
 
 
 def test_offset_erratum_names_the_joint_and_vertex_of_e10(checked):
