@@ -9,8 +9,9 @@
     betaverify mutate                    mutation testing of the transcription checks
 
 Exit codes: 0 success (``check``: every verdict agrees with the lock), 1 a
-verdict drifted or a check failed, 2 usage or input errors (one line on
-stderr, never a traceback).
+verdict drifted or a check failed (``mutate``: a survivor without an
+explanation, or a check that failed on a mutant), 2 usage or input errors (one
+line on stderr, never a traceback).
 """
 
 from __future__ import annotations
@@ -224,10 +225,12 @@ def cmd_mutate(args) -> int:
     if sys.stderr.isatty():
         sys.stderr.write("\r\x1b[K")
     survivors = [r for r in results if r.status == "survived"]
-    counts = {s: sum(r.status == s for r in results) for s in ("killed", "equivalent", "already-wrong", "survived", "invalid")}
+    failed = [r for r in results if r.status == "check-failed"]
+    statuses = ("killed", "equivalent", "already-wrong", "check-failed", "survived", "invalid")
+    counts = {s: sum(r.status == s for r in results) for s in statuses}
     print(", ".join(f"{n} {s}" for s, n in counts.items()) + f" of {len(results)} mutants")
-    for r in survivors:
-        print(f"  survived: {r.mutant.label} ({r.detail})")
+    for r in failed + survivors:
+        print(f"  {r.status}: {r.mutant.label} ({r.detail})")
     explanations = load_explanations(root)
     if args.out:
         command = "betaverify mutate" + (f" --sample {args.sample} --seed {args.seed}" if args.sample else "")
@@ -238,7 +241,7 @@ def cmd_mutate(args) -> int:
         except OSError as exc:
             raise UsageError(f"cannot write {out}: {exc.strerror or exc}") from None
     unexplained = [r for r in survivors if not explanation_for(r, explanations)]
-    return 1 if unexplained else 0
+    return 1 if unexplained or failed else 0
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -58,3 +58,45 @@ def test_a_mutant_is_applied_to_the_copy_and_undone_after_an_error(tmp_path):
         raise RuntimeError("a check that fails loudly")
     assert (work / mutant.file).read_text(encoding="utf-8") == before
 
+
+
+def _failing_on_a_mutant(all_results):
+    """A mutant of BB83:E17's entry, run with that claim and a copy of it whose check raises:
+    the real claim's verdict changes, the copy's check fails."""
+    import dataclasses
+
+    real = next(c for c in CLAIMS if c.id == "BB83:E17")
+
+    def fails_loudly(context):
+        raise ZeroDivisionError("a check that fails loudly")
+
+    broken = dataclasses.replace(real, id="BB83:E17-broken", check=fails_loudly)
+    mutant = next(m for m in generate_mutants(ROOT / "papers") if m.entry == "E17" and m.operator == "coefficient")
+    baseline = {real.id: all_results[real.id], broken.id: all_results[real.id]}
+    (result,) = run_mutants([mutant], [real, broken], ROOT / "papers", baseline=baseline)
+    return result
+
+
+def test_a_mutant_on_which_a_check_fails_is_not_counted_killed(all_results):
+    from betaverify.report.mutation import render_mutation_report
+
+    result = _failing_on_a_mutant(all_results)
+    assert result.status == "check-failed"
+    assert "BB83:E17-broken: check failed (ZeroDivisionError: a check that fails loudly)" in result.detail
+    assert "BB83:E17: holds -> erratum" in result.detail  # the other claim's kill is kept in the detail
+    text = render_mutation_report([result], "betaverify mutate")
+    assert "| all | 0 killed, 0 equivalent, 1 check failed, 0 survived of 1 (0.0%) |" in text
+    assert f"- `{result.mutant.label}`: {result.detail}" in text.split("## Mutants whose check failed", 1)[1]
+
+
+def test_mutate_exits_1_when_a_check_fails_on_a_mutant(all_results, capsys, monkeypatch):
+    import betaverify.claims.mutate as mutate
+    from betaverify.cli import main
+
+    result = _failing_on_a_mutant(all_results)
+    monkeypatch.setattr(mutate, "generate_mutants", lambda papers: [result.mutant])
+    monkeypatch.setattr(mutate, "run_mutants", lambda *args, **kwargs: [result])
+    code = main(["--root", str(ROOT), "mutate"])
+    out = capsys.readouterr().out
+    assert code == 1
+    assert "1 check-failed" in out and f"check-failed: {result.mutant.label}" in out

@@ -14,8 +14,11 @@ transcription (or the paper) could be wrong:
 
 Each mutant is run against the claims that use the mutated entry, in a
 temporary copy (the real files are never touched). It is *killed* when a
-verdict changes, when an erratum starts or stops correcting a part (the set of
-corrected parts is the verdict part by part), or when a check fails loudly.
+verdict changes, or when an erratum starts or stops correcting a part (the set of
+corrected parts is the verdict part by part). When a check raises or returns an
+invalid outcome on it, the mutant is *check-failed*, whatever the other claims
+did: the wrong transcription was noticed, but by a check that reached no verdict,
+which is a defect of that check; it is not counted as killed.
 A mutant of a printed part that the claim already reports wrong (or, for an
 open claim, already lists among the parts it cannot reconcile), which it still
 reports so with a new witness, is *already-wrong*: no verdict can change
@@ -78,7 +81,7 @@ class Mutant:
 @dataclass(frozen=True)
 class MutantResult:
     mutant: Mutant
-    status: str  # "killed" | "survived" | "equivalent" | "invalid"
+    status: str  # "killed" | "check-failed" | "already-wrong" | "equivalent" | "survived" | "invalid"
     detail: str
     claims: tuple[str, ...]
 
@@ -363,12 +366,13 @@ def run_mutants(
                 if not users:
                     results.append(MutantResult(mutant, "survived", "no claim uses this entry", ()))
                     continue
-                changed, still_wrong = [], []
+                changed, still_wrong, failed = [], [], False
                 for c in users:
                     r, base = run_one(c, context), unmutated(c)
                     before = base.outcome
                     if r.outcome is None:
                         changed.append(f"{c.id}: {CHECK_FAILED} ({r.error})")
+                        failed = True
                     elif before is None or r.verdict != base.verdict:
                         changed.append(f"{c.id}: {base.verdict} -> {r.verdict}")
                     elif _wrong_parts(r.outcome) != _wrong_parts(before):
@@ -381,6 +385,9 @@ def run_mutants(
                         # the claim already rejects, where no finer verdict exists to change.
                         still_wrong.append(c.id)
                 ids = tuple(c.id for c in users)
+                if failed:
+                    results.append(MutantResult(mutant, "check-failed", "; ".join(changed), ids))
+                    continue
                 if changed:
                     results.append(MutantResult(mutant, "killed", "; ".join(changed), ids))
                     continue

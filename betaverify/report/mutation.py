@@ -13,12 +13,16 @@ __all__ = ["explanation_for", "load_explanations", "render_mutation_report"]
 
 
 def _score(results: Sequence[MutantResult]) -> str:
+    """Killed and equivalent mutants as a share of the counted ones; a mutant whose check
+    failed is counted against the score, like a survivor."""
     counts = Counter(r.status for r in results)
-    valid = counts["killed"] + counts["survived"] + counts["equivalent"]
+    valid = counts["killed"] + counts["equivalent"] + counts["check-failed"] + counts["survived"]
     killed = counts["killed"]
     percent = 100.0 * (killed + counts["equivalent"]) / valid if valid else 100.0
+    failed = f"{counts['check-failed']} check failed, " if counts["check-failed"] else ""
     extra = f", {counts['already-wrong']} already-wrong" if counts["already-wrong"] else ""
-    return f"{killed} killed, {counts['equivalent']} equivalent, {counts['survived']} survived of {valid} ({percent:.1f}%){extra}"
+    return (f"{killed} killed, {counts['equivalent']} equivalent, {failed}{counts['survived']} survived of {valid} "
+            f"({percent:.1f}%){extra}")
 
 
 def load_explanations(root: Path) -> list[dict]:
@@ -58,7 +62,9 @@ def render_mutation_report(
         "stopped correcting a part. *Equivalent*: no verdict changed and a machine-checked proof shows none can: "
         "every check using the entry reads the mutated formula exactly as the original (after the substitution the "
         "claim declares it applies first, if any; exact cancellation), or the mutated entry is the original with a "
-        "free variable renamed throughout; each proof is listed below. *Already-wrong*: the mutated part was "
+        "free variable renamed throughout; each proof is listed below. *Check failed*: a check raised or returned an "
+        "invalid outcome on the mutant (whatever the other claims did); counted against the score, like a survivor, "
+        "and listed below. *Already-wrong*: the mutated part was "
         "already reported wrong and still is (no verdict can change; not counted in the score). *Invalid* mutants (no longer parse) are caught by the loader and "
         "not counted.",
         "",
@@ -96,7 +102,12 @@ def render_mutation_report(
         lines.append(f"- `{r.mutant.label}`: {r.detail}" + (f". **Why it survives:** {why}" if why else ". **Unexplained.**"))
     if not survivors:
         lines.append("None.")
-    for title, status, lead in (("Equivalent mutants", "equivalent", "**Proof:** "), ("Already-wrong mutants", "already-wrong", "")):
+    sections = (
+        ("Mutants whose check failed", "check-failed", ""),
+        ("Equivalent mutants", "equivalent", "**Proof:** "),
+        ("Already-wrong mutants", "already-wrong", ""),
+    )
+    for title, status, lead in sections:
         chosen = [r for r in results if r.status == status]
         lines += ["", f"## {title}", ""]
         lines += [f"- `{r.mutant.label}`: {lead}{r.detail}" for r in chosen] or ["None."]
