@@ -63,6 +63,48 @@ def test_parameter_outside_domain_is_rejected_eagerly(t):
         c.derivative(np.array([t]), 1)
 
 
+@pytest.mark.parametrize("t, match", [
+    ("1.0", "must be numeric; got dtype <U3"),  # NumPy would read it as 1.0
+    (np.array([1.0 + 1e-3j]), "must be real"),  # NumPy would drop the imaginary part
+    (np.array([None]), "must be numeric; got dtype object"),
+    ([0.5, "a"], "must be numeric"),
+])
+def test_parameters_must_be_real_numbers(t, match):
+    c = bn.ContinuousBetaSpline(V, A1, A2)
+    with pytest.raises(ValueError, match=f"^t {match}"):
+        c(t)
+    with pytest.raises(ValueError, match=f"^t {match}"):
+        c.derivatives(t, 1, check=False)  # without the domain check too
+    with pytest.raises(ValueError, match=f"^u {match}"):
+        c.derivatives_at(np.array([0]), t, 1)
+    with pytest.raises(ValueError, match=f"^t1 {match}"):
+        c.arc_length(0.0, t)
+    s = bn.UniformBetaSplineSurface(np.zeros((5, 5, 3)))
+    with pytest.raises(ValueError, match=f"^tv {match}"):
+        s(np.array([0.5]), t)
+
+
+@pytest.mark.parametrize("order", [1.5, "1", True, -1, None])
+def test_derivative_orders_must_be_integers_from_zero(order):
+    c = bn.ContinuousBetaSpline(V, A1, A2)
+    with pytest.raises(ValueError, match="derivative order must be an integer >= 0"):
+        c.derivatives(np.array([0.5]), order)
+    with pytest.raises(ValueError, match="derivative order must be an integer >= 0"):
+        c.derivatives_at(np.array([0]), np.array([0.5]), order)
+    s = bn.UniformBetaSplineSurface(np.zeros((5, 5, 3)))
+    with pytest.raises(ValueError, match="order_v must be an integer >= 0"):
+        s.partial(0.5, 0.5, 1, order)
+    with pytest.raises(ValueError, match="quadrature order must be"):
+        c.arc_length(order=order)
+
+
+def test_integer_types_are_accepted_as_orders_and_parameters():
+    c = bn.ContinuousBetaSpline(V, A1, A2)
+    by_int = c.derivatives(np.array([1, 2]), np.int64(2))
+    by_float = c.derivatives(np.array([1.0, 2.0]), 2)
+    assert all(np.array_equal(a, b) for a, b in zip(by_int, by_float))
+
+
 def test_other_bad_calls():
     c = bn.ContinuousBetaSpline(V, A1, A2)
     with pytest.raises(ValueError, match="order"):

@@ -14,6 +14,12 @@ Public API:
 Every basis formula is generated from :mod:`betaverify.symbolic` (lambdified exact
 coefficients); nothing is typed in from the papers.
 
+Bad input raises ``ValueError`` naming the value and the rule: NaN/inf, ``beta1 <= 0``,
+``delta = 0``, wrong shapes, too few vertices, parameters outside the domain or not real
+numbers (a string or a complex value, which NumPy would convert silently), derivative
+orders that are not integers ``>= 0``. Inside the caller's own ``jit`` values cannot be
+checked; curves and surfaces are validated when they are constructed.
+
 Float64: the package does not touch JAX's global ``jax_enable_x64``. Public
 constructors and methods run inside ``jax.enable_x64(True)`` and return float64
 arrays; to ``jit``/``grad`` through them yourself, do it inside

@@ -52,12 +52,43 @@ def once_per_object(obj: Any, build: Callable[[Any], Any]) -> Any:
     return value
 
 
-def float64_array(x: Any) -> jax.Array:
-    """``x`` as a float64 ``jax.Array``; an array that already is one is returned as it is
-    (``jnp.asarray`` costs some 10 us per call even then)."""
+def check_real_dtype(name: str, dtype: np.dtype) -> None:
+    """Numbers (booleans, integers, floats) only: NumPy would read a string ``"1.5"`` as
+    1.5 and drop the imaginary part of a complex value, silently.
+
+    Raises:
+        ValueError: naming the dtype.
+    """
+    if np.issubdtype(dtype, np.complexfloating):
+        raise ValueError(f"{name} must be real; got complex values")
+    if not (np.issubdtype(dtype, np.number) or dtype == bool):
+        raise ValueError(f"{name} must be numeric; got dtype {dtype}")
+
+
+def parameter_array(name: str, x: Any) -> jax.Array:
+    """Curve or surface parameters ``x`` as a float64 ``jax.Array``, numbers only
+    (:func:`check_real_dtype`); an array that already is one is returned as it is
+    (``jnp.asarray`` costs some 10 us per call even then).
+
+    Raises:
+        ValueError: ``x`` is not real numbers.
+    """
     if isinstance(x, jax.Array) and x.dtype == jnp.float64:
         return x
+    dtype = x.dtype if isinstance(x, (jax.Array, np.ndarray, np.generic)) else np.asarray(x).dtype
+    check_real_dtype(name, np.dtype(dtype))
     return jnp.asarray(x, dtype=jnp.float64)
+
+
+def check_order(name: str, order: Any) -> int:
+    """A derivative order: an integer ``>= 0`` (``True``, ``1.5`` and ``"1"`` are not).
+
+    Raises:
+        ValueError: naming the value.
+    """
+    if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or order < 0:
+        raise ValueError(f"{name} must be an integer >= 0; got {order!r}")
+    return int(order)
 
 
 def x64(fn: F) -> F:
@@ -96,11 +127,7 @@ def as_float(name: str, value: Any, *, ndim: int | None = None) -> jax.Array:
         ValueError: wrong rank, or NaN/inf entries.
     """
     if not isinstance(value, jax.core.Tracer):
-        arr = np.asarray(value)
-        if arr.dtype == object or not (np.issubdtype(arr.dtype, np.number) or arr.dtype == bool):
-            raise ValueError(f"{name} must be numeric; got dtype {arr.dtype}")
-        if np.iscomplexobj(arr):
-            raise ValueError(f"{name} must be real; got complex values")
+        check_real_dtype(name, np.asarray(value).dtype)
     x = jnp.asarray(value, dtype=jnp.float64)
     if ndim is not None and x.ndim != ndim:
         raise ValueError(f"{name} must have {ndim} dimension(s); got shape {tuple(x.shape)}")

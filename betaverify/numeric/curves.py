@@ -56,7 +56,17 @@ import sympy
 from jaxtyping import Array, Bool, Float, Int
 
 from . import basis as _basis
-from ._util import as_float, check_domain, check_positive, check_vertices, float64_array, is_concrete, once_per_object, x64
+from ._util import (
+    as_float,
+    check_domain,
+    check_order,
+    check_positive,
+    check_vertices,
+    is_concrete,
+    once_per_object,
+    parameter_array,
+    x64,
+)
 
 __all__ = [
     "AbstractBetaSpline",
@@ -172,7 +182,7 @@ class AbstractBetaSpline(eqx.Module):
 
     def _check_su(self, segment, u, check: bool):
         segment = jnp.asarray(segment)
-        u = jnp.asarray(u, dtype=jnp.float64)
+        u = parameter_array("u", u)
         if check and is_concrete((segment, u)):
             s = np.asarray(segment)
             if not np.issubdtype(s.dtype, np.integer):
@@ -201,7 +211,7 @@ class AbstractBetaSpline(eqx.Module):
             Points, shape ``t.shape + (d,)``.
 
         Raises:
-            ValueError: ``t`` outside ``[0, n - 3]`` or not finite; ``out`` not a live
+            ValueError: ``t`` not real numbers, outside ``[0, n - 3]`` or not finite; ``out`` not a live
                 float64 JAX array of the output's shape.
         """
         return _evaluate(self, t, 0, check, None if out is None else (out,))[0]
@@ -218,11 +228,10 @@ class AbstractBetaSpline(eqx.Module):
         :meth:`__call__`.
 
         Raises:
-            ValueError: ``t`` outside the domain, negative order, bad ``out``.
+            ValueError: ``t`` not real numbers or outside the domain, ``order`` not an integer
+                ``>= 0``, bad ``out``.
         """
-        if order < 0:
-            raise ValueError(f"derivative order must be >= 0; got {order}")
-        return _evaluate(self, t, int(order), check, out)
+        return _evaluate(self, t, check_order("derivative order", order), check, out)
 
     @x64
     def derivative(self, t: Float[Array, "*b"], order: int = 1, *, check: bool = True) -> Float[Array, "*b d"]:
@@ -239,7 +248,7 @@ class AbstractBetaSpline(eqx.Module):
             ValueError: segment out of range, ``u`` outside ``[0, 1]``.
         """
         segment, u = self._check_su(segment, u, check)
-        return _eval_su(self, segment, u, int(order))
+        return _eval_su(self, segment, u, check_order("derivative order", order))
 
     @x64
     def evaluate_segments(self, segment: Int[Array, "*b"], u: Float[Array, "*b"], *, check: bool = True) -> Float[Array, "*b d"]:
@@ -284,15 +293,16 @@ class AbstractBetaSpline(eqx.Module):
             ValueError: ``t0``, ``t1`` outside the domain or ``t0 > t1``; ``order < 1``.
         """
         upper = float(self.num_segments)
-        t1 = upper if t1 is None else t1
-        check_domain("t0", jnp.asarray(t0, dtype=jnp.float64), upper)
-        check_domain("t1", jnp.asarray(t1, dtype=jnp.float64), upper)
+        t0 = parameter_array("t0", t0)
+        t1 = parameter_array("t1", upper if t1 is None else t1)
+        check_domain("t0", t0, upper)
+        check_domain("t1", t1, upper)
         if is_concrete((t0, t1)) and float(t0) > float(t1):
-            raise ValueError(f"arc_length needs t0 <= t1; got t0={t0}, t1={t1}")
-        if order < 1:
+            raise ValueError(f"arc_length needs t0 <= t1; got t0={float(t0)}, t1={float(t1)}")
+        if check_order("quadrature order", order) < 1:
             raise ValueError(f"quadrature order must be >= 1; got {order}")
         x, w = np.polynomial.legendre.leggauss(order)
-        return _arc_length(self, jnp.asarray(t0, jnp.float64), jnp.asarray(t1, jnp.float64), jnp.asarray(x), jnp.asarray(w))
+        return _arc_length(self, t0, t1, jnp.asarray(x), jnp.asarray(w))
 
 
 def _evaluate(curve: AbstractBetaSpline, t, order: int, check: bool, out):
@@ -301,7 +311,7 @@ def _evaluate(curve: AbstractBetaSpline, t, order: int, check: bool, out):
     A function rather than a method: equinox wraps every method looked up on a module in a
     new bound-method module, which was a third of the time of a call on 10 points.
     """
-    t = float64_array(t)
+    t = parameter_array("t", t)
     if check:
         check_domain("t", t, float(curve.num_segments))
     prepared = _prepared(curve)
@@ -505,8 +515,12 @@ def _eval_runs(curve: AbstractBetaSpline, table, t, order: int, block: int, poin
     ns = curve.num_segments
     # Blocks of the first m points, not of t padded to a multiple of the block: the output
     # of a padded grid must be sliced, a copy of every output that cost more than the
-    # kernel (1e6 + 1 points ran at a third of the speed of 1e6). Only t itself crosses into
-    # the branches below; a block view made out here was copied to be passed in.
+    # kernel (1e6 + 1 points ran at a third of the speed of 1e6). Nor one loop over all n
+    # points reading each point's row by its block i // block, which writes the outputs with
+    # no join: side by side, sorted values + Q', it ran at 0.32-0.33x at 1e6 points, 0.37-0.40x
+    # at 1e6 + 1 and 0.49-0.53x at 1e6 + 3 (the rows are then read per point, not per block).
+    # Only t itself crosses into the branches below; a block view made out here was copied
+    # to be passed in.
     lo, hi = jax.lax.reduce(
         (t[:m].reshape(nb, block),) * 2,
         (jnp.inf, -jnp.inf),

@@ -36,7 +36,7 @@ import numpy as np
 from jaxtyping import Array, Float
 
 from . import basis as _basis
-from ._util import as_float, check_domain, check_positive, float64_array, is_concrete, once_per_object, x64
+from ._util import as_float, check_domain, check_order, check_positive, is_concrete, once_per_object, parameter_array, x64
 from .curves import _check_delta
 
 __all__ = ["AbstractBetaSplineSurface", "ContinuousBetaSplineSurface", "UniformBetaSplineSurface"]
@@ -102,15 +102,15 @@ class AbstractBetaSplineSurface(eqx.Module):
         Raises:
             ValueError: negative orders, parameters outside the domain.
         """
-        if order_u < 0 or order_v < 0:
-            raise ValueError(f"derivative orders must be >= 0; got ({order_u}, {order_v})")
-        return _surface_eval(self, "partials", ((int(order_u), int(order_v)),), tu, tv, check)[0]
+        orders = ((check_order("order_u", order_u), check_order("order_v", order_v)),)
+        return _surface_eval(self, "partials", orders, tu, tv, check)[0]
 
     @x64
     def partial_at(self, p, q, u, v, order_u: int = 0, order_v: int = 0) -> Float[Array, "*b d"]:
         """The partial derivative at explicit patch indices and local parameters."""
-        p, q, u, v = jnp.broadcast_arrays(jnp.asarray(p), jnp.asarray(q), jnp.asarray(u, jnp.float64), jnp.asarray(v, jnp.float64))
-        return _partials_at(self, p.astype(jnp.int32), q.astype(jnp.int32), u, v, ((int(order_u), int(order_v)),))[0]
+        p, q, u, v = jnp.broadcast_arrays(jnp.asarray(p), jnp.asarray(q), parameter_array("u", u), parameter_array("v", v))
+        orders = ((check_order("order_u", order_u), check_order("order_v", order_v)),)
+        return _partials_at(self, p.astype(jnp.int32), q.astype(jnp.int32), u, v, orders)[0]
 
     @x64
     def normal(self, tu, tv, *, check: bool = True) -> Float[Array, "*b 3"]:
@@ -155,7 +155,7 @@ def _surface_eval(surface: AbstractBetaSplineSurface, what: str, orders, tu, tv,
     normals and curvatures were a dozen eager operations. A normal at 10 points took
     0.46 ms per call before, about 0.03 ms now.
     """
-    tu, tv = float64_array(tu), float64_array(tv)
+    tu, tv = parameter_array("tu", tu), parameter_array("tv", tv)
     if check:
         mu, mv = surface.num_patches
         check_domain("tu", tu, float(mu))
