@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -19,7 +20,7 @@ import numpy as np
 if TYPE_CHECKING:
     from jaxtyping import Float
 
-__all__ = ["read_table", "SUFFIXES"]
+__all__ = ["decimal", "read_table", "SUFFIXES"]
 
 #: Suffix (lower case) -> format. ``.txt`` is read as CSV.
 SUFFIXES = {".csv": "csv", ".txt": "csv", ".json": "json", ".npy": "npy"}
@@ -96,12 +97,31 @@ def _entry(index: tuple[int, ...]) -> str:
     return f"entry {index[0]}" if len(index) == 1 else f"entry {index}"
 
 
+#: A CSV cell's number: ASCII decimal digits with an optional exponent, or a word of NaN/inf
+#: (read so as to be rejected as not finite). Python's ``float`` takes more, silently:
+#: ``"1_0"`` as 10, other scripts' digits (``"\u0661"`` as 1).
+_NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|[+-]?(?:nan|inf|infinity)", re.IGNORECASE)
+
+
+def _number(cell: str) -> float | None:
+    """The value of a CSV cell, or ``None`` if it is not a number."""
+    return float(cell) if _NUMBER.fullmatch(cell) else None
+
+
 def _is_number(cell: str) -> bool:
-    try:
-        float(cell)
-    except ValueError:
-        return False
-    return True
+    return _number(cell) is not None
+
+
+def decimal(text: str) -> float:
+    """A number written as in a CSV cell: the ``type`` of the commands' numeric options.
+
+    Raises:
+        ValueError: ``text`` is no such number (argparse reports it as invalid).
+    """
+    value = _number(text.strip())
+    if value is None:
+        raise ValueError(f"not a decimal number: {text!r}")
+    return value
 
 
 def _read_csv(path: Path, text: str, what: str, error: type[Exception]) -> np.ndarray:
@@ -123,10 +143,9 @@ def _read_csv(path: Path, text: str, what: str, error: type[Exception]) -> np.nd
                 continue
         row = []
         for cell in cells:
-            try:
-                value = float(cell)
-            except ValueError:
-                raise error(f"{path}:{number}: not a row of numbers: {cell[:40]!r} is not a number") from None
+            value = _number(cell)
+            if value is None:
+                raise error(f"{path}:{number}: not a row of numbers: {cell[:40]!r} is not a number")
             if not math.isfinite(value):
                 raise error(f"{path}:{number}: {cell[:40]!r} is not finite (no NaN/inf)")
             row.append(value)

@@ -239,6 +239,9 @@ RENDER_FILE_CASES = [
     pytest.param("v.csv", b"0,0\n1,1e250\n2,0\n3,1\n", "magnitude at most", id="csv huge coordinate"),
     pytest.param("v.csv", b"0,0\n1,1\n2,0\n3,1\nx,y\n", ":5: not a row of numbers", id="csv header after rows"),
     pytest.param("v.csv", b"1,2x\n1,1\n2,0\n3,1\n", ":1: not a row of numbers", id="csv typo in first row"),
+    # float() would read these as 10 and 1
+    pytest.param("v.csv", b"0,0\n1_0,1\n2,0\n3,1\n", ":2: not a row of numbers: '1_0'", id="csv digit separator"),
+    pytest.param("v.csv", "0,0\n\u0661,1\n2,0\n3,1\n".encode(), ":2: not a row of numbers", id="csv arabic-indic digit"),
     # JSON
     pytest.param("v.json", b"", "cannot read", id="empty json"),
     pytest.param("v.json", b"\x00\xff\xfe", "cannot read", id="binary json"),
@@ -320,7 +323,8 @@ def test_bad_surface_file_exits_2(capsys, tmp_path, name, content, message):
     pytest.param(["--eps", "-1"], "eps must be > 0", id="eps negative"),
     pytest.param(["--eps", "nan"], "eps must be finite", id="eps NaN"),
     pytest.param(["--eps", "inf"], "eps must be finite", id="eps inf"),
-    pytest.param(["--eps", "tiny"], "invalid float value: 'tiny'", id="eps not a number"),
+    pytest.param(["--eps", "tiny"], "invalid decimal value: 'tiny'", id="eps not a number"),
+    pytest.param(["--eps", "1_0"], "invalid decimal value: '1_0'", id="eps with a digit separator"),  # float(): 10
     pytest.param(["--eps", "0.1", "--beta2", "-1"], "beta2 must be >= 0", id="beta2 negative"),
     pytest.param(["--eps", "0.1", "--beta2=-inf"], "beta2 must be finite", id="beta2 -inf"),
     pytest.param(["--eps", "0.1", "--beta2", "nan"], "beta2 must be finite", id="beta2 NaN"),

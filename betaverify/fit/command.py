@@ -23,6 +23,7 @@ import os
 import sys
 from pathlib import Path
 
+from ..tables import decimal
 
 __all__ = ["add_parser", "enable_compilation_cache", "run"]
 
@@ -55,7 +56,7 @@ def add_parser(subparsers):
     mode.add_argument("--uniform", action="store_true", help="one beta1, beta2 for the whole curve")
     mode.add_argument("--beta2-only", action="store_true", help="beta1 = 1, per-joint tension (Beta2-spline)")
     p.add_argument("--fit-vertices", action="store_true", help="also fit the control vertices")
-    p.add_argument("--smooth", type=float, default=0.0, metavar="LAMBDA", help="penalty on neighbouring alpha differences")
+    p.add_argument("--smooth", type=decimal, default=0.0, metavar="LAMBDA", help="penalty on neighbouring alpha differences")
     p.add_argument("--solver", choices=sorted(_SOLVERS), default="lm", help="optimistix solver (default lm)")
     p.add_argument("--max-steps", type=int, default=200, help="solver steps per solve")
     p.add_argument("--out", metavar="FILE", help="write the result as JSON")

@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..tables import read_table
+from ..tables import decimal, read_table
 from .export import CURVE_FORMATS, SURFACE_FORMATS, write
 from .samples import goblet, sample_curves
 from .subdivision import (CENTERS, CURVE_FLATNESS, check_curve_vertices, check_surface_vertices, render_curve,
@@ -55,8 +55,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                    help="control vertices: .csv, .json or .npy (n x d; n x m x 3 with --surface)")
     p.add_argument("--sample", choices=sorted(SAMPLES), help="use a built-in control polygon/graph instead of VERTICES")
     p.add_argument("--surface", action="store_true", help="VERTICES is a control graph n x m x 3")
-    p.add_argument("--beta2", type=float, default=0.0, help="tension beta2 >= 0 (default 0: uniform cubic B-spline)")
-    p.add_argument("--eps", type=float, required=True, help="tolerance > 0 (distance in the vertices' units)")
+    p.add_argument("--beta2", type=decimal, default=0.0, help="tension beta2 >= 0 (default 0: uniform cubic B-spline)")
+    p.add_argument("--eps", type=decimal, required=True, help="tolerance > 0 (distance in the vertices' units)")
     p.add_argument("--out", required=True, metavar="PATH",
                    help=f"output file: {'/'.join(CURVE_FORMATS)} for curves, {'/'.join(SURFACE_FORMATS)} for surfaces")
     p.add_argument("--flatness", choices=CURVE_FLATNESS, default="chord",
