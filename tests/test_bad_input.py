@@ -972,3 +972,57 @@ def test_fit_command_bad_sample_files_exit_2(capsys, tmp_path, name, content, me
     samples.write_bytes(content)
     code, _, err = run(capsys, "fit", samples, "--vertices", vertices)
     assert_one_line_error(code, err, message)
+
+
+@pytest.mark.parametrize("option, name, message", [
+    pytest.param("--out", "missing/fit.json", "cannot write {path}: No such file or directory", id="out in a missing folder"),
+    pytest.param("--out", "afile/fit.json", "cannot write {path}: Not a directory", id="out under a file"),
+    pytest.param("--out", "folder.json", "cannot write {path}: Is a directory", id="out is a folder"),
+    pytest.param("--plot", "fit.txt", "--plot {path}: the file is written as .png, not '.txt'", id="plot not png"),
+    pytest.param("--out", "fit", "--out {path}: the file is written as .json, not 'no suffix'", id="out without suffix"),
+])
+def test_fit_destinations_are_checked_before_the_fit(capsys, tmp_path, monkeypatch, option, name, message):
+    import betaverify.fit.core as core
+
+    def no_fit(*args, **kwargs):
+        raise AssertionError("the fit ran before its destination was checked")
+
+    monkeypatch.setattr(core, "fit_shape", no_fit)
+    (tmp_path / "afile").write_text("keep")
+    (tmp_path / "folder.json").mkdir()
+    vertices = tmp_path / "v.csv"
+    vertices.write_text(GOOD_CSV)
+    path = tmp_path / name
+    code, _, err = run(capsys, "fit", vertices, "--vertices", vertices, option, path)
+    assert_one_line_error(code, err, message.format(path=path))
+    assert (tmp_path / "afile").read_text() == "keep" and not (tmp_path / "missing").exists()
+
+
+def test_fit_write_failure_exits_2_naming_the_file(capsys, tmp_path, monkeypatch):
+    """A write that fails after the fit (disk full) is a one-line error naming the file; the
+    fit itself is replaced by a finished result, as only writing is under test."""
+    import errno
+    import types
+
+    import numpy as np
+
+    import betaverify.fit.core as core
+    import betaverify.fit.io as fit_io
+
+    result = types.SimpleNamespace(
+        converged=True, status="successful", rms=0.0, max_residual=0.0, iterations=1, standard_errors=None,
+        standard_error_note="", alpha1=np.ones(3), alpha2=np.zeros(3), at_bound=(), options=types.SimpleNamespace(mode="continuous"),
+        to_json=lambda: {"alpha1": [1.0, 1.0, 1.0]},
+    )
+    monkeypatch.setattr(core, "fit_shape", lambda *args, **kwargs: result)
+
+    def full_disk(path, data):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(fit_io, "write_atomic", full_disk)
+    vertices = tmp_path / "v.csv"
+    vertices.write_text(GOOD_CSV)
+    out = tmp_path / "fit.json"
+    code, _, err = run(capsys, "fit", vertices, "--vertices", vertices, "--out", out)
+    assert_one_line_error(code, err, f"cannot write {out}: No space left on device")
+    assert not out.exists()

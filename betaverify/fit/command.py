@@ -6,7 +6,8 @@
 
 SAMPLES, VERTICES and T are ``.csv``, ``.json`` or ``.npy`` files
 (:mod:`betaverify.fit.io`). Prints a summary; ``--out`` writes every field of the
-result as JSON, ``--plot`` a PNG. Progress (per solve stage) goes to stderr on a
+result as JSON (a ``.json`` file), ``--plot`` a PNG (a ``.png`` file); both are checked
+before the fit and written whole or not at all. Progress (per solve stage) goes to stderr on a
 terminal only. Bad input raises :class:`~betaverify.fit.core.FitError` (a
 ``ValueError``) with a one-line message; the top-level CLI turns it into exit
 code 2. Returns 0 when the solver converged, 1 when it did not (the result is
@@ -23,6 +24,7 @@ import os
 import sys
 from pathlib import Path
 
+from ..files import check_destination
 from ..tables import decimal
 
 __all__ = ["add_parser", "enable_compilation_cache", "run"]
@@ -76,6 +78,10 @@ def run(args) -> int:
         raise FitError(f"--smooth must be finite and >= 0; got {args.smooth}")
     if args.max_steps < 1:
         raise FitError(f"--max-steps must be >= 1; got {args.max_steps}")
+    # Before the fit, which can take minutes: a wrong folder should not cost the run.
+    for option, path, suffixes in (("--out", args.out, (".json",)), ("--plot", args.plot, (".png",))):
+        if path:
+            check_destination(option, path, suffixes)
     vertices = load_points(args.vertices, what="vertices")
     samples = load_points(args.samples, dim=vertices.shape[1], what="samples")
     params = load_params(args.params, samples.shape[0]) if args.params else None
@@ -107,8 +113,14 @@ def run(args) -> int:
         print(f"  joint {j}: {a1}, {a2}")
     if se is None and result.standard_error_note:
         print(f"  (no standard errors: {result.standard_error_note})")
-    if args.out:
-        write_json(args.out, result, samples_file=str(args.samples), vertices_file=str(args.vertices))
-    if args.plot:
-        plot_fit(args.plot, result, samples)
+    writes = (
+        (args.out, lambda: write_json(args.out, result, samples_file=str(args.samples), vertices_file=str(args.vertices))),
+        (args.plot, lambda: plot_fit(args.plot, result, samples)),
+    )
+    for path, write in writes:
+        if path:
+            try:
+                write()
+            except OSError as err:
+                raise FitError(f"cannot write {path}: {err.strerror or err}") from None
     return 0 if result.converged else 1

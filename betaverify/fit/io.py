@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..files import write_atomic
 from ..tables import read_table
 from .core import FitError, FitResult
 
@@ -70,14 +71,23 @@ def load_params(path, count: int | None = None) -> Float[np.ndarray, " N"]:
 
 
 def write_json(path, result: FitResult, **extra) -> None:
-    """Write ``result.to_json()`` (plus ``extra`` keys) to ``path``."""
+    """Write ``result.to_json()`` (plus ``extra`` keys) to ``path``, whole or not at all.
+
+    Raises:
+        OSError: if it cannot be written.
+    """
     data = result.to_json()
     data.update(extra)
-    Path(path).write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")
+    write_atomic(Path(path), (json.dumps(data, indent=2) + "\n").encode("utf-8"))
 
 
 def plot_fit(path, result: FitResult, samples: np.ndarray, *, title: str = "") -> None:
-    """A PNG: samples, fitted curve, control polygon (2-D projection) and the alphas per joint."""
+    """A PNG: samples, fitted curve, control polygon (2-D projection) and the alphas per joint,
+    written whole or not at all.
+
+    Raises:
+        OSError: if it cannot be written.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -86,8 +96,10 @@ def plot_fit(path, result: FitResult, samples: np.ndarray, *, title: str = "") -
     from ..report.figures import render_png
 
     fig = draw_fit(result, samples, title=title)
-    Path(path).write_bytes(render_png(fig))
-    plt.close(fig)
+    try:
+        write_atomic(Path(path), render_png(fig))
+    finally:
+        plt.close(fig)
 
 
 def draw_fit(result: FitResult, samples: np.ndarray, *, title: str = "", show_iterations: bool = True):

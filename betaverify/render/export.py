@@ -6,12 +6,11 @@ inputs give byte-identical files and the files read back to the same float64s.
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
+from ..files import write_atomic
 from .subdivision import Mesh, Polyline
 
 __all__ = ["curve_csv", "curve_svg", "mesh_obj", "mesh_ply", "write", "CURVE_FORMATS", "SURFACE_FORMATS"]
@@ -123,23 +122,5 @@ def write(result: Polyline | Mesh, path: str | Path, control: np.ndarray | None 
             raise ValueError(f"a surface is written as {' or '.join(SURFACE_FORMATS)}, not {suffix or 'no suffix'!r}: {path}")
     else:
         raise TypeError(f"cannot export {type(result).__name__}")
-    _write_atomic(path, text.encode("utf-8"))
+    write_atomic(path, text.encode("utf-8"))
     return path
-
-
-def _write_atomic(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` via a temporary file in the same folder and a rename,
-    so a failure (disk full, interruption) leaves no half-written file behind.
-
-    Raises:
-        OSError: if the folder cannot be written.
-    """
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as handle:
-            handle.write(data)
-        os.chmod(tmp, 0o644)  # mkstemp makes 0600; an exported mesh is for everyone to read
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
