@@ -17,6 +17,7 @@ line on stderr, never a traceback).
 from __future__ import annotations
 
 import argparse
+import difflib
 import fnmatch
 import os
 import random
@@ -100,8 +101,13 @@ def cmd_show(args) -> int:
     claims = collect(root)
     match = [c for c in claims if c.id == args.id]
     if not match:
-        near = [c.id for c in claims if c.id.lower().startswith(args.id.lower().split(":")[0])][:5]
-        hint = f"; known ids include {', '.join(near)}" if near else "; see 'betaverify list'"
+        ids = [c.id for c in claims]
+        close = [i for i in ids if i.lower() == args.id.lower()] or difflib.get_close_matches(args.id, ids, n=3, cutoff=0.8)
+        near = [i for i in ids if i.lower().startswith(args.id.lower().split(":")[0])][:5]
+        if close:
+            hint = f"; did you mean {' or '.join(close)}?"
+        else:
+            hint = f"; known ids include {', '.join(near)}" if near else "; see 'betaverify list'"
         raise UsageError(f"unknown claim id {args.id!r}{hint}")
     (result,) = _run(match, context)
     c = result.claim
@@ -164,6 +170,10 @@ def cmd_report(args) -> int:
 
     root, context, reports = _project(args)
     out = Path(args.out).resolve() if args.out else reports
+    # Before the checks, which take minutes: the folder is created, but under a folder.
+    existing = next(p for p in (out, *out.parents) if p.exists())
+    if not existing.is_dir():
+        raise UsageError(f"cannot write the reports to {out}: Not a directory ({existing} is a file)")
     claims = collect(root)
     results = _run(claims, context, args.jobs, root)
     failed = [r for r in results if r.outcome is None]

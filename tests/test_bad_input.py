@@ -199,8 +199,14 @@ def test_usage_errors_exit_2_with_one_line(capsys, argv, message):
 
 
 def test_show_hints_at_known_ids_of_the_same_paper(capsys):
-    code, _, err = run(capsys, "--root", ROOT, "show", "BB83:E7777")
+    code, _, err = run(capsys, "--root", ROOT, "show", "BB83:zzzz")
     assert_one_line_error(code, err, "known ids include BB83:")
+
+
+@pytest.mark.parametrize("typed, meant", [("bb83:e17", "BB83:E17"), ("BB83:E7777", "BB83:E7"), ("BB83:5.4-hul", "BB83:5.4-hull")])
+def test_show_suggests_the_id_meant(capsys, typed, meant):
+    code, _, err = run(capsys, "--root", ROOT, "show", typed)
+    assert_one_line_error(code, err, f"unknown claim id {typed!r}; did you mean {meant}")
 
 
 def test_root_without_a_project(capsys, tmp_path):
@@ -660,6 +666,19 @@ def test_report_out_under_a_file_exits_2_and_creates_nothing(capsys, tiny_root):
     assert_one_line_error(code, err, "cannot write the reports to")
     assert "Not a directory" in err
     assert blocker.read_text() == "keep"
+
+
+def test_report_out_under_a_file_is_refused_before_the_checks(capsys, tiny_root, monkeypatch):
+    import betaverify.cli as cli_module
+
+    def no_checks(*args, **kwargs):
+        raise AssertionError("the claims were checked before the destination")
+
+    monkeypatch.setattr(cli_module, "_run", no_checks)
+    blocker = tiny_root / "afile"
+    blocker.write_text("keep")
+    code, _, err = run(capsys, "--root", tiny_root, "report", "--out", blocker / "sub" / "reports")
+    assert_one_line_error(code, err, f"Not a directory ({blocker} is a file)")
 
 
 def test_report_into_unwritable_folder_leaves_previous_reports(capsys, previous_reports, monkeypatch):
