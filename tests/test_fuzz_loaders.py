@@ -481,3 +481,35 @@ def test_fit_loader_on_random_arrays(array, suffix):
             assert result.dtype == np.float64 and result.ndim == 2 and np.isfinite(result).all()
             if suffix == ".npy" and array.ndim == 2:  # what loads is the data, not something else
                 assert np.array_equal(result, array.astype(np.float64))
+
+
+@PARSER
+@given(x=st.floats(allow_nan=False, allow_infinity=False),
+       form=st.sampled_from(["{!r}", "{:.17g}", "{:e}", "{:.3E}", "{:f}", "{:+}"]))
+def test_csv_cells_read_every_way_python_writes_a_float(x, form):
+    """The CSV grammar (``betaverify.tables._NUMBER``) is stricter than ``float()``, but not
+    stricter than what writers produce: ``repr`` (the render exporter's form), ``%g``, ``%e``
+    and ``%f`` all read back to the value ``float()`` gives them."""
+    from betaverify.tables import decimal
+
+    text = form.format(x)
+    assert decimal(text) == float(text)
+
+
+@PARSER
+@given(text=st.text(max_size=12))
+def test_csv_cells_are_read_as_float_reads_them_or_rejected(text):
+    """Whatever the grammar accepts, ``float()`` reads to the same value; what it rejects
+    ``float()`` rejects too, or reads only through digit separators or non-ASCII digits."""
+    from betaverify.tables import _number
+
+    value = _number(text)
+    try:
+        expected = float(text)
+    except ValueError:
+        assert value is None, text
+        return
+    if value is None:
+        assert "_" in text or not text.isascii() or text != text.strip(), text
+    else:
+        assert value == expected or (math.isnan(value) and math.isnan(expected)), text
