@@ -143,3 +143,22 @@ def test_float64_without_touching_global_state():
     assert grad.shape == (4,) and np.isfinite(np.asarray(grad)).all()
     # alpha at joints 1 and 2 only influence t = 1.5 (segment 1)
     assert np.asarray(grad)[0] == 0 and np.asarray(grad)[3] == 0
+
+
+def test_explicit_patch_and_segment_indices_are_checked():
+    s = bn.UniformBetaSplineSurface(np.random.default_rng(1).normal(size=(5, 6, 3)))  # 2 x 3 patches
+    for call, match in [
+        (lambda: s.partial_at(2, 0, 0.5, 0.5), r"^p must lie in \[0, 1\]; got 2..2"),
+        (lambda: s.partial_at(0, -1, 0.5, 0.5), r"^q must lie in \[0, 2\]; got -1..-1"),
+        (lambda: s.partial_at(0.5, 0, 0.5, 0.5), "^p must be integer"),
+        (lambda: s.partial_at(0, 0, 1.5, 0.5), r"^u must lie in the parameter domain \[0, 1.0\]"),
+        (lambda: s.partial_at(0, 0, 0.5, "x"), "^v must be numeric"),
+        (lambda: s.partial_at(np.array([0, 1]), 0, np.array([0.1, 0.2, 0.3]), 0.5), "^p, q, u and v must broadcast together"),
+        (lambda: s(np.array([0.1, 0.2]), np.array([0.1, 0.2, 0.3])), r"^tu and tv must broadcast together; got shapes tu \(2,\), tv \(3,\)"),
+        (lambda: bn.ContinuousBetaSpline(V, A1, A2).derivatives_at(np.array([0, 1]), np.array([0.1, 0.2, 0.3]), 1),
+         "^segment and u must broadcast together"),
+    ]:
+        with pytest.raises(ValueError, match=match):
+            call()
+    # in range: the same point as the global parameters give
+    np.testing.assert_allclose(s.partial_at(1, 2, 0.25, 0.5, 1, 0), s.partial(1.25, 2.5, 1, 0), rtol=1e-13)

@@ -170,6 +170,38 @@ def check_positive(name: str, x: jax.Array) -> None:
             raise ValueError(f"{name} must be > 0 (beta1 > 0 rule); got {value}" + (f" at index {where}" if where else ""))
 
 
+def check_index(name: str, index: Any, count: int, check: bool = True) -> jax.Array:
+    """``index`` (segments, patches) as int32; with ``check`` and concrete values, integers in
+    ``[0, count - 1]``.
+
+    Raises:
+        ValueError: a non-integer dtype or an index out of range, naming it.
+    """
+    index = jnp.asarray(index)
+    if check and is_concrete(index):
+        arr = np.asarray(index)
+        if not np.issubdtype(arr.dtype, np.integer):
+            raise ValueError(f"{name} must be integer; got dtype {arr.dtype}")
+        if arr.size and (arr.min() < 0 or arr.max() > count - 1):
+            raise ValueError(f"{name} must lie in [0, {count - 1}]; got {arr.min()}..{arr.max()}")
+    return index.astype(jnp.int32)
+
+
+def broadcast_parameters(names: tuple[str, ...], *arrays: jax.Array) -> list[jax.Array]:
+    """``arrays`` broadcast against each other.
+
+    Raises:
+        ValueError: naming the parameters and their shapes when they do not broadcast.
+    """
+    try:
+        np.broadcast_shapes(*(a.shape for a in arrays))
+    except ValueError:
+        shapes = ", ".join(f"{n} {tuple(a.shape)}" for n, a in zip(names, arrays))
+        together = f"{', '.join(names[:-1])} and {names[-1]}"
+        raise ValueError(f"{together} must broadcast together; got shapes {shapes}") from None
+    return jnp.broadcast_arrays(*arrays)
+
+
 def check_domain(name: str, t: jax.Array, upper: float) -> None:
     """``0 <= t <= upper`` for every concrete entry (NaN fails too).
 

@@ -58,7 +58,9 @@ from jaxtyping import Array, Bool, Float, Int
 from . import basis as _basis
 from ._util import (
     as_float,
+    broadcast_parameters,
     check_domain,
+    check_index,
     check_order,
     check_positive,
     check_vertices,
@@ -181,16 +183,11 @@ class AbstractBetaSpline(eqx.Module):
         return seg, t - seg
 
     def _check_su(self, segment, u, check: bool):
-        segment = jnp.asarray(segment)
+        segment = check_index("segment", segment, self.num_segments, check)
         u = parameter_array("u", u)
-        if check and is_concrete((segment, u)):
-            s = np.asarray(segment)
-            if not np.issubdtype(s.dtype, np.integer):
-                raise ValueError(f"segment must be integer; got dtype {s.dtype}")
-            if s.size and (s.min() < 0 or s.max() > self.num_segments - 1):
-                raise ValueError(f"segment must lie in [0, {self.num_segments - 1}]; got {s.min()}..{s.max()}")
+        if check:
             check_domain("u", u, 1.0)
-        return segment.astype(jnp.int32), u
+        return broadcast_parameters(("segment", "u"), segment, u)
 
     # -- evaluation
     @x64

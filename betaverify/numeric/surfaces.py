@@ -36,7 +36,18 @@ import numpy as np
 from jaxtyping import Array, Float
 
 from . import basis as _basis
-from ._util import as_float, check_domain, check_order, check_positive, is_concrete, once_per_object, parameter_array, x64
+from ._util import (
+    as_float,
+    broadcast_parameters,
+    check_domain,
+    check_index,
+    check_order,
+    check_positive,
+    is_concrete,
+    once_per_object,
+    parameter_array,
+    x64,
+)
 from .curves import _check_delta
 
 __all__ = ["AbstractBetaSplineSurface", "ContinuousBetaSplineSurface", "UniformBetaSplineSurface"]
@@ -106,11 +117,24 @@ class AbstractBetaSplineSurface(eqx.Module):
         return _surface_eval(self, "partials", orders, tu, tv, check)[0]
 
     @x64
-    def partial_at(self, p, q, u, v, order_u: int = 0, order_v: int = 0) -> Float[Array, "*b d"]:
-        """The partial derivative at explicit patch indices and local parameters."""
-        p, q, u, v = jnp.broadcast_arrays(jnp.asarray(p), jnp.asarray(q), parameter_array("u", u), parameter_array("v", v))
+    def partial_at(self, p, q, u, v, order_u: int = 0, order_v: int = 0, *, check: bool = True) -> Float[Array, "*b d"]:
+        """The partial derivative at explicit patch indices ``(p, q)`` and local parameters
+        ``(u, v)`` in ``[0, 1]``.
+
+        Raises:
+            ValueError: patch indices out of range or not integers, ``u`` or ``v`` outside
+                ``[0, 1]`` or not real numbers, shapes that do not broadcast, orders that are
+                not integers ``>= 0``.
+        """
+        mu, mv = self.num_patches
+        p, q = check_index("p", p, mu, check), check_index("q", q, mv, check)
+        u, v = parameter_array("u", u), parameter_array("v", v)
+        if check:
+            check_domain("u", u, 1.0)
+            check_domain("v", v, 1.0)
+        p, q, u, v = broadcast_parameters(("p", "q", "u", "v"), p, q, u, v)
         orders = ((check_order("order_u", order_u), check_order("order_v", order_v)),)
-        return _partials_at(self, p.astype(jnp.int32), q.astype(jnp.int32), u, v, orders)[0]
+        return _partials_at(self, p, q, u, v, orders)[0]
 
     @x64
     def normal(self, tu, tv, *, check: bool = True) -> Float[Array, "*b 3"]:
@@ -155,7 +179,7 @@ def _surface_eval(surface: AbstractBetaSplineSurface, what: str, orders, tu, tv,
     normals and curvatures were a dozen eager operations. A normal at 10 points took
     0.46 ms per call before, about 0.03 ms now.
     """
-    tu, tv = parameter_array("tu", tu), parameter_array("tv", tv)
+    tu, tv = broadcast_parameters(("tu", "tv"), parameter_array("tu", tu), parameter_array("tv", tv))
     if check:
         mu, mv = surface.num_patches
         check_domain("tu", tu, float(mu))
