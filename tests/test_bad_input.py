@@ -888,6 +888,11 @@ def test_fit_api_rejects_bad_input_before_solving():
         (dict(options=fit.FitOptions(alpha1_init=0.0)), "alpha1_init and alpha2_init must be finite and > 0"),
         (dict(samples=p[:2], params=t[:2]), "underdetermined"),
         (dict(samples=np.zeros((30, 2)), params=None), "all samples coincide"),
+        # NumPy would read these as numbers: "0" as 0.0, True as 1.0, and 2.5 steps as 2
+        (dict(params=[str(x) for x in t]), "params must be numeric; got dtype <U"),
+        (dict(samples=p > 1.0), "samples must be numeric; got booleans"),
+        (dict(options=fit.FitOptions(max_steps=2.5)), "max_steps must be an integer >= 1; got 2.5"),
+        (dict(options=fit.FitOptions(max_rounds=0)), "max_rounds must be an integer >= 1; got 0"),
     ]
     for override, message in cases:
         args = dict(vertices=VERTS, samples=p, params=t) | override
@@ -1045,3 +1050,18 @@ def test_fit_write_failure_exits_2_naming_the_file(capsys, tmp_path, monkeypatch
     code, _, err = run(capsys, "fit", vertices, "--vertices", vertices, "--out", out)
     assert_one_line_error(code, err, f"cannot write {out}: No space left on device")
     assert not out.exists()
+
+
+def test_chord_length_parameters_validate_their_input():
+    from betaverify.fit import FitError, chord_length_parameters
+
+    good = np.array([[0.0, 0.0], [3.0, 4.0], [3.0, 5.0]])
+    np.testing.assert_allclose(chord_length_parameters(good, 3), [0.0, 2.5, 3.0])
+    for samples, count, message in [
+        (np.array([["0", "0"], ["1", "1"]]), 2, "samples must be numeric"),
+        (good[:, 0], 2, r"samples must have shape \(N, d\)"),
+        (good, 0, "num_segments must be an integer >= 1; got 0"),
+        (good, 2.5, "num_segments must be an integer >= 1; got 2.5"),
+    ]:
+        with pytest.raises(FitError, match=message):
+            chord_length_parameters(samples, count)

@@ -87,6 +87,7 @@ import numpy as np
 import optimistix as optx
 
 from ..numeric import basis as _basis
+from ..numeric._util import check_real_dtype
 from ..numeric.curves import ContinuousBetaSpline, UniformBetaSpline
 from .banded import BandedCholesky, recover_band
 
@@ -221,15 +222,11 @@ class FitResult:
 
 
 def _finite(name: str, value, shape_rule: str, ndim: int) -> np.ndarray:
-    raw = np.asarray(value)
-    if np.iscomplexobj(raw):
-        raise FitError(f"{name} must be real; got complex values")
-    if raw.dtype == bool:
-        raise FitError(f"{name} must be numeric; got booleans")
     try:
+        check_real_dtype(name, np.asarray(value).dtype)
         arr = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise FitError(f"{name} must be numeric") from None
+    except ValueError as err:  # a ragged list too
+        raise FitError(str(err) if str(err).startswith(name) else f"{name} must be numeric") from None
     if arr.ndim != ndim:
         raise FitError(f"{name} must have shape {shape_rule}; got shape {arr.shape}")
     if arr.size == 0:
@@ -242,7 +239,15 @@ def _finite(name: str, value, shape_rule: str, ndim: int) -> np.ndarray:
 
 
 def chord_length_parameters(samples: np.ndarray, num_segments: int) -> np.ndarray:
-    """Cumulative chord length of the samples, scaled to ``[0, num_segments]``."""
+    """Cumulative chord length of the samples, scaled to ``[0, num_segments]``.
+
+    Raises:
+        FitError: samples not a finite ``(N, d)`` array of numbers, ``num_segments`` not an
+            integer >= 1, or all samples at one point.
+    """
+    samples = _finite("samples", samples, "(N, d)", 2)
+    if isinstance(num_segments, bool) or not isinstance(num_segments, (int, np.integer)) or num_segments < 1:
+        raise FitError(f"num_segments must be an integer >= 1; got {num_segments!r}")
     steps = np.linalg.norm(np.diff(samples, axis=0), axis=1)
     total = steps.sum()
     if total == 0:
@@ -664,8 +669,10 @@ def _validate(vertices, samples, params, weights, opts: FitOptions):
         raise FitError(f"smooth must be finite and >= 0; got {opts.smooth}")
     if not (opts.alpha1_init > 0 and opts.alpha2_init > 0 and np.isfinite(opts.alpha1_init) and np.isfinite(opts.alpha2_init)):
         raise FitError("alpha1_init and alpha2_init must be finite and > 0")
-    if not (int(opts.max_steps) >= 1 and int(opts.max_rounds) >= 1):
-        raise FitError("max_steps and max_rounds must be >= 1")
+    for option in ("max_steps", "max_rounds"):
+        value = getattr(opts, option)
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+            raise FitError(f"{option} must be an integer >= 1; got {value!r}")
     v = _finite("vertices", vertices, "(n, d)", 2)
     p = _finite("samples", samples, "(N, d)", 2)
     n, d = v.shape

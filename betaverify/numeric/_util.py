@@ -53,15 +53,17 @@ def once_per_object(obj: Any, build: Callable[[Any], Any]) -> Any:
 
 
 def check_real_dtype(name: str, dtype: np.dtype) -> None:
-    """Numbers (booleans, integers, floats) only: NumPy would read a string ``"1.5"`` as
-    1.5 and drop the imaginary part of a complex value, silently.
+    """Real numbers (integers, floats) only: NumPy would read a string ``"1.5"`` as 1.5,
+    ``True`` as 1 and drop the imaginary part of a complex value, silently.
 
     Raises:
         ValueError: naming the dtype.
     """
     if np.issubdtype(dtype, np.complexfloating):
         raise ValueError(f"{name} must be real; got complex values")
-    if not (np.issubdtype(dtype, np.number) or dtype == bool):
+    if dtype == bool:
+        raise ValueError(f"{name} must be numeric; got booleans")
+    if not np.issubdtype(dtype, np.number):
         raise ValueError(f"{name} must be numeric; got dtype {dtype}")
 
 
