@@ -68,6 +68,7 @@ def test_parameter_outside_domain_is_rejected_eagerly(t):
     (np.array([1.0 + 1e-3j]), "must be real"),  # NumPy would drop the imaginary part
     (np.array([None]), "must be numeric; got dtype object"),
     ([0.5, "a"], "must be numeric"),
+    (np.array([True, False]), "must be numeric; got booleans"),  # NumPy would read them as 1.0, 0.0
 ])
 def test_parameters_must_be_real_numbers(t, match):
     c = bn.ContinuousBetaSpline(V, A1, A2)

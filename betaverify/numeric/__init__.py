@@ -16,7 +16,7 @@ coefficients); nothing is typed in from the papers.
 
 Bad input raises ``ValueError`` naming the value and the rule: NaN/inf, ``beta1 <= 0``,
 ``delta = 0``, wrong shapes, too few vertices, parameters outside the domain or not real
-numbers (a string or a complex value, which NumPy would convert silently), derivative
+numbers (a string, a boolean or a complex value, which NumPy would convert silently), derivative
 orders that are not integers ``>= 0``. Inside the caller's own ``jit`` values cannot be
 checked; curves and surfaces are validated when they are constructed.
 
