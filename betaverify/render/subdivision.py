@@ -333,7 +333,7 @@ class Polyline:
 def _limit_error(what: str, eps: float, detail: str) -> SubdivisionLimitError:
     return SubdivisionLimitError(
         f"subdivision of the {what} {detail} before every piece was flat within eps={eps:g}; "
-        "eps is likely below float64 resolution at this coordinate scale, choose a larger eps"
+        "raise that limit, or choose a larger eps if it is below float64 resolution at this coordinate scale"
     )
 
 
