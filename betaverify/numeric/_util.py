@@ -189,8 +189,9 @@ def check_index(name: str, index: Any, count: int, check: bool = True) -> jax.Ar
     return index.astype(jnp.int32)
 
 
-def broadcast_parameters(names: tuple[str, ...], *arrays: jax.Array) -> list[jax.Array]:
-    """``arrays`` broadcast against each other.
+def check_broadcast(names: tuple[str, ...], *arrays: jax.Array) -> None:
+    """That ``arrays`` broadcast against each other (checked on their shapes; nothing is
+    materialised, the evaluation broadcasts inside its ``jit``).
 
     Raises:
         ValueError: naming the parameters and their shapes when they do not broadcast.
@@ -201,7 +202,6 @@ def broadcast_parameters(names: tuple[str, ...], *arrays: jax.Array) -> list[jax
         shapes = ", ".join(f"{n} {tuple(a.shape)}" for n, a in zip(names, arrays))
         together = f"{', '.join(names[:-1])} and {names[-1]}"
         raise ValueError(f"{together} must broadcast together; got shapes {shapes}") from None
-    return jnp.broadcast_arrays(*arrays)
 
 
 def check_domain(name: str, t: jax.Array, upper: float) -> None:

@@ -58,7 +58,7 @@ from jaxtyping import Array, Bool, Float, Int
 from . import basis as _basis
 from ._util import (
     as_float,
-    broadcast_parameters,
+    check_broadcast,
     check_domain,
     check_index,
     check_order,
@@ -185,9 +185,10 @@ class AbstractBetaSpline(eqx.Module):
     def _check_su(self, segment, u, check: bool):
         segment = check_index("segment", segment, self.num_segments, check)
         u = parameter_array("u", u)
+        check_broadcast(("segment", "u"), segment, u)
         if check:
             check_domain("u", u, 1.0)
-        return broadcast_parameters(("segment", "u"), segment, u)
+        return segment, u
 
     # -- evaluation
     @x64

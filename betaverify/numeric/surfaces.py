@@ -38,7 +38,7 @@ from jaxtyping import Array, Float
 from . import basis as _basis
 from ._util import (
     as_float,
-    broadcast_parameters,
+    check_broadcast,
     check_domain,
     check_index,
     check_order,
@@ -132,7 +132,8 @@ class AbstractBetaSplineSurface(eqx.Module):
         if check:
             check_domain("u", u, 1.0)
             check_domain("v", v, 1.0)
-        p, q, u, v = broadcast_parameters(("p", "q", "u", "v"), p, q, u, v)
+        check_broadcast(("p", "q", "u", "v"), p, q, u, v)
+        p, q, u, v = jnp.broadcast_arrays(p, q, u, v)
         orders = ((check_order("order_u", order_u), check_order("order_v", order_v)),)
         return _partials_at(self, p, q, u, v, orders)[0]
 
@@ -179,7 +180,8 @@ def _surface_eval(surface: AbstractBetaSplineSurface, what: str, orders, tu, tv,
     normals and curvatures were a dozen eager operations. A normal at 10 points took
     0.46 ms per call before, about 0.03 ms now.
     """
-    tu, tv = broadcast_parameters(("tu", "tv"), parameter_array("tu", tu), parameter_array("tv", tv))
+    tu, tv = parameter_array("tu", tu), parameter_array("tv", tv)
+    check_broadcast(("tu", "tv"), tu, tv)
     if check:
         mu, mv = surface.num_patches
         check_domain("tu", tu, float(mu))
