@@ -223,10 +223,14 @@ class FitResult:
 
 def _finite(name: str, value, shape_rule: str, ndim: int) -> np.ndarray:
     try:
-        check_real_dtype(name, np.asarray(value).dtype)
-        arr = np.asarray(value, dtype=np.float64)
-    except ValueError as err:  # a ragged list too
-        raise FitError(str(err) if str(err).startswith(name) else f"{name} must be numeric") from None
+        raw = np.asarray(value)
+    except ValueError:  # a ragged nested list
+        raise FitError(f"{name} must be numeric (a rectangular array)") from None
+    try:
+        check_real_dtype(name, raw.dtype)
+    except ValueError as err:
+        raise FitError(str(err)) from None
+    arr = raw.astype(np.float64)
     if arr.ndim != ndim:
         raise FitError(f"{name} must have shape {shape_rule}; got shape {arr.shape}")
     if arr.size == 0:
