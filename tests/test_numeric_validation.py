@@ -163,3 +163,25 @@ def test_explicit_patch_and_segment_indices_are_checked():
             call()
     # in range: the same point as the global parameters give
     np.testing.assert_allclose(s.partial_at(1, 2, 0.25, 0.5, 1, 0), s.partial(1.25, 2.5, 1, 0), rtol=1e-13)
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda: bn.uniform_basis(-1.0, 0.0, 0.5), r"^beta1 must be > 0"),
+    (lambda: bn.uniform_basis(1.0, -12.0, 0.5), r"^the basis: delta\(beta1, beta2\) = .* must not vanish"),
+    (lambda: bn.uniform_basis(1.0, 0.0, 1.5), r"^u must lie in the parameter domain \[0, 1.0\]"),
+    (lambda: bn.uniform_basis(1.0, np.nan, 0.5), "^beta2 must be finite"),
+    (lambda: bn.uniform_basis("1", 0.0, 0.5), "^beta1 must be numeric"),
+    (lambda: bn.uniform_coefficients(0.0, 1.0), r"^beta1 must be > 0"),
+    (lambda: bn.uniform_coefficients(np.array([1.0, 2.0]), np.array([0.0, -2 * 8 - 4 * 4 - 4 * 2 - 2.0])), "must not vanish"),
+    (lambda: bn.delta("1", 0.0), "^beta1 must be numeric"),
+])
+def test_basis_functions_check_concrete_shape_parameters(call, match):
+    """Called directly (not traced), the basis functions hold to the rules the curves check
+    at construction: before, beta1 <= 0 and delta = 0 gave infinities and u > 1 extrapolated."""
+    with pytest.raises(ValueError, match=match):
+        call()
+
+
+def test_basis_functions_still_trace_and_sum_to_one():
+    w = jax.jit(lambda b1, b2, u: bn.uniform_basis(b1, b2, u))(1.5, 2.0, jnp.linspace(0.0, 1.0, 5))
+    np.testing.assert_allclose(np.asarray(w).sum(axis=-1), 1.0, rtol=1e-6)

@@ -25,6 +25,7 @@ from jaxtyping import Array, Float
 
 from ..symbolic import SEGMENTS, JointRule, basis_system, beta_spline_basis
 from ..symbolic.continuous import hermite_interpolant, quintic_hermite
+from ._util import check_domain, check_positive, check_real_dtype, is_concrete
 
 __all__ = [
     "Interpolant",
@@ -86,8 +87,58 @@ def delta_expr() -> sympy.Expr:
 
 
 def delta(beta1: Float[Array, "*b"], beta2: Float[Array, "*b"]) -> Float[Array, "*b"]:
-    """``delta(beta1, beta2)``, the common denominator of BB83 E17 (derived, not typed)."""
+    """``delta(beta1, beta2)``, the common denominator of BB83 E17 (derived, not typed).
+
+    Raises:
+        ValueError: for concrete betas that are not real numbers.
+    """
+    if is_concrete((beta1, beta2)):
+        check_real_dtype("beta1", np.asarray(beta1).dtype)
+        check_real_dtype("beta2", np.asarray(beta2).dtype)
     return _uniform_functions()[0](beta1, beta2)[..., 0]
+
+
+def delta_rule() -> str:
+    return f"delta(beta1, beta2) = {delta_expr()} must not vanish"
+
+
+def check_delta(name: str, beta1, beta2) -> None:
+    """``delta(beta1, beta2) != 0`` (relative to the betas' size) for concrete values.
+
+    Raises:
+        ValueError: naming ``name``, the rule and the first offending betas.
+    """
+    if is_concrete((beta1, beta2)):
+        d = np.asarray(delta(beta1, beta2))
+        scale = 1.0 + np.abs(np.asarray(beta2)) + np.abs(np.asarray(beta1)) ** 3
+        bad = np.abs(d) <= 1e-12 * scale
+        if np.any(bad):
+            where = tuple(int(i) for i in np.argwhere(np.atleast_1d(bad))[0]) if d.ndim else ()
+            b1 = np.asarray(beta1)[where] if np.ndim(beta1) else np.asarray(beta1)
+            b2 = np.asarray(beta2)[where] if np.ndim(beta2) else np.asarray(beta2)
+            raise ValueError(
+                f"{name}: {delta_rule()}; it is {d[where] if d.ndim else d} at beta1={b1}, beta2={b2}"
+                + (f" (index {where})" if where else "")
+            )
+
+
+def check_shape_parameters(beta1, beta2) -> None:
+    """For concrete values: real and finite betas, ``beta1 > 0`` and ``delta != 0``, the
+    rules under which the basis of E17 exists (traced values are checked where the curve
+    holding them is built).
+
+    Raises:
+        ValueError: naming the value and the rule.
+    """
+    if not is_concrete((beta1, beta2)):
+        return
+    for name, value in (("beta1", beta1), ("beta2", beta2)):
+        arr = np.asarray(value)
+        check_real_dtype(name, arr.dtype)
+        if not np.isfinite(arr).all():
+            raise ValueError(f"{name} must be finite (no NaN/inf); got {arr[~np.isfinite(arr)].ravel()[0]}")
+    check_positive("beta1", np.asarray(beta1))
+    check_delta("the basis", beta1, beta2)
 
 
 def uniform_coefficients(
@@ -96,7 +147,11 @@ def uniform_coefficients(
     """Power-basis coefficients ``C[..., r, g]`` with ``b_r(u) = sum_g C[r, g] u^g``.
 
     Rows are ``r = -2, -1, 0, 1``; ``C = N(beta1, beta2) / delta(beta1, beta2)``.
+
+    Raises:
+        ValueError: for concrete betas breaking :func:`check_shape_parameters`.
     """
+    check_shape_parameters(beta1, beta2)
     den = delta(beta1, beta2)
     num = _uniform_functions()[1](beta1, beta2)
     return (num / den[..., None]).reshape(num.shape[:-1] + (4, 4))
@@ -110,7 +165,15 @@ def uniform_basis(
 
     Each weight is evaluated by Horner's rule in ``u`` on the numerators, then
     divided once by ``delta``.
+
+    Raises:
+        ValueError: for concrete values, betas breaking :func:`check_shape_parameters` or
+            ``u`` outside ``[0, 1]``.
     """
+    check_shape_parameters(beta1, beta2)
+    if is_concrete(u):
+        check_real_dtype("u", np.asarray(u).dtype)
+        check_domain("u", np.asarray(u), 1.0)
     beta1, beta2, u = jnp.broadcast_arrays(beta1, beta2, u)
     num = _uniform_functions()[1](beta1, beta2)
     inv = 1.0 / delta(beta1, beta2)

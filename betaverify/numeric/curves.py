@@ -98,25 +98,6 @@ def taylor(f, u: Float[Array, "*b"], order: int) -> list[Array]:
     return [g(u) for g in fs]
 
 
-def _delta_rule() -> str:
-    return f"delta(beta1, beta2) = {_basis.delta_expr()} must not vanish"
-
-
-def _check_delta(name: str, beta1, beta2) -> None:
-    if is_concrete((beta1, beta2)):
-        d = np.asarray(_basis.delta(beta1, beta2))
-        scale = 1.0 + np.abs(np.asarray(beta2)) + np.abs(np.asarray(beta1)) ** 3
-        bad = np.abs(d) <= 1e-12 * scale
-        if np.any(bad):
-            where = tuple(int(i) for i in np.argwhere(np.atleast_1d(bad))[0]) if d.ndim else ()
-            b1 = np.asarray(beta1)[where] if np.ndim(beta1) else np.asarray(beta1)
-            b2 = np.asarray(beta2)[where] if np.ndim(beta2) else np.asarray(beta2)
-            raise ValueError(
-                f"{name}: {_delta_rule()}; it is {d[where] if d.ndim else d} at beta1={b1}, beta2={b2}"
-                + (f" (index {where})" if where else "")
-            )
-
-
 class AbstractBetaSpline(eqx.Module):
     """Common interface: evaluation, autodiff derivatives, geometry, arc length.
 
@@ -860,7 +841,7 @@ class UniformBetaSpline(AbstractPowerSegments):
         self.beta1 = as_float("beta1", beta1, ndim=0)
         self.beta2 = as_float("beta2", beta2, ndim=0)
         check_positive("beta1", self.beta1)
-        _check_delta("UniformBetaSpline", self.beta1, self.beta2)
+        _basis.check_delta("UniformBetaSpline", self.beta1, self.beta2)
         self.closed = bool(closed)
         if closed:
             _check_closed(self.vertices)
@@ -951,7 +932,7 @@ class ContinuousBetaSpline(AbstractBetaSpline):
         if not isinstance(self.interpolant, _basis.Interpolant):
             raise ValueError(f"interpolant must be a betaverify.numeric.Interpolant; got {type(self.interpolant).__name__}")
         check_positive("alpha1", self.alpha1)
-        _check_delta("ContinuousBetaSpline joint", self.alpha1, self.alpha2)
+        _basis.check_delta("ContinuousBetaSpline joint", self.alpha1, self.alpha2)
         self.closed = bool(closed)
         if closed:
             _check_closed(self.vertices)
@@ -973,7 +954,7 @@ class ContinuousBetaSpline(AbstractBetaSpline):
         bad = (np.abs(d) <= 1e-12) | (np.sign(d) != sign)
         if bad.any():
             s, k = np.argwhere(bad)[0]
-            raise ValueError(f"segment {s}: {_delta_rule()}; it vanishes or changes sign near u={k / 256}")
+            raise ValueError(f"segment {s}: {_basis.delta_rule()}; it vanishes or changes sign near u={k / 256}")
 
     @x64
     def shape_parameters(self, segment, u) -> tuple[Float[Array, "*b"], Float[Array, "*b"]]:
@@ -1110,7 +1091,7 @@ class NaiveBetaSpline(AbstractPowerSegments):
         self.alpha1 = _check_alphas("alpha1", alpha1, n - 2)
         self.alpha2 = _check_alphas("alpha2", alpha2, n - 2)
         check_positive("alpha1", self.alpha1)
-        _check_delta("NaiveBetaSpline joint", self.alpha1, self.alpha2)
+        _basis.check_delta("NaiveBetaSpline joint", self.alpha1, self.alpha2)
         self.closed = False
         if is_concrete((self.alpha1, self.alpha2)):
             c = np.asarray(self.vertex_coefficients())

@@ -48,7 +48,6 @@ from ._util import (
     parameter_array,
     x64,
 )
-from .curves import _check_delta
 
 __all__ = ["AbstractBetaSplineSurface", "ContinuousBetaSplineSurface", "UniformBetaSplineSurface"]
 
@@ -268,7 +267,7 @@ class UniformBetaSplineSurface(AbstractBetaSplineSurface):
         self.beta1 = as_float("beta1", beta1, ndim=0)
         self.beta2 = as_float("beta2", beta2, ndim=0)
         check_positive("beta1", self.beta1)
-        _check_delta("UniformBetaSplineSurface", self.beta1, self.beta2)
+        _basis.check_delta("UniformBetaSplineSurface", self.beta1, self.beta2)
 
     @x64
     def shape_parameters(self, p, q, u, v):
@@ -308,7 +307,7 @@ class ContinuousBetaSplineSurface(AbstractBetaSplineSurface):
         self.alpha1, self.alpha2 = a1, a2
         self.interpolant = _basis.E26 if interpolant is None else interpolant
         check_positive("alpha1", a1)
-        _check_delta("ContinuousBetaSplineSurface corner", a1, a2)
+        _basis.check_delta("ContinuousBetaSplineSurface corner", a1, a2)
         if is_concrete((a1, a2)):
             g = jnp.linspace(0.0, 1.0, 33)
             mu, mv = self.num_patches
