@@ -174,6 +174,8 @@ def test_explicit_patch_and_segment_indices_are_checked():
     (lambda: bn.uniform_coefficients(0.0, 1.0), r"^beta1 must be > 0"),
     (lambda: bn.uniform_coefficients(np.array([1.0, 2.0]), np.array([0.0, -2 * 8 - 4 * 4 - 4 * 2 - 2.0])), "must not vanish"),
     (lambda: bn.delta("1", 0.0), "^beta1 must be numeric"),
+    (lambda: bn.naive_basis_coefficients(np.ones(3), np.ones(3)), r"^alpha1 must have the five joints .* got shape \(3,\)"),
+    (lambda: bn.naive_basis_coefficients(np.ones(5), np.array(["1"] * 5)), "^alpha2 must be numeric"),
 ])
 def test_basis_functions_check_concrete_shape_parameters(call, match):
     """Called directly (not traced), the basis functions hold to the rules the curves check

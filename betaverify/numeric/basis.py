@@ -212,7 +212,16 @@ def naive_basis_coefficients(
     E34 with the normalisation E36) built by
     :func:`betaverify.symbolic.basis_system`; here it is solved numerically with
     ``jnp.linalg.solve``, batched over leading axes.
+
+    Raises:
+        ValueError: alphas whose last axis is not the five joints, or (concrete) not real.
     """
+    for name, alphas in (("alpha1", alpha1), ("alpha2", alpha2)):
+        shape = np.shape(alphas)
+        if not shape or shape[-1] != 5:
+            raise ValueError(f"{name} must have the five joints of one basis function on its last axis; got shape {shape}")
+        if is_concrete(alphas):
+            check_real_dtype(name, np.asarray(alphas).dtype)
     a_fn, rhs_fn = _naive_system()
     args = [alpha1[..., k] for k in range(5)] + [alpha2[..., k] for k in range(5)]
     a = a_fn(*args)
