@@ -104,10 +104,8 @@ def cmd_show(args) -> int:
         ids = [c.id for c in claims]
         close = [i for i in ids if i.lower() == args.id.lower()] or difflib.get_close_matches(args.id, ids, n=3, cutoff=0.8)
         near = [i for i in ids if i.lower().startswith(args.id.lower().split(":")[0])][:5]
-        if close:
-            hint = f"; did you mean {' or '.join(close)}?"
-        else:
-            hint = f"; known ids include {', '.join(near)}" if near else "; see 'betaverify list'"
+        hint = (f"; did you mean {' or '.join(close)}?" if close
+                else f"; known ids include {', '.join(near)}" if near else "; see 'betaverify list'")
         raise UsageError(f"unknown claim id {args.id!r}{hint}")
     (result,) = _run(match, context)
     c = result.claim

@@ -57,12 +57,16 @@ def kernel_times(events: list[dict]) -> list[dict[str, float]]:
     for run in runs.values():
         times: dict[str, float] = defaultdict(float)
         for e in run:
-            inside = [o for o in run if o is not e and e["ts"] <= o["ts"] and o["ts"] + o["dur"] <= e["ts"] + e["dur"]]
-            own = e["dur"] - sum(o["dur"] for o in inside if not any(
-                p is not o and p["ts"] <= o["ts"] and o["ts"] + o["dur"] <= p["ts"] + p["dur"] for p in inside))
-            times[e["args"]["hlo_op"]] += own
+            inside = [o for o in run if _contains(e, o)]
+            directly = [o for o in inside if not any(_contains(p, o) for p in inside)]
+            times[e["args"]["hlo_op"]] += e["dur"] - sum(o["dur"] for o in directly)
         calls.append(dict(times))
     return calls
+
+
+def _contains(outer: dict, inner: dict) -> bool:
+    """Whether trace event ``inner`` lies within ``outer`` (and is another event)."""
+    return inner is not outer and outer["ts"] <= inner["ts"] and inner["ts"] + inner["dur"] <= outer["ts"] + outer["dur"]
 
 
 def describe(hlo_text: str) -> dict[str, str]:

@@ -38,16 +38,21 @@ def pytest_unconfigure(config):
         shutil.rmtree(config.stash[_JAX_CACHE], ignore_errors=True)
 
 
-@pytest.fixture(scope="module")
-def bench():
-    """``experiments/bench_eval.py``, loaded as a module."""
-    path = ROOT / "experiments" / "bench_eval.py"
-    spec = importlib.util.spec_from_file_location("bench_eval_under_test", path)
+def experiment_module(script: str):
+    """``experiments/<script>.py`` loaded as a module (a generator for a fixture: the module
+    is registered while the fixture lives, then dropped)."""
+    spec = importlib.util.spec_from_file_location(f"{script}_under_test", ROOT / "experiments" / f"{script}.py")
     module = importlib.util.module_from_spec(spec)
     sys.modules[spec.name] = module
     spec.loader.exec_module(module)
     yield module
     del sys.modules[spec.name]
+
+
+@pytest.fixture(scope="module")
+def bench():
+    """``experiments/bench_eval.py``, loaded as a module."""
+    yield from experiment_module("bench_eval")
 
 
 @pytest.fixture

@@ -1,23 +1,14 @@
 """experiments/profile_eval.py: a call's time is split over its kernels as the trace says (a
 conditional counted by its own time only), and the script runs end to end."""
 
-import importlib.util
-import sys
-
 import pytest
 
-from .conftest import ROOT
+from .conftest import experiment_module
 
 
 @pytest.fixture(scope="module")
 def profile():
-    path = ROOT / "experiments" / "profile_eval.py"
-    spec = importlib.util.spec_from_file_location("profile_eval_under_test", path)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
-    yield module
-    del sys.modules[spec.name]
+    yield from experiment_module("profile_eval")
 
 
 def _kernel(name, ts, dur, run):

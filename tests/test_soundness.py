@@ -4,6 +4,8 @@ run is `betaverify mutate --out reports/mutation.md`)."""
 
 import random
 
+import pytest
+
 from betaverify.claims import Context, collect, run_claims
 from betaverify.claims.lock import lock_json
 from betaverify.claims.mutate import generate_mutants, run_mutants, sample
@@ -44,8 +46,6 @@ def test_mutation_operators_cover_the_kinds_the_issue_lists():
 def test_a_mutant_is_applied_to_the_copy_and_undone_after_an_error(tmp_path):
     import shutil
 
-    import pytest
-
     from betaverify.claims.mutate import mutant_applied
 
     work = tmp_path / "papers"
@@ -59,8 +59,8 @@ def test_a_mutant_is_applied_to_the_copy_and_undone_after_an_error(tmp_path):
     assert (work / mutant.file).read_text(encoding="utf-8") == before
 
 
-
-def _failing_on_a_mutant(all_results):
+@pytest.fixture(scope="module")
+def failing_mutant(all_results):
     """A mutant of BB83:E17's entry, run with that claim and a copy of it whose check raises:
     the real claim's verdict changes, the copy's check fails."""
     import dataclasses
@@ -77,10 +77,10 @@ def _failing_on_a_mutant(all_results):
     return result
 
 
-def test_a_mutant_on_which_a_check_fails_is_not_counted_killed(all_results):
+def test_a_mutant_on_which_a_check_fails_is_not_counted_killed(failing_mutant):
     from betaverify.report.mutation import render_mutation_report
 
-    result = _failing_on_a_mutant(all_results)
+    result = failing_mutant
     assert result.status == "check-failed"
     assert "BB83:E17-broken: check failed (ZeroDivisionError: a check that fails loudly)" in result.detail
     assert "BB83:E17: holds -> erratum" in result.detail  # the other claim's kill is kept in the detail
@@ -89,11 +89,11 @@ def test_a_mutant_on_which_a_check_fails_is_not_counted_killed(all_results):
     assert f"- `{result.mutant.label}`: {result.detail}" in text.split("## Mutants whose check failed", 1)[1]
 
 
-def test_mutate_exits_1_when_a_check_fails_on_a_mutant(all_results, capsys, monkeypatch):
+def test_mutate_exits_1_when_a_check_fails_on_a_mutant(failing_mutant, capsys, monkeypatch):
     import betaverify.claims.mutate as mutate
     from betaverify.cli import main
 
-    result = _failing_on_a_mutant(all_results)
+    result = failing_mutant
     monkeypatch.setattr(mutate, "generate_mutants", lambda papers: [result.mutant])
     monkeypatch.setattr(mutate, "run_mutants", lambda *args, **kwargs: [result])
     code = main(["--root", str(ROOT), "mutate"])

@@ -312,10 +312,6 @@ def _equivalence(mutant: Mutant, users: Sequence[Claim], original, mutated, cont
                           others, read)
 
 
-#: How a mutant's result names a claim whose check raised or returned an invalid outcome on it.
-CHECK_FAILED = "check failed"
-
-
 def claims_using(mutant: Mutant, claims: Sequence[Claim]) -> list[Claim]:
     """The claims that read the mutated entry (a BEYOND claim may list it without its paper)."""
     return [c for c in claims if f"{mutant.entry}" in c.uses and c.paper in (mutant.paper, "BEYOND")
@@ -371,7 +367,7 @@ def run_mutants(
                     r, base = run_one(c, context), unmutated(c)
                     before = base.outcome
                     if r.outcome is None:
-                        changed.append(f"{c.id}: {CHECK_FAILED} ({r.error})")
+                        changed.append(f"{c.id}: check failed ({r.error})")
                         failed = True
                     elif before is None or r.verdict != base.verdict:
                         changed.append(f"{c.id}: {base.verdict} -> {r.verdict}")

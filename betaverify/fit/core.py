@@ -75,6 +75,7 @@ the same shape (all alternation rounds, repeated fits, the benchmark's repeats).
 
 from __future__ import annotations
 
+import contextlib
 import functools
 from dataclasses import dataclass, field
 from typing import Any, Literal
@@ -87,7 +88,7 @@ import numpy as np
 import optimistix as optx
 
 from ..numeric import basis as _basis
-from ..numeric._util import check_real_dtype
+from ..numeric._util import check_finite, check_integer, check_real_dtype
 from ..numeric.curves import ContinuousBetaSpline, UniformBetaSpline
 from .banded import BandedCholesky, recover_band
 
@@ -221,24 +222,31 @@ class FitResult:
         return out
 
 
+@contextlib.contextmanager
+def _as_fit_error():
+    """The numeric package's input rules, raising :class:`FitError` (a ``ValueError``)."""
+    try:
+        yield
+    except FitError:
+        raise
+    except ValueError as err:
+        raise FitError(str(err)) from None
+
+
 def _finite(name: str, value, shape_rule: str, ndim: int) -> np.ndarray:
     try:
         raw = np.asarray(value)
     except ValueError:  # a ragged nested list
         raise FitError(f"{name} must be numeric (a rectangular array)") from None
-    try:
+    with _as_fit_error():
         check_real_dtype(name, raw.dtype)
-    except ValueError as err:
-        raise FitError(str(err)) from None
     arr = raw.astype(np.float64)
     if arr.ndim != ndim:
         raise FitError(f"{name} must have shape {shape_rule}; got shape {arr.shape}")
     if arr.size == 0:
         raise FitError(f"{name} is empty")
-    bad = ~np.isfinite(arr)
-    if bad.any():
-        where = tuple(int(i) for i in np.argwhere(bad)[0])
-        raise FitError(f"{name} must be finite (no NaN/inf); entry {where} is {arr[where]}")
+    with _as_fit_error():
+        check_finite(name, arr)
     return arr
 
 
@@ -250,8 +258,8 @@ def chord_length_parameters(samples: np.ndarray, num_segments: int) -> np.ndarra
             integer >= 1, or all samples at one point.
     """
     samples = _finite("samples", samples, "(N, d)", 2)
-    if isinstance(num_segments, bool) or not isinstance(num_segments, (int, np.integer)) or num_segments < 1:
-        raise FitError(f"num_segments must be an integer >= 1; got {num_segments!r}")
+    with _as_fit_error():
+        check_integer("num_segments", num_segments, 1)
     steps = np.linalg.norm(np.diff(samples, axis=0), axis=1)
     total = steps.sum()
     if total == 0:
@@ -674,9 +682,8 @@ def _validate(vertices, samples, params, weights, opts: FitOptions):
     if not (opts.alpha1_init > 0 and opts.alpha2_init > 0 and np.isfinite(opts.alpha1_init) and np.isfinite(opts.alpha2_init)):
         raise FitError("alpha1_init and alpha2_init must be finite and > 0")
     for option in ("max_steps", "max_rounds"):
-        value = getattr(opts, option)
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-            raise FitError(f"{option} must be an integer >= 1; got {value!r}")
+        with _as_fit_error():
+            check_integer(option, getattr(opts, option), 1)
     v = _finite("vertices", vertices, "(n, d)", 2)
     p = _finite("samples", samples, "(N, d)", 2)
     n, d = v.shape

@@ -82,15 +82,29 @@ def parameter_array(name: str, x: Any) -> jax.Array:
     return jnp.asarray(x, dtype=jnp.float64)
 
 
-def check_order(name: str, order: Any) -> int:
-    """A derivative order: an integer ``>= 0`` (``True``, ``1.5`` and ``"1"`` are not).
+def check_integer(name: str, value: Any, minimum: int = 0) -> int:
+    """A count or a derivative order: an integer ``>= minimum`` (``True``, ``1.5`` and ``"1"``
+    are not).
 
     Raises:
         ValueError: naming the value.
     """
-    if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or order < 0:
-        raise ValueError(f"{name} must be an integer >= 0; got {order!r}")
-    return int(order)
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}; got {value!r}")
+    return int(value)
+
+
+def check_finite(name: str, values: Any) -> None:
+    """No NaN or inf among ``values`` (a NumPy array or something it converts).
+
+    Raises:
+        ValueError: naming the first offending entry.
+    """
+    arr = np.asarray(values)
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        where = tuple(int(i) for i in np.argwhere(bad)[0])
+        raise ValueError(f"{name} must be finite (no NaN/inf); entry {where} is {arr[where]}")
 
 
 def x64(fn: F) -> F:
@@ -134,10 +148,7 @@ def as_float(name: str, value: Any, *, ndim: int | None = None) -> jax.Array:
     if ndim is not None and x.ndim != ndim:
         raise ValueError(f"{name} must have {ndim} dimension(s); got shape {tuple(x.shape)}")
     if is_concrete(x):
-        bad = ~np.isfinite(np.asarray(x))
-        if bad.any():
-            where = tuple(int(i) for i in np.argwhere(bad)[0])
-            raise ValueError(f"{name} must be finite (no NaN/inf); entry {where} is {np.asarray(x)[where]}")
+        check_finite(name, x)
     return x
 
 

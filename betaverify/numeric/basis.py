@@ -25,7 +25,7 @@ from jaxtyping import Array, Float
 
 from ..symbolic import SEGMENTS, JointRule, basis_system, beta_spline_basis
 from ..symbolic.continuous import hermite_interpolant, quintic_hermite
-from ._util import check_domain, check_positive, check_real_dtype, is_concrete
+from ._util import check_domain, check_finite, check_positive, check_real_dtype, is_concrete
 
 __all__ = [
     "Interpolant",
@@ -133,10 +133,8 @@ def check_shape_parameters(beta1, beta2) -> None:
     if not is_concrete((beta1, beta2)):
         return
     for name, value in (("beta1", beta1), ("beta2", beta2)):
-        arr = np.asarray(value)
-        check_real_dtype(name, arr.dtype)
-        if not np.isfinite(arr).all():
-            raise ValueError(f"{name} must be finite (no NaN/inf); got {arr[~np.isfinite(arr)].ravel()[0]}")
+        check_real_dtype(name, np.asarray(value).dtype)
+        check_finite(name, value)
     check_positive("beta1", np.asarray(beta1))
     check_delta("the basis", beta1, beta2)
 

@@ -61,7 +61,7 @@ from ._util import (
     check_broadcast,
     check_domain,
     check_index,
-    check_order,
+    check_integer,
     check_positive,
     check_vertices,
     is_concrete,
@@ -210,7 +210,7 @@ class AbstractBetaSpline(eqx.Module):
             ValueError: ``t`` not real numbers or outside the domain, ``order`` not an integer
                 ``>= 0``, bad ``out``.
         """
-        return _evaluate(self, t, check_order("derivative order", order), check, out)
+        return _evaluate(self, t, check_integer("derivative order", order), check, out)
 
     @x64
     def derivative(self, t: Float[Array, "*b"], order: int = 1, *, check: bool = True) -> Float[Array, "*b d"]:
@@ -227,7 +227,7 @@ class AbstractBetaSpline(eqx.Module):
             ValueError: segment out of range, ``u`` outside ``[0, 1]``.
         """
         segment, u = self._check_su(segment, u, check)
-        return _eval_su(self, segment, u, check_order("derivative order", order))
+        return _eval_su(self, segment, u, check_integer("derivative order", order))
 
     @x64
     def evaluate_segments(self, segment: Int[Array, "*b"], u: Float[Array, "*b"], *, check: bool = True) -> Float[Array, "*b d"]:
@@ -278,8 +278,7 @@ class AbstractBetaSpline(eqx.Module):
         check_domain("t1", t1, upper)
         if is_concrete((t0, t1)) and float(t0) > float(t1):
             raise ValueError(f"arc_length needs t0 <= t1; got t0={float(t0)}, t1={float(t1)}")
-        if check_order("quadrature order", order) < 1:
-            raise ValueError(f"quadrature order must be >= 1; got {order}")
+        check_integer("quadrature order", order, 1)
         x, w = np.polynomial.legendre.leggauss(order)
         return _arc_length(self, t0, t1, jnp.asarray(x), jnp.asarray(w))
 

@@ -41,7 +41,7 @@ from ._util import (
     check_broadcast,
     check_domain,
     check_index,
-    check_order,
+    check_integer,
     check_positive,
     is_concrete,
     once_per_object,
@@ -112,7 +112,7 @@ class AbstractBetaSplineSurface(eqx.Module):
         Raises:
             ValueError: negative orders, parameters outside the domain.
         """
-        orders = ((check_order("order_u", order_u), check_order("order_v", order_v)),)
+        orders = ((check_integer("order_u", order_u), check_integer("order_v", order_v)),)
         return _surface_eval(self, "partials", orders, tu, tv, check)[0]
 
     @x64
@@ -133,7 +133,7 @@ class AbstractBetaSplineSurface(eqx.Module):
             check_domain("v", v, 1.0)
         check_broadcast(("p", "q", "u", "v"), p, q, u, v)
         p, q, u, v = jnp.broadcast_arrays(p, q, u, v)
-        orders = ((check_order("order_u", order_u), check_order("order_v", order_v)),)
+        orders = ((check_integer("order_u", order_u), check_integer("order_v", order_v)),)
         return _partials_at(self, p, q, u, v, orders)[0]
 
     @x64
