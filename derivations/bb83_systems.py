@@ -40,7 +40,7 @@ from betaverify.symbolic.equations import (
     multiple_of,
     proportional_factor,
 )
-from betaverify.symbolic.identity import CANDIDATES
+from betaverify.symbolic.identity import CANDIDATES, sides_at
 
 u, beta1, beta2 = sympy.symbols("u beta1 beta2")
 
@@ -191,12 +191,12 @@ def e6_count(ctx):
     printed.update({f"E16 {n}": ctx.entry("E16").count(n) for n in ("equations", "unknowns")})
     wrong = {n: v for n, v in printed.items() if derived[n.split()[0]][n.split()[1]] != v}
     unique = all(d["rank"] == d["unknowns"] for d in derived.values())
-    shown = {k: ", ".join(f"{n} = {v}" for n, v in d.items()) for k, d in derived.items()}
+    shown = {k: r",\ ".join(rf"\text{{{n}}} = {v}" for n, v in d.items()) for k, d in derived.items()}
     if wrong or not unique:
         return refuted("counted the generated equations and unknowns; rank over the fraction field",
                        "printed counts disagree with the generated systems",
-                       witness={n: f"printed {v}, derived {derived[n.split()[0]][n.split()[1]]}" for n, v in wrong.items()}
-                       or {"rank": str(shown)}, derived=shown)
+                       witness={n: sides_at("", v, derived[n.split()[0]][n.split()[1]]) for n, v in wrong.items()}
+                       or {k: shown[k] for k, d in derived.items() if d["rank"] != d["unknowns"]}, derived=shown)
     return holds("counted the generated equations and unknowns; rank of the 16x16 matrix over QQ(beta1, beta2)",
                  "15 joint constraints + normalisation = 16 equations, 16 unknowns, rank 16 (unique solution) for E6 and E16",
                  derived=shown)
@@ -232,13 +232,19 @@ def e6_normalisation(ctx):
         "the first printed normalisation (= 0) contradicts its own simplification (= 1): with it E6 is homogeneous and B = 0",
         printed={"first": _latex_eq(first), "simplified": _latex_eq(simplified)},
         correction={"first": sympy.latex(sympy.Eq(sum(bsym(r, 0, 0) for r in SEGMENTS), 1))},
-        witness={"first form on the basis the simplified form gives (E7)": f"residual ${sympy.latex(first_at)}$ (sum of b_r(0) is ${sympy.latex(total)}$)",
-                 "E6 with the first form": "only solution b_r = 0 for every r" if first_zero else "nonzero solution"},
+        witness={"first form on the basis the simplified form gives (E7)": f"residual ${sympy.latex(first_at)}$ (sum of $b_r(0)$ is ${sympy.latex(total)}$)",
+                 "E6 with the first form": "only solution $b_r = 0$ for every $r$" if first_zero else "a nonzero solution"},
         evidence={"rules": f"{len(rules)} joint equations"},
     )
 
 
 # -- E3-E5, E8-E10: index conventions ------------------------------------------------
+
+def _value_at(point, name: str, expr: sympy.Expr) -> str:
+    """LaTeX witness ``<point>: name = <expr at the point>`` (the bare value if no point was found)."""
+    where = format_point(point) + r":\ " if point else ""
+    return rf"{where}\text{{{name}}} = {sympy.latex(expr.subs(point or {}))}"
+
 
 def vertex(k: int) -> sympy.Symbol:
     return sympy.Symbol(f"Vx{k}")
@@ -274,9 +280,10 @@ def e3_e5(ctx):
         f"with Q_i on [u_(i{start:+d}), u_(i{end:+d})], Q_(i{left:+d}) and Q_(i{right:+d}) meet at u_(i{shared[0] if shared else 0:+d}), not at u_(i{knot:+d})",
         printed={"knot": f"u_{{i{knot:+d}}}"},
         derived={f"difference of order {k} at the printed knot": d for k, d in diffs.items()},
-        correction={"knot": f"u_{{i{shared[0]:+d}}}" if shared else "none shared",
-                    "check": "all differences vanish there" if corrected and all(v == 0 for v in corrected.values()) else "still differ"},
-        witness={f"order {k_bad}": f"${format_point(point)}$: difference ${sympy.latex(diffs[k_bad].subs(point))}$"},
+        correction={"knot": f"u_{{i{shared[0]:+d}}}" if shared else r"\text{none shared}",
+                    "check": r"\text{all differences vanish there}" if corrected and all(v == 0 for v in corrected.values())
+                    else r"\text{still differ}"},
+        witness={f"order {k_bad}": _value_at(point, "difference", diffs[k_bad])},
     )
 
 
@@ -324,7 +331,7 @@ def e9(ctx):
                    "the printed E9 leaves out a basis function that is nonzero on the interval, or misindexes one",
                    printed={"Q": sympy.latex(entry.expr("Q")), "range": f"{lo}..{hi}"},
                    correction={"E9": r"Q_i(u) = \sum_{r=-2}^{1} V_{i+r} B_{i+r}(u)"},
-                   witness={name: f"${format_point(point) if point else ''}$: E8 minus printed = ${sympy.latex(diff.subs(point or {}))}$"})
+                   witness={name: _value_at(point, "E8 minus printed", diff)})
 
 
 @claim("BB83:E10", section="3", label="E10", uses=["E10"],
@@ -349,7 +356,7 @@ def e10(ctx):
                    "the printed E10 weights some segment with the wrong vertex",
                    printed={"Q": sympy.latex(entry.expr("Q"))},
                    correction={"E10": r"Q_i(u) = \sum_{r=-2}^{1} V_{i+r} b_r(u)"},
-                   witness={name: f"${format_point(point) if point else ''}$: E8 minus printed = ${sympy.latex(diff.subs(point or {}))}$"})
+                   witness={name: _value_at(point, "E8 minus printed", diff)})
 
 
 @claim("BB83:3-peak", section="3", label="E8 (peak, support)", uses=["3-peak", "E10"],
@@ -384,7 +391,7 @@ def peak(ctx):
                      f"B_i peaks at u_i with value {best_val}, nonzero on {support} intervals", derived=derived)
     return refuted("exact maximum of the placed E7 basis function",
                    "the printed peak position or support disagrees with the derivation",
-                   witness={"maximum": f"at offset {best} (printed {printed_peak}); support {support} (printed {printed_support})"},
+                   witness={"maximum": f"at offset ${best}$ (printed ${printed_peak}$); support ${support}$ (printed ${printed_support}$)"},
                    derived=derived)
 
 
@@ -412,7 +419,7 @@ def e12(ctx):
     return erratum("dT/ds = (dT/du)/|Q'| for a symbolic 3-D curve, compared componentwise",
                    f"printed {', '.join(wrong)} differ from dT/ds",
                    correction={n: derived_named[n] for n in wrong},
-                   witness={n: f"${format_point(point)}$: printed ${sympy.latex(printed[n].subs(point))}$, derived ${sympy.latex(derived_named[n].subs(point))}$"},
+                   witness={n: sides_at(point, printed[n].subs(point), derived_named[n].subs(point))},
                    derived=derived_named)
 
 
@@ -431,4 +438,4 @@ def reparam(ctx):
     point = find_witness(bad, shifted, {})
     return erratum("substituted u -> u - u_i and expanded", "the printed expansion is wrong",
                    correction={"expanded": sympy.expand(shifted)},
-                   witness={"point": f"${format_point(point)}$: printed ${sympy.latex(bad.subs(point))}$, derived ${sympy.latex(shifted.subs(point))}$"})
+                   witness={"point": sides_at(point, bad.subs(point), shifted.subs(point))})

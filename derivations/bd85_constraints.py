@@ -138,8 +138,8 @@ def unity_redundant(ctx):
         "rank of the 15 constraints over Q(beta2)": base,
         "unity parts implied (power of u)": ", ".join(f"u^{g}: {'yes' if implied[g] else 'no'}" for g in parts),
         "rank with the printed remaining constraint": full_rank,
-        "determinant of the completed 16x16 system": sympy.latex(det),
-        "real roots of the determinant": ", ".join(sympy.latex(x) for x in sympy.real_roots(sympy.Poly(det, beta2))),
+        "determinant of the completed 16x16 system": det,
+        "real roots of the determinant": ", ".join(f"${sympy.latex(x)}$" for x in sympy.real_roots(sympy.Poly(det, beta2))),
     }
     printed_n = int(entry.parameter("dependent"))
     remaining_is_the_independent_part = len(independent) == 1 and same_equation(remaining, parts[independent[0]])

@@ -16,7 +16,7 @@ from functools import lru_cache
 import sympy
 
 from betaverify.claims import claim, erratum, holds
-from betaverify.symbolic.identity import CANDIDATES
+from betaverify.symbolic.identity import CANDIDATES, sides_at
 from betaverify.symbolic import SEGMENTS, beta2_basis, coefficient_matrix, compare_forms, find_witness, format_point, is_zero
 from betaverify.symbolic.bezier import bernstein, power_matrix, split_matrices, to_bernstein, to_bernstein_2d
 from betaverify.symbolic.opcount import OpCount, count_procedure
@@ -147,8 +147,7 @@ def count_claim(printed: dict, derived: dict, what: str, method: str, detail: di
     witness = {}
     for n in wrong:
         point = find_witness(printed[n], derived[n], {"d": "natural", "k": "natural", "p": "natural"})
-        witness[n] = (format_point(point) + rf":\ \text{{printed}} = {sympy.latex(printed[n].subs(point))},\ "
-                      rf"\text{{counted}} = {sympy.latex(derived[n].subs(point))}") if point else r"\text{differs}"
+        witness[n] = sides_at(point, printed[n].subs(point), derived[n].subs(point), other_name="counted") if point else r"\text{differs}"
     return erratum(method, f"{what}: printed {', '.join(wrong)} {'differs' if len(wrong) == 1 else 'differ'} from the count",
                    printed=printed, derived=derived, correction={n: derived[n] for n in wrong}, witness=witness,
                    evidence=evidence)
@@ -261,9 +260,8 @@ def compare_linear(printed: dict, derived: dict, variables, *, method: str, what
                 point[beta2] = b
                 break
         shown = {x: val for x, val in point.items() if val != 0 or x == beta2}
-        witness[n] = (format_point(shown) + r"\ \text{(other vertices 0)}:\ " + rf"\text{{printed}} = "
-                      rf"{sympy.latex(sympy.cancel(printed[n].subs(point)))},\ \text{{derived}} = "
-                      rf"{sympy.latex(sympy.cancel(derived[n].subs(point)))}")
+        witness[n] = sides_at(format_point(shown) + r"\ \text{(other vertices 0)}",
+                              sympy.cancel(printed[n].subs(point)), sympy.cancel(derived[n].subs(point)))
     if not wrong:
         return holds(method, f"{what}: all {len(printed)} parts agree exactly with the derivation",
                      printed=printed, derived=derived)

@@ -36,7 +36,7 @@ from functools import lru_cache
 import sympy
 
 from betaverify.claims import claim, erratum, holds, refuted, undecided
-from betaverify.symbolic import SEGMENT_NAMES, SEGMENTS, beta_spline_basis, compare_forms, format_point
+from betaverify.symbolic import SEGMENT_NAMES, SEGMENTS, beta_spline_basis, compare_forms, format_point, sides_at
 from betaverify.symbolic.certificates import (
     BernsteinCertificate,
     bernstein_certificate,
@@ -168,7 +168,8 @@ def partition_of_unity(ctx):
         "the derived segments sum to exactly 1 as a rational function of beta1, beta2, u; an identity survives substituting beta(u)",
         printed=dict(outcome.printed),
         derived={"sum": total},
-        evidence={"with E26-interpolated betas": f"identity in beta1, beta2 holds at beta1 = {sympy.latex(h_a)}, beta2 = {sympy.latex(h_b)}"},
+        evidence={"with E26-interpolated betas": rf"identity in $\beta_1, \beta_2$ holds at $\beta_1 = {sympy.latex(h_a)}$, "
+                                                 rf"$\beta_2 = {sympy.latex(h_b)}$"},
     )
 
 
@@ -244,12 +245,12 @@ def b_minus1_terms(ctx):
                 if printed.subs(u, t) < 0:
                     witness[name] = f"u = {sympy.latex(t)}: {sympy.latex(printed.subs(u, t))} < 0"
                     break
-            correction[name] = "not nonnegative on [0, 1]"
+            correction[name] = r"\text{not nonnegative on } [0, 1]"
         else:
             for k in range(65):
                 t = sympy.Rational(k, 64)
                 if printed.subs(u, t) != corrected.subs(u, t):
-                    witness[name] = f"u = {sympy.latex(t)}: printed {sympy.latex(printed.subs(u, t))}, derived {sympy.latex(corrected.subs(u, t))}"
+                    witness[name] = sides_at({u: t}, printed.subs(u, t), corrected.subs(u, t))
                     break
             correction[name] = corrected
     if any(c is None for _, c in wrong.values()) and len(witness) == len(wrong) and all(c is None for _, c in wrong.values()):

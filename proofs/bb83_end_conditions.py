@@ -393,21 +393,22 @@ def _phantom(ctx, key: str):
         d1_nonzero = generic_witness(d1[0] ** 2 + d1[1] ** 2, avoid=[_delta()])
         if zero_claimed and d1_nonzero is not None:
             return holds(method, "V_(-1) is determined; Q'(0) x Q''(0) = 0 identically with Q'(0) not identically 0: zero curvature",
-                         printed={"order": order, "target": entry.latex("target"), "zero curvature": "yes"}, derived=derived,
-                         evidence={"Q'(0)": sympy.latex([sympy.factor(x) for x in d1]), "Q''(0)": sympy.latex([sympy.factor(x) for x in d2])})
-        return refuted(method, "the curvature is identically zero, not generally nonzero", printed={"zero curvature": "no"},
-                       derived=derived, witness={"Q'(0) x Q''(0)": "0 identically"})
+                         printed={"order": order, "target": entry.latex("target"), "zero curvature": r"\text{yes}"}, derived=derived,
+                         evidence={"Q'(0)": f"${sympy.latex([sympy.factor(x) for x in d1])}$",
+                                   "Q''(0)": f"${sympy.latex([sympy.factor(x) for x in d2])}$"})
+        return refuted(method, "the curvature is identically zero, not generally nonzero", printed={"zero curvature": r"\text{no}"},
+                       derived=derived, witness={"Q'(0) x Q''(0)": r"0\ \text{identically}"})
     pt = generic_witness(k_num, avoid=avoid)
     if not zero_claimed:
         if pt is None:
             raise ValueError(f"{key}: no witness of nonzero curvature found")
         return holds(method, "V_(-1) is determined; Q'(0) x Q''(0) is not identically zero: the curvature is generally nonzero",
-                     printed={"order": order, "target": entry.latex("target"), "zero curvature": "no (generally nonzero)"},
+                     printed={"order": order, "target": entry.latex("target"), "zero curvature": r"\text{no (generally nonzero)}"},
                      derived=derived,
-                     evidence={"nonzero curvature at": f"{format_point(pt)}: Q' x Q'' = {sympy.latex(k_num.subs(pt))}, "
-                                                      f"Q'(0) = {sympy.latex([x.subs(pt) for x in d1])}"})
-    return refuted(method, "the curvature at Q_1(0) is not zero in general", printed={"zero curvature": "yes"}, derived=derived,
-                   witness={"point": format_point(pt) if pt else "none found",
+                     evidence={"nonzero curvature at": f"${format_point(pt)}$: $Q' \\times Q'' = {sympy.latex(k_num.subs(pt))}$, "
+                                                      f"$Q'(0) = {sympy.latex([x.subs(pt) for x in d1])}$"})
+    return refuted(method, "the curvature at Q_1(0) is not zero in general", printed={"zero curvature": r"\text{yes}"}, derived=derived,
+                   witness={"point": format_point(pt) if pt else r"\text{none found}",
                             "Q' x Q''": sympy.latex(k_num.subs(pt)) if pt else sympy.latex(k_num)})
 
 

@@ -55,6 +55,7 @@ from betaverify.claims import claim, erratum, holds, undecided
 from betaverify.claims.expr import parse_assignment
 from betaverify.claims.transcription import Procedure
 from betaverify.symbolic import beta_spline_basis, is_zero
+from betaverify.symbolic.identity import sides_at
 from betaverify.symbolic.continuous import quintic_hermite
 from betaverify.symbolic.opcount import D, OpCount, count_expression, count_procedure
 
@@ -298,7 +299,8 @@ def _achievable_claim(ctx, key, scheme, per_point: bool, what, consistency=None)
         for name, (a, b) in zip(names, ((s_md, p_md), (s_as, p_as))):
             printed = entry.count(name)
             good = achievable((a, b), printed)
-            rows[name] = f"exhibited {fmt(a, b)} vs printed {printed}: {'achievable' if good else 'NOT reached'}"
+            rows[name] = (f"exhibited ${sympy.latex(sympy.expand(a + b * R))}$ vs printed ${sympy.latex(printed)}$: "
+                          + ("achievable" if good else "NOT reached"))
             if not good:
                 unreached[f"{name} not reached"] = rows[name]
     method = METHOD.format(what=checked_what)
@@ -338,7 +340,8 @@ def e9_cost(ctx):
         return holds(method, "E9 costs exactly 4d mult and 3d add/sub", derived=derived, printed=printed)
     return erratum(method, f"E9 costs {c.mult_div} mult and {c.adds} add/sub", printed=printed, derived=derived,
                    correction={k: derived[k] for k in wrong},
-                   witness={"d = 2": f"printed {[printed[k].subs(D, 2) for k in wrong]}, counted {[derived[k].subs(D, 2) for k in wrong]}"})
+                   witness={"d = 2": sides_at({D: 2}, [printed[k].subs(D, 2) for k in wrong], [derived[k].subs(D, 2) for k in wrong],
+                                              other_name="counted")})
 
 
 @claim("BB83:5.6-point-totals", section="5.6", label="§5.6 (point totals)",
@@ -390,7 +393,7 @@ def hermite_cost(ctx):
     if wrong:
         return erratum(method, "the printed factorisation does not have the printed cost",
                        printed=printed, derived=counted, correction=wrong,
-                       witness={k: f"printed {printed[k]}, counted {counted[k]}" for k in wrong})
+                       witness={k: sides_at("", printed[k], counted[k], other_name="counted") for k in wrong})
     return holds(method, "one H: 6 mult, 4 add/sub; both betas sharing the bracket: 7 mult, 6 add/sub",
                  printed=printed, derived=counted)
 
@@ -416,7 +419,8 @@ def overhead(ctx):
         ratios[f"{label} add/sub"] = sympy.Rational(100) * ia / ta
         ratios[f"{label} all operations"] = sympy.Rational(100) * (im + ia) / (tm + ta)
     rounded = {k: _round_one_digit(v) for k, v in ratios.items()}
-    shown = {k: f"{v} % = {sympy.N(v, 4)} %, to one significant digit {rounded[k]} %" for k, v in ratios.items()}
+    shown = {k: rf"{sympy.latex(v)}\,\% = {sympy.N(v, 4)}\,\%,\ \text{{to one significant digit }} {rounded[k]}\,\%"
+             for k, v in ratios.items()}
     method = ("printed interpolation cost (7 mult, 6 add/sub) over the printed single-point totals, exact rationals "
               "rounded to one significant digit ('about')")
     if all(r == percent for r in rounded.values()):
@@ -620,9 +624,9 @@ def forward_differencing(ctx):
     method = ("forward-difference step (ours) verified exactly on a symbolic cubic and counted (3 add/sub per "
               "coordinate, no multiplications); ratio of operations per point as r grows, against the printed 2D "
               "continuous Horner count, all operations weighted equally")
-    shown = {"forward differencing per point (2D)": f"{fm} mult, {fa} add/sub",
-             "continuous Horner per point (2D, printed)": f"{per_h} operations",
-             "limit ratio": f"{ratio} = {sympy.N(ratio, 5)}"}
+    shown = {"forward differencing per point (2D)": f"${fm}$ mult, ${fa}$ add/sub",
+             "continuous Horner per point (2D, printed)": f"${per_h}$ operations",
+             "limit ratio": f"{sympy.latex(ratio)} = {sympy.N(ratio, 5)}"}
     if sympy.floor(ratio + sympy.Rational(1, 2)) == factor:
         return holds(method, f"limit ratio {ratio} = {sympy.N(ratio, 4)}, {factor} to the nearest integer (slightly above it)",
                      derived=shown)

@@ -125,9 +125,14 @@ def limit_beta2_inf(ctx):
         "limit segment is linear in the vertices with support {V_(i-1), V_i}; weight of V_i compared with the printed t; t monotone on [0, 1]",
         f"limit segments agree; Q_i -> V_(i-1) + t (V_i - V_(i-1)), t = {sympy.sstr(t).replace('**', '^')} increasing from 0 to 1: the control polygon, "
         "interpolating the vertices",
-        {"limit of Q_i": segment_curve(derived), "line": f"from V_(i{line[0]:+d}) to V_(i{line[1]:+d})" if line else "not a line"},
+        {"limit of Q_i": segment_curve(derived), "line": _line_text(line)},
         {"limit of Q_i": sympy.latex(segment_curve(derived)), "printed t": sympy.latex(t)},
     )
+
+
+def _line_text(line) -> str:
+    """A limit segment's line ``(first, last, ...)`` of vertex offsets, as Markdown."""
+    return f"from $V_{{i{line[0]:+d}}}$ to $V_{{i{line[1]:+d}}}$" if line else r"\text{not a line}"
 
 
 @claim("BB83:4-limit-beta1-inf", section="4", label="§4 beta1 -> oo", uses=["4-limit-beta1-inf"],
@@ -142,10 +147,9 @@ def limit_beta1_inf(ctx):
         segments, ok,
         "support and monotone weight of the limit segment (weights as in E10)",
         f"limit segments agree for every beta2; Q_i -> the straight segment from V_(i{printed_line[0]:+d}) to V_(i{printed_line[1]:+d})",
-        {"limit of Q_i": segment_curve(derived), "line": f"from V_(i{line[0]:+d}) to V_(i{line[1]:+d})" if line else "not a line"},
+        {"limit of Q_i": segment_curve(derived), "line": _line_text(line)},
         {"limit of Q_i": sympy.latex(segment_curve(derived)),
-         "printed line": f"V_(i{printed_line[0]:+d}) to V_(i{printed_line[1]:+d})",
-         "derived line": f"V_(i{line[0]:+d}) to V_(i{line[1]:+d})" if line else "not a line"},
+         "printed line": _line_text(printed_line), "derived line": _line_text(line)},
     )
 
 
@@ -163,7 +167,7 @@ def limit_beta1_0_beta2_0(ctx):
         "support and monotone weight of the limit segment (weights as in E10)",
         f"limit segments agree; Q_i -> the straight segment from V_(i{printed_line[0]:+d}) to V_(i{printed_line[1]:+d})",
         {"limit of Q_i": segment_curve(derived)},
-        {"limit of Q_i": sympy.latex(segment_curve(derived)), "printed line": str(printed_line), "derived line": str(line[:2] if line else None)},
+        {"limit of Q_i": sympy.latex(segment_curve(derived)), "printed line": _line_text(printed_line), "derived line": _line_text(line)},
     )
 
 
@@ -265,10 +269,11 @@ def tension_joint(ctx):
         f"with E10's indexing the joint Q_(i-1)/Q_i moves along a line through V_(i{right:+d}), not V_(i{k:+d})",
         printed={"vertex": f"V_{{i{k:+d}}}"},
         derived={"joint": joint, "line through": f"V_{{i{right:+d}}}", "direction": d, "factor": f},
-        correction={"vertex": f"V_{{i{right:+d}}} (equivalently: the joint between Q_i and Q_(i+1) moves along a line through V_i)"},
-        witness={"polygon": "V_(i-2) = (0,0), V_(i-1) = (1,0), V_i = (2,1), V_(i+1) = (3,0), beta1 = 1",
-                 "line of joints": f"through {base} with direction ({dx[0]}, {dx[1]})",
-                 f"V_(i{k:+d}) off that line": f"cross product {cross}"},
+        correction={"vertex": f"$V_{{i{right:+d}}}$ (equivalently: the joint between $Q_i$ and $Q_{{i+1}}$ moves along a line "
+                              "through $V_i$)"},
+        witness={"polygon": r",\ ".join(f"V_{{i{j:+d}}} = {p}" for j, p in sorted(verts.items())) + r",\ \beta_{1} = 1",
+                 "line of joints": f"through ${base}$ with direction $({dx[0]}, {dx[1]})$",
+                 f"V_(i{k:+d}) off that line": rf"\text{{cross product}} = {cross}"},
     )
 
 

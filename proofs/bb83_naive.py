@@ -20,7 +20,7 @@ from functools import lru_cache
 import sympy
 
 from betaverify.claims import claim, erratum, holds, refuted, undecided
-from betaverify.symbolic import SEGMENT_NAMES, SEGMENTS, JointRule, basis_system, format_point
+from betaverify.symbolic import SEGMENT_NAMES, SEGMENTS, JointRule, basis_system, format_point, sides_at
 from betaverify.symbolic.certificates import is_positive_on_orthant
 
 u = sympy.Symbol("u")
@@ -92,6 +92,11 @@ def segment_centres(entry) -> tuple[int, dict[int, int]]:
     return start, {r: start + r + 1 for r in SEGMENTS}
 
 
+def _joints(first: int, last: int) -> str:
+    """LaTeX of the joints ``u_{i+first}, ..., u_{i+last}``."""
+    return rf"u_{{i{first:+d}}}, \dots, u_{{i{last:+d}}}"
+
+
 @claim("BB83:6-dependencies", section="6", label="6 (Q_i dependencies)", uses=["6-dependencies"],
        title="each basis segment of Q_i depends on the alphas of exactly three consecutive joints, as listed")
 def dependencies(ctx):
@@ -101,7 +106,7 @@ def dependencies(ctx):
     printed = printed_lists(entry)
     derived = {r: (centres[r] + min(offsets[r]), centres[r] + max(offsets[r])) for r in SEGMENTS}
     wrong = [r for r in SEGMENTS if printed[r] != derived[r] or offsets[r] != set(range(min(offsets[r]), max(offsets[r]) + 1))]
-    show = {SEGMENT_NAMES[r]: f"alpha at u_{{i{first:+d}}}..u_{{i{last:+d}}}" for r, (first, last) in printed.items()}
+    show = {SEGMENT_NAMES[r]: f"$\\alpha$ at ${_joints(first, last)}$" for r, (first, last) in printed.items()}
     if not wrong:
         return holds(
             "free symbols of the segments solved from E34 + E36 (each depends on its centre's joint and the two "
@@ -114,8 +119,8 @@ def dependencies(ctx):
     return erratum(
         "free symbols of the derived segments; centres from the common interval",
         f"dependency list of {', '.join(SEGMENT_NAMES[r] for r in wrong)} differs from the derivation",
-        correction={SEGMENT_NAMES[r]: f"alpha at u_{{i{derived[r][0]:+d}}}..u_{{i{derived[r][1]:+d}}}" for r in wrong},
-        witness={SEGMENT_NAMES[r]: f"printed u_{{i{printed[r][0]:+d}}}..u_{{i{printed[r][1]:+d}}}" for r in wrong},
+        correction={SEGMENT_NAMES[r]: f"$\\alpha$ at ${_joints(*derived[r])}$" for r in wrong},
+        witness={SEGMENT_NAMES[r]: sides_at("", _joints(*printed[r]), _joints(*derived[r])) for r in wrong},
         printed=show,
     )
 
@@ -157,11 +162,11 @@ def sum_not_one(ctx):
         joints, t, value, base_total = found
         (j, (a1, a2)), = joints.items()
         witness[f"alter u_{{i{j:+d}}}"] = (
-            f"all joints (alpha1, alpha2) = (1, 0) except u_{{i{j:+d}}}: ({a1}, {a2}); at u = {sympy.latex(t)} the sum is "
-            f"${sympy.latex(value)}$"
+            f"all joints $(\\alpha_1, \\alpha_2) = (1, 0)$ except $u_{{i{j:+d}}}$: $({a1}, {a2})$; at $u = {sympy.latex(t)}$ "
+            f"the sum is ${sympy.latex(value)}$"
         )
         evidence[f"u_{{i{j:+d}}} changes only"] = touched[0]
-        evidence["sum with uniform alphas"] = sympy.latex(base_total)
+        evidence["sum with uniform alphas"] = base_total
     return holds(
         "segments of the four weighting basis functions solved exactly over QQ from E34 + E36; dependencies from the symbolic solution",
         "the basis segments of one curve segment do not sum to 1 in general (exact witnesses); each printed outer joint alters exactly one segment",
@@ -192,14 +197,14 @@ def translation(ctx):
         "exact evaluation over QQ of the segment defined by E9 with E37 segments at rational alphas",
         "translating the control vertices does not translate the curve (exact witness)",
         evidence={
-            "alphas": f"(alpha1, alpha2) = (1, 0) at every joint except u_{{i{centres[-2] - 1:+d}}}: (1, 1)",
+            "alphas": f"$(\\alpha_1, \\alpha_2) = (1, 0)$ at every joint except $u_{{i{centres[-2] - 1:+d}}}$: $(1, 1)$",
             "vertices V_{i-2}..V_{i+1}": str(list(vertices.values())),
             "translation t": str(shift),
-            "u": sympy.latex(at),
-            "Q(V)": f"({sympy.latex(q[0])}, {sympy.latex(q[1])})",
-            "Q(V + t)": f"({sympy.latex(q_moved[0])}, {sympy.latex(q_moved[1])})",
-            "Q(V) + t": f"({sympy.latex(expected[0])}, {sympy.latex(expected[1])})",
-            "sum of weights": sympy.latex(sum(w.values())),
+            "u": at,
+            "Q(V)": f"$({sympy.latex(q[0])}, {sympy.latex(q[1])})$",
+            "Q(V + t)": f"$({sympy.latex(q_moved[0])}, {sympy.latex(q_moved[1])})$",
+            "Q(V) + t": f"$({sympy.latex(expected[0])}, {sympy.latex(expected[1])})$",
+            "sum of weights": sum(w.values()),
         },
     )
 
@@ -283,7 +288,7 @@ def independent_of_alpha2(ctx):
             "b_1(1) at alpha2_i = 0": sympy.latex(v0),
             "b_1(1) at alpha2_i = 1": sympy.latex(v1),
         },
-        evidence={"outer joints": "B_i does not depend on the alphas at u_{i-2}, u_{i+2} (derived free symbols)"},
+        evidence={"outer joints": "$B_i$ does not depend on the alphas at $u_{i-2}$, $u_{i+2}$ (derived free symbols)"},
     )
 
 
@@ -322,7 +327,8 @@ def sum_below_one(ctx):
         if total >= bound:
             return refuted(
                 "sums of the basis functions at u_i solved exactly over QQ from E34 + E36",
-                "raising alpha2_i from a configuration satisfying the printed condition (sum 1) can make the sum at u_i exceed 1",
+                "under the printed condition (which does not make B_i independent of alpha2_i: BB83:6-independent-of-alpha2) "
+                "raising alpha2_i from a configuration with sum 1 can make the sum at u_i exceed 1",
                 witness={
                     "joints u_{i-2}..u_{i+2} (alpha1, alpha2)": ", ".join(f"({x}, {y})" for _, (x, y) in sorted(joints.items())),
                     "sum before raising": "1",
@@ -366,5 +372,6 @@ def _restricted_case_evidence():
     ok, expr = _restricted_case()
     return {
         "all alpha1 = 1, alpha2 = b except b + h at u_i": f"$S - 1 = {sympy.latex(expr)}$"
-        + (" < 0 for b >= 0, h > 0 (numerator and denominator factors certified positive): the statement holds in this case" if ok else ""),
+        + (r" $< 0$ for $b \ge 0$, $h > 0$ (numerator and denominator factors certified positive): with every "
+           r"$\alpha_1 = 1$ the statement holds" if ok else ""),
     }

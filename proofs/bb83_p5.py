@@ -44,7 +44,7 @@ import mpmath
 import sympy
 
 from betaverify.claims import claim, erratum, holds, refuted, undecided
-from betaverify.symbolic import compare_forms
+from betaverify.symbolic import compare_forms, sides_at
 from betaverify.symbolic.continuous import hermite_interpolant
 from betaverify.symbolic.geometry import (
     cross,
@@ -127,8 +127,8 @@ def _derivative_claim(ctx, key: str, names: Sequence[str], what: str):
     )
     free = {n: ", ".join(sorted(s.name for s in derived["free"][n])) for n in names}
     evidence = {f"symbols left in {n} (v0, v4, far alphas, d2u absent)": free[n] for n in names}
-    evidence["why v0 and v4 drop out"] = ("b_{-2} = 2 beta1^3 (1-u)^3/delta vanishes to third order at u = 1 and "
-                                          "b_1 = 2u^3/delta at u = 0, for any beta(u)")
+    evidence["why v0 and v4 drop out"] = (r"$b_{-2} = 2 \beta_1^3 (1-u)^3/\delta$ vanishes to third order at $u = 1$ and "
+                                          r"$b_1 = 2u^3/\delta$ at $u = 0$, for any $\beta(u)$")
     evidence["why far alphas drop out"] = "beta(joint) and beta'(joint) = d1u are fixed by the end conditions alone"
     return type(outcome)(**{**outcome.__dict__, "evidence": outcome.evidence + tuple(evidence.items())})
 
@@ -251,7 +251,7 @@ def _tangent_claim(ctx, key: str, expect_equal: bool):
         return erratum(
             method, f"printed {', '.join(n for n, _, _ in wrong)} not the correctly rounded value",
             correction={n: mpmath.nstr(hp, len(p.text)) for n, p, hp in wrong},
-            witness={n: f"printed {p.text}, exact {mpmath.nstr(hp, 25)}" for n, p, hp in wrong},
+            witness={n: sides_at("", p.text, mpmath.nstr(hp, 25), other_name="exact") for n, p, hp in wrong},
             evidence=evidence,
         )
     if same != expect_equal:

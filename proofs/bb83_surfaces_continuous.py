@@ -44,13 +44,14 @@ parameter built with exact polynomial arithmetic and differentiated directly.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import random
 from functools import lru_cache
 
 import sympy
 
 from betaverify.claims import claim, erratum, holds, refuted, undecided
-from betaverify.symbolic import beta_spline_basis, compare_forms, format_point, is_zero
+from betaverify.symbolic import beta_spline_basis, compare_forms, format_point, is_zero, sides_at
 from betaverify.symbolic.continuous import quintic_hermite
 
 u, v = sympy.symbols("u v")
@@ -487,7 +488,7 @@ def _compare_polynomial(printed, derived, what, method, printed_latex, extra_sub
                            printed={what: printed_latex}, derived={what: derived}, correction={what: derived},
                            witness={"point": f"${format_point(point)}$, betas $({sympy.latex(betas[0])}, {sympy.latex(betas[1])})$",
                                     "vertices": f"${format_point(vertices)}$",
-                                    "values": f"printed ${sympy.latex(p)}$, E20 ${sympy.latex(d)}$"})
+                                    "values": sides_at("", p, d, other_name="E20")})
     return undecided("printed and E20 differ as polynomials in the basis values but agree at every seeded point tried")
 
 
@@ -554,8 +555,8 @@ def e33(ctx):
     return erratum(method, f"E33: {', '.join(wrong)} differ from the rows of E20",
                    printed={k: entry.latex(k) for k in wrong}, derived={k: derived[k] for k in wrong},
                    correction={k: derived[k] for k in wrong},
-                   witness={"point": f"${format_point(point)}$", "vertices": f"${format_point(vertices)}$",
-                            n: f"printed ${sympy.latex(sympy.expand(printed[n].subs(full)))}$, derived ${sympy.latex(sympy.expand(derived[n].subs(full)))}$"})
+                   witness={"point": format_point(point), "vertices": format_point(vertices),
+                            n: sides_at("", sympy.expand(printed[n].subs(full)), sympy.expand(derived[n].subs(full)))})
 
 
 @claim("BB83:5.7-typical-term", section="5.7", label="§5.7 (typical term)", uses=["5.7-typical-term"],
@@ -565,13 +566,8 @@ def typical_term(ctx):
     printed = entry.expr("denominator")
     numerators, delta = basis_fraction()
     # Lowest-terms denominator of the coefficient of each vertex: b_r(u) b_s(v).
-    dens = set()
-    for r in SEGMENTS:
-        for s in SEGMENTS:
-            num = sympy.expand(numerators[r] * numerators[s].subs(u, v))
-            g = sympy.gcd(num, delta**2)
-            dens.add(sympy.factor(sympy.cancel(delta**2 / g)))
-    derived = sympy.Mul(*[sympy.factor(d) for d in dens]) if len(dens) > 1 else dens.pop()
+    terms = {(r, s): sympy.cancel(numerators[r] * numerators[s].subs(u, v) / delta**2) for r in SEGMENTS for s in SEGMENTS}
+    derived = sympy.factor(functools.reduce(sympy.lcm, (sympy.fraction(t)[1] for t in terms.values())))
     method = ("coefficients b_r(u) b_s(v) of the vertices in E20 reduced to lowest terms over Q(beta1, beta2, u, v); "
               "delta is the common denominator of the basis solved from E16")
     if is_zero(sympy.expand(printed - derived)):
@@ -580,9 +576,8 @@ def typical_term(ctx):
     return erratum(method, "the terms of the expanded patch have denominator delta^2, not delta (each is a product of a u- and a v-segment)",
                    printed={"denominator": entry.latex("denominator")}, derived={"denominator": derived},
                    correction={"denominator": derived},
-                   witness={"point": f"${format_point(point)}$",
-                            "values": f"printed ${sympy.latex(printed.subs(point))}$, derived ${sympy.latex(derived.subs(point))}$",
-                            "term": r"$V_{3,4}\,b_1(u)\,b_1(v) = 4u^3v^3/\delta^2$"})
+                   witness={"values": sides_at(point, printed.subs(point), derived.subs(point)),
+                            "term": rf"b_{{1}}(u)\,b_{{1}}(v) = {sympy.latex(sympy.factor(terms[1, 1]))}"})
 
 
 #: Where the printed first partials are taken: ``Q_top`` at v = 0, ``Q_bot`` at v = 1.
@@ -639,10 +634,10 @@ def boundary_derivatives(ctx):
     point[beta1] = sympy.Rational(rng.randint(4, 21), 7)
     point[beta2] = sympy.Rational(rng.randint(0, 21), 7)
     return erratum(method, f"the printed first partial ({', '.join(wrong)}) is not the derivative of the patch",
-                   printed={k: entry.latex(k) for k in wrong}, derived={k: "exact v-partial (see method)" for k in wrong},
+                   printed={k: entry.latex(k) for k in wrong}, derived={k: r"\text{exact v-partial (see method)}" for k in wrong},
                    correction={k: pattern[k] for k in wrong},
-                   witness={"point": f"${format_point(point)}$",
-                            "values": f"printed ${sympy.latex(sympy.nsimplify(printed[n].subs(point)))}$, derived ${sympy.latex(sympy.nsimplify(derived[n].subs(point)))}$"})
+                   witness={"point": format_point(point),
+                            "values": sides_at("", sympy.nsimplify(printed[n].subs(point)), sympy.nsimplify(derived[n].subs(point)))})
 
 
 # ---------------------------------------------------------------------------

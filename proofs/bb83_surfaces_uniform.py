@@ -15,8 +15,9 @@ from __future__ import annotations
 import sympy
 
 from betaverify.claims import claim, erratum, holds
-from betaverify.symbolic import JointRule, beta_spline_basis, is_zero
+from betaverify.symbolic import JointRule, beta_spline_basis, format_point, is_zero
 from betaverify.symbolic.equations import LEFT_TO_RIGHT, SEGMENTS
+from betaverify.symbolic.identity import sides_at
 
 u, v, beta1, beta2 = sympy.symbols("u v beta1 beta2")
 
@@ -69,8 +70,16 @@ def named(expr: sympy.Expr) -> sympy.Expr:
     return expr.subs({seg(r, var): sympy.Function(f"b_{{{r}}}")(var) for r in SEGMENTS for var in (u, v)})
 
 
-def _show(point) -> str:
-    return ", ".join(f"{k} = {v}" for k, v in sorted(point.items(), key=lambda i: str(i[0])))
+def _coefficient_witness(printed: sympy.Expr, derived: sympy.Expr, *, other_name: str = "derived") -> str:
+    """Two weights of one vertex (that vertex 1, the others 0) at a point where they differ,
+    showing only the variables they depend on."""
+    got, want = realise(sympy.sympify(printed)), realise(sympy.sympify(derived))
+    point, _ = witness_value(got - want)
+    if point is None:
+        return r"\text{differs}"
+    shown = {k: x for k, x in point.items() if k in got.free_symbols | want.free_symbols}
+    return sides_at(rf"V = 1\ \text{{(others 0)}},\ {format_point(shown)}", got.subs(point), want.subs(point),
+                    other_name=other_name)
 
 
 def piece(j: int, m: int, var: sympy.Symbol) -> sympy.Expr:
@@ -113,7 +122,7 @@ def e19_e20(ctx):
     return erratum("E18 over a window of placed separable basis functions; coefficients compared",
                    "the printed index ranges miss a basis function that is nonzero on the patch",
                    correction={"ranges": r"r, s = -2, \dots, 1"},
-                   witness={f"V_(i{cell[0]:+d}, j{cell[1]:+d})": "coefficient in E18 at {}: {}, in the printed sum: 0".format(*(lambda p: (_show(p[0]), p[1]))(witness_value(coeff)))})
+                   witness={f"V_(i{cell[0]:+d}, j{cell[1]:+d})": _coefficient_witness(0, coeff, other_name="E18")})
 
 
 def _cellwise(ctx, printed: sympy.Expr, derived: sympy.Expr, cells, label: str, method: str, statement: str):
@@ -126,8 +135,7 @@ def _cellwise(ctx, printed: sympy.Expr, derived: sympy.Expr, cells, label: str, 
         got = sympy.diff(printed, vv(*c))
         name = f"V_(i{c[0]:+d}, j{c[1]:+d})"
         correction[name] = f"weight ${sympy.latex(named(want))}$"
-        point, _ = witness_value(got - want)
-        witness[name] = (f"vertex = 1, others 0, {_show(point)}: printed {realise(got).subs(point)}, derived {realise(want).subs(point)}")
+        witness[name] = _coefficient_witness(got, want)
     return erratum(method, f"{label}: {len(bad)} vertex weight(s) wrong, e.g. {next(iter(correction))}",
                    correction=correction, witness=witness, derived={label: derived})
 
@@ -177,11 +185,10 @@ def w_vectors(ctx):
             want = sympy.diff(derived_w(s), vv(*c))
             got = sympy.diff(entry.expr(names[s]).subs(values), vv(*c))
             correction[f"W_{s}: V_(i{c[0]:+d}, j{c[1]:+d})"] = f"weight ${sympy.latex(named(want))}$"
-            point, _ = witness_value(got - want)
-            witness[f"W_{s}: V_(i{c[0]:+d}, j{c[1]:+d})"] = f"vertex = 1, others 0, {_show(point)}: printed {realise(got).subs(point)}, derived {realise(want).subs(point)}"
+            witness[f"W_{s}: V_(i{c[0]:+d}, j{c[1]:+d})"] = _coefficient_witness(got, want)
     if not form_ok:
         correction["Q"] = "W_{-2} b_{-2}(v) + W_{-1} b_{-1}(v) + W_0 b_0(v) + W_1 b_1(v)"
-        witness["Q"] = "the printed combination of the derived W's differs from E20"
+        witness["Q"] = r"\text{the printed combination of the derived W's differs from E20}"
     return erratum("grouped E20 by the v-segments; printed W's compared vertex by vertex",
                    f"{len(witness)} printed weight(s) in the W's are wrong" + (" (the V_(i+1,.) column)" if all(c[0] == 1 for cells in bad.values() for c in cells) else ""),
                    correction=correction, witness=witness, derived={f"W_{s}": derived_w(s) for s in SEGMENTS})

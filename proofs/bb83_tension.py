@@ -27,7 +27,7 @@ from betaverify.claims import claim, erratum, holds, refuted
 from betaverify.symbolic import find_witness, format_point, is_zero
 from betaverify.symbolic.constraints import SEGMENTS
 from betaverify.symbolic.continuous import continuous_segments, quintic_hermite
-from betaverify.symbolic.identity import display_form
+from betaverify.symbolic.identity import display_form, sides_at
 
 u = sympy.Symbol("u")
 alpha1, alpha2 = sympy.symbols("alpha1 alpha2")
@@ -90,6 +90,11 @@ def _sub(k: int) -> str:
     return "i" if k == 0 else f"i{k:+d}"
 
 
+def _tex(name: str, k: int) -> str:
+    """LaTeX of an indexed name, ``Q_{i+1}``."""
+    return f"{name}_{{{_sub(k)}}}"
+
+
 @claim("BB83:5.3-joint-offset", section="5.3", label="§5.3 tension (joint offset)", uses=["5.3-joint-offset"],
        title="the vector from V_i to the joint Q_i(0) = Q_(i-1)(1) is (C - c V_i)/(c + alpha2)")
 def joint_offset(ctx):
@@ -104,7 +109,7 @@ def joint_offset(ctx):
     if not same_joint:
         point = find_witness(right_joint, left_joint, ctx.domains())
         return refuted(method, f"Q_({_sub(s)})(0) and Q_({_sub(left)})(1) are not the same joint",
-                       witness={"point": format_point(point) if point else "none found",
+                       witness={"point": format_point(point) if point else r"\text{none found}",
                                 "difference": sympy.latex(display_form(right_joint - left_joint))})
     if is_zero(printed - derived):
         return holds(method, f"Q_({_sub(s)})(0) - V_({_sub(k)}) = Q_({_sub(left)})(1) - V_({_sub(k)}) = the printed offset, exactly",
@@ -115,7 +120,7 @@ def joint_offset(ctx):
     point = find_witness(printed, derived, ctx.domains(), avoid=_avoid())
     witness = {"point": format_point(point),
                "printed": sympy.latex(printed.subs(point)), "derived": sympy.latex(derived.subs(point))} if point else {
-        "note": "no small rational witness found; the difference is a nonzero rational function"}
+        "note": r"\text{no small rational witness found; the difference is a nonzero rational function}"}
     correction = {f"Q_({_sub(s)})(0) - V_({_sub(k)})": display_form(derived)}
     if matches:
         s2, k2 = matches[0]
@@ -124,17 +129,17 @@ def joint_offset(ctx):
         shifted = printed.subs({V(j): V(j + shift) for j in range(-3, 4)}, simultaneous=True)
         if is_zero(shifted - (right_joint - V(k2 + shift))):
             correction = {
-                "statement": f"Q_({_sub(s)})(0) - V_({_sub(k2 + shift)}) = Q_({_sub(left)})(1) - V_({_sub(k2 + shift)}) "
-                             f"= (C_({_sub(shift)}) - c V_({_sub(k2 + shift)}))/(c + alpha2_i), C_({_sub(shift)}) = the printed C "
-                             f"with every vertex index shifted by {shift}",
+                "statement": f"${_tex('Q', s)}(0) - {_tex('V', k2 + shift)} = {_tex('Q', left)}(1) - {_tex('V', k2 + shift)} "
+                             f"= (C_{{{shift:+d}}} - c {_tex('V', k2 + shift)})/(c + \\alpha_{{2,i}})$, where $C_{{{shift:+d}}}$ is "
+                             f"the printed $C$ with every vertex index shifted by ${shift}$",
                 "offset": display_form(shifted),
-                "equivalently": f"the printed right side is Q_({_sub(s2)})(0) - V_({_sub(k2)}), the vector from V_({_sub(k2)}) "
-                                f"to the joint between Q_({_sub(s2 - 1)}) and Q_({_sub(s2)})",
+                "equivalently": f"the printed right side is ${_tex('Q', s2)}(0) - {_tex('V', k2)}$, the vector from "
+                                f"${_tex('V', k2)}$ to the joint between ${_tex('Q', s2 - 1)}$ and ${_tex('Q', s2)}$",
             }
     return erratum(method,
                    f"with E10's indexing the printed right side is not Q_({_sub(s)})(0) - V_({_sub(k)})"
                    + (f": it equals Q_({_sub(matches[0][0])})(0) - V_({_sub(matches[0][1])})" if matches else ""),
-                   printed={"offset": entry.latex("offset"), "left side": f"Q_({_sub(s)})(0) - V_({_sub(k)})"},
+                   printed={"offset": entry.latex("offset"), "left side": f"{_tex('Q', s)}(0) - {_tex('V', k)}"},
                    derived={f"Q_({_sub(s)})(0) - V_({_sub(k)})": display_form(derived)},
                    correction=correction, witness=witness)
 
@@ -153,12 +158,11 @@ def c_and_C(ctx):
     if not wrong:
         return holds(method, f"C = N and c = n = delta - alpha2 exactly (for the joint Q_({_sub(s)})(0) on the line through V_({_sub(k)}))",
                      printed={n_: sympy.latex(v) for n_, v in printed.items()},
-                     derived={"C": N, "c": n, "joint": f"Q_({_sub(s)})(0)"})
+                     derived={"C": N, "c": n, "joint": f"{_tex('Q', s)}(0)"})
     witness = {}
     for name in wrong:
         point = find_witness(printed[name], derived[name], ctx.domains())
-        witness[name] = (f"{format_point(point)}: printed {sympy.latex(printed[name].subs(point))}, "
-                         f"derived {sympy.latex(derived[name].subs(point))}") if point else "none found"
+        witness[name] = sides_at(point, printed[name].subs(point), derived[name].subs(point)) if point else r"\text{none found}"
     return erratum(method, f"printed {', '.join(wrong)} differ from the derivation",
                    printed={n_: sympy.latex(v) for n_, v in printed.items()},
                    derived={"C": N, "c": n}, correction={name: derived[name] for name in wrong}, witness=witness)
@@ -189,8 +193,8 @@ def alpha2_pole(ctx):
                              "|vector| -> oo for every polygon with D != 0",
                      printed={"pole": sympy.latex(pole)},
                      derived={"vector": display_form(offset), "D": sympy.factor(sympy.expand(direction)), "pole": derived_pole, "residue D": residue},
-                     evidence={"D != 0 example": f"{format_point(point)}: D = {sympy.latex(direction.subs(point))}",
-                               "D = 0 exactly when": "V_i = (alpha1^3 V_(i-1) + V_(i+1))/(alpha1^3 + 1); then the joint stays at V_i"})
+                     evidence={"D != 0 example": f"${format_point(point)}$: $D = {sympy.latex(direction.subs(point))}$",
+                               "D = 0 exactly when": r"$V_i = (\alpha_1^3 V_{i-1} + V_{i+1})/(\alpha_1^3 + 1)$; then the joint stays at $V_i$"})
     value = sympy.cancel(offset.subs(alpha2, pole))
     point = {alpha1: sympy.Integer(1), V(-1): sympy.Integer(0), V(0): sympy.Integer(1), V(1): sympy.Integer(0)}
     return refuted(method, "the vector stays finite as alpha2 approaches the printed value",

@@ -48,11 +48,11 @@ def e10_curvature(ctx):
               "vector (Q'' - (Q''.Q')Q'/|Q'|^2)/|Q'|^2 compared exactly")
     if all(is_zero(x) for x in diff) and all(is_zero(x) for x in tangent_diff):
         return holds(method, "E10: curvature vector and unit tangent agree across the joint for every beta2",
-                     evidence={"curvature difference": sympy.latex(diff.T)})
+                     evidence={"curvature difference": diff.T})
     point = {x: 1 for x in [*a, *b]}
     point.update({a[1]: 0, b[0]: 0, beta2: 1})
     return refuted(method, "E10: the curvature vector jumps", witness={"point": format_point(point)},
-                   evidence={"curvature difference": sympy.latex(diff.subs(point).T)})
+                   evidence={"curvature difference": diff.subs(point).T})
 
 
 def _reversal_residual(basis):
@@ -104,8 +104,9 @@ def asymmetry(ctx):
               "(symbolic beta1, beta2); sign certificate at u = 0")
     if fails_everywhere and rev.subs(point) != 0:
         return holds(method, "asymmetry: for every beta1 > 0 other than 1 (beta2 >= 0) a symmetry identity fails; "
-                     "reversal fails at beta1 = 2", evidence={**certificates, **witness})
-    return undecided("no certificate that the symmetry fails for every beta1 != 1", evidence={**certificates, **witness})
+                     "reversal fails at beta1 = 2", evidence={k: f"${v}$" for k, v in {**certificates, **witness}.items()})
+    return undecided("no certificate that the symmetry fails for every beta1 != 1",
+                     evidence={k: f"${v}$" for k, v in {**certificates, **witness}.items()})
 
 
 def _limit(expr):
@@ -177,7 +178,7 @@ def convex_hull(ctx):
             if pd.LC() < 0:
                 pn, pd = -pn, -pd
             ok = all(x >= 0 for x in pn.coeffs()) and all(x >= 0 for x in pd.coeffs()) and pd.eval(0) != 0
-            certificate[f"b_{s} Bernstein {i}"] = sympy.latex(c)
+            certificate[f"b_{s} Bernstein {i}"] = c
             if not ok:
                 failed.append((s, i, c))
     method = (f"Bernstein coefficients of each derived b_r on [0, 1], as rational functions of t = beta2 - ({lo}) with "

@@ -427,8 +427,8 @@ def _bound_outcome(families):
             f" (max over the grid $u = i/64$, attained at $u = {sympy.latex(u_star)}$)")
         for h in H_VALUES[family]:
             low, up, witness = enclosure(family, h)
-            rows[f"{family}, h = {h}"] = (f"{sympy.Float(low, 5)} <= sup|1-S| <= {sympy.Float(up, 5)}"
-                                         f"  (ratio {sympy.Float(up / low, 4)})")
+            rows[f"{family}, h = {h}"] = (rf"{sympy.Float(low, 5)} \le \sup\,|1 - S| \le {sympy.Float(up, 5)}"
+                                         rf"\quad (\text{{ratio }} {sympy.Float(up / low, 4)})")
             if up > STATED_UPPER[family] * h:
                 return refuted(method, f"{family}: the rigorous bound exceeds the stated constant at h = {h}",
                                witness={"family": family, "h": h, "U(h)": up, "stated": STATED_UPPER[family] * h})
@@ -444,8 +444,8 @@ def _bound_outcome(families):
         "the stated c h <= sup <= C h hold",
         derived=rows,
         evidence={**evidence,
-                  "stated": ", ".join(f"{f}: {STATED_LOWER[f]} h <= sup <= {STATED_UPPER[f]} h at h in "
-                                      f"{{{', '.join(str(x) for x in H_VALUES[f])}}}" for f in families),
+                  "stated": ", ".join(f"{f}: ${STATED_LOWER[f]}\\,h \\le \\sup \\le {STATED_UPPER[f]}\\,h$ at "
+                                      f"$h \\in \\{{{', '.join(str(x) for x in H_VALUES[f])}\\}}$" for f in families),
                   "translation error": "$|Q(V + t) - Q(V) - t| = |t|\\,|1 - S|$, so the same bounds times $|t|$"},
     )
 

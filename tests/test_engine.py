@@ -115,20 +115,47 @@ def test_every_registered_claim_has_source_title_and_existing_entries():
 
 
 def test_a_witness_that_shows_no_difference_is_rejected():
-    """A refutation or erratum must show its difference: equal printed and derived sides (the
-    labels printed/derived or Q/R, or one 'printed X, derived X' text) are no witness."""
+    """A refutation or erratum must show its difference: equal sides (the labels
+    printed/derived or Q/R, or one text written by sides_at, whatever its second side is
+    called) are no witness."""
     from betaverify.claims.model import coinciding_sides
+    from betaverify.symbolic import sides_at
 
     with pytest.raises(ValueError, match="no difference: 'Q / R' is .frac.151..404. on both sides"):
         refuted("m", "s", witness={"point": "u = 1/2", "Q": r"\frac{151}{404}", "R": r"\frac{151}{404}"})
     assert refuted("m", "s", witness={"point": "u = 1/3", "Q": r"\frac{1}{9}", "R": "0"}).verdict is Verdict.REFUTED
-    same = r"V[1,1] = 1:\ \text{printed} = 0,\ \text{derived} = 0"
+    same = sides_at(r"V[1,1] = 1", 0, 0)
+    assert same == r"V[1,1] = 1:\ \text{printed} = 0,\ \text{derived} = 0"
     with pytest.raises(ValueError, match="no difference: 'W.0,3.' is 0"):
         erratum("m", "s", correction={"W[0,3]": "1/9"}, witness={"W[0,3]": same})
-    assert coinciding_sides((("W[0,3]", same.replace(r"derived} = 0", r"derived} = \frac{1}{9}")),)) == []
-    assert coinciding_sides((("W_1", "u = 1/3: printed 64/567, derived 64/567"),)) == [("W_1", "64/567")]
-    assert coinciding_sides((("W_1", "u = 1/3: printed 64/567, derived 1/567"),)) == []
+    assert coinciding_sides((("W[0,3]", sides_at(r"V[1,1] = 1", 0, sympy.Rational(1, 9))),)) == []
+    u = sympy.Symbol("u")
+    counted = sides_at({u: sympy.Rational(1, 3)}, sympy.Rational(64, 567), sympy.Rational(64, 567), other_name="counted")
+    assert coinciding_sides((("W_1", counted),)) == [("W_1", r"\frac{64}{567}")]
+    assert coinciding_sides((("W_1", sides_at({u: 2}, 7, 8, other_name="counted")),)) == []
     assert coinciding_sides((("printed", "2"), ("derived", "2"))) == [("printed / derived", "2")]
+
+
+def test_latex_fields_hold_latex_or_markdown_with_closed_math():
+    """An item of printed/derived/correction/witness with a ``$`` is Markdown; its inline
+    math must be closed pairs, and display math is refused (it breaks list items and cells)."""
+    from betaverify.claims.model import is_markdown
+
+    assert is_markdown("from $V_{i-1}$ to $V_i$") and not is_markdown(r"\frac{1}{2}") and not is_markdown(r"\$5")
+    assert holds("m", "s", derived={"line": "from $V_{i-1}$ to $V_i$"}).derived == (("line", "from $V_{i-1}$ to $V_i$"),)
+    with pytest.raises(ValueError, match=r"derived 'line': inline math must be closed"):
+        holds("m", "s", derived={"line": "from $V_{i-1} to V_i"})
+    with pytest.raises(ValueError, match=r"witness 'point': inline math must be closed"):
+        refuted("m", "s", witness={"point": r"$$\beta_1 = 1$$"})
+
+
+def test_sympy_values_in_markdown_fields_become_inline_math():
+    """Evidence and unresolved parts are Markdown: a SymPy value there is put in ``$...$``, in
+    the LaTeX fields it stays bare LaTeX."""
+    x = sympy.Symbol("x")
+    outcome = holds("m", "s", derived={"f": x**2}, evidence={"f": x**2, "note": "as text"})
+    assert outcome.derived == (("f", "x^{2}"),)
+    assert outcome.evidence == (("f", "$x^{2}$"), ("note", "as text"))
 
 
 def test_find_witness_moves_every_symbol_when_the_first_ones_hide_the_difference():

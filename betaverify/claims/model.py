@@ -54,14 +54,15 @@ class Verdict(str, Enum):
 Items = tuple[tuple[str, str], ...]
 
 
-def _items(values: Mapping[str, Any] | None) -> Items:
-    """Labelled items as (label, text); SymPy objects become LaTeX."""
+def _items(values: Mapping[str, Any] | None, *, markdown: bool = False) -> Items:
+    """Labelled items as (label, text); SymPy objects become LaTeX, in ``$...$`` for a
+    ``markdown`` field (evidence, unresolved parts)."""
     if not values:
         return ()
     out = []
     for label, value in values.items():
         if isinstance(value, (sympy.Basic, sympy.MatrixBase)):
-            text = sympy.latex(value)
+            text = f"${sympy.latex(value)}$" if markdown else sympy.latex(value)
         else:
             text = str(value)
         out.append((str(label), text))
@@ -70,25 +71,45 @@ def _items(values: Mapping[str, Any] | None) -> Items:
 
 #: Witness labels that name the two sides of one comparison.
 _SIDE_PAIRS = (("printed", "derived"), ("Q", "R"))
-#: A witness text stating both sides, in the forms the checks write.
-_BOTH_SIDES = (
-    re.compile(r"\\text\{printed\} = (?P<printed>.+?),\\ \\text\{derived\} = (?P<derived>.+)$"),
-    re.compile(r"printed (?P<printed>[^,]+), derived (?P<derived>.+)$"),
-)
+#: The witness text of one comparison at a point, as
+#: :func:`betaverify.symbolic.identity.sides_at` writes it.
+_BOTH_SIDES = re.compile(r"\\text\{printed\} = (?P<printed>.+?),\\ \\text\{[^{}]+\} = (?P<other>.+)$")
 
 
 def coinciding_sides(witness: Items) -> list[tuple[str, str]]:
     """``(label, value)`` for each comparison in ``witness`` whose two sides are the same
-    text: the labels ``printed``/``derived`` or ``Q``/``R``, or one text reading
-    ``printed X, derived X``. Such a witness shows no difference where it claims one."""
+    text: the labels ``printed``/``derived`` or ``Q``/``R``, or one text in the form of
+    :func:`~betaverify.symbolic.identity.sides_at`. Such a witness shows no difference
+    where it claims one."""
     items = dict(witness)
     found = [(f"{a} / {b}", items[a]) for a, b in _SIDE_PAIRS if a in items and b in items and items[a] == items[b]]
     for label, text in witness:
-        for pattern in _BOTH_SIDES:
-            m = pattern.search(text)
-            if m and m["printed"].strip() == m["derived"].strip():
-                found.append((label, m["printed"].strip()))
+        m = _BOTH_SIDES.search(text)
+        if m and m["printed"].strip() == m["other"].strip():
+            found.append((label, m["printed"].strip()))
     return found
+
+
+#: A ``$`` not escaped as ``\$``: a text holding one is Markdown with inline math.
+_DOLLAR = re.compile(r"(?<!\\)\$")
+
+
+def is_markdown(text: str) -> bool:
+    """Whether an item of a LaTeX field is Markdown with inline ``$...$`` math (prose
+    around formulas) rather than LaTeX: it holds an unescaped ``$``."""
+    return bool(_DOLLAR.search(text))
+
+
+def check_markup(field_name: str, items: Items) -> None:
+    """Items of a LaTeX field are LaTeX, or Markdown whose inline math is closed.
+
+    Raises:
+        ValueError: for an item with an odd number of ``$`` or with ``$$`` (display math,
+            which does not belong in a list item or a table cell).
+    """
+    for label, text in items:
+        if "$$" in text or len(_DOLLAR.findall(text)) % 2:
+            raise ValueError(f"{field_name} {label!r}: inline math must be closed $...$ pairs, got {text!r}")
 
 
 @dataclass(frozen=True)
@@ -111,6 +132,12 @@ class Outcome:
             reconcile, labelled by a stable part name (the text says why):
             the fine-grained verdict of an open claim, as ``correction`` is
             for an erratum.
+
+    An item of printed, derived, correction or witness that states a formula in
+    words is Markdown with its math in ``$...$`` instead (:func:`is_markdown`: it
+    holds a ``$``); the reports show it as it is and wrap every other item in
+    ``$...$``. SymPy values given for evidence or unresolved parts are put in
+    ``$...$``.
     """
 
     verdict: Verdict
@@ -141,6 +168,8 @@ class Outcome:
         if self.verdict in (Verdict.ERRATUM, Verdict.REFUTED) and (same := coinciding_sides(self.witness)):
             label, value = same[0]
             raise ValueError(f"the witness shows no difference: {label!r} is {value} on both sides")
+        for name in ("printed", "derived", "correction", "witness"):
+            check_markup(name, getattr(self, name))
         if self.unresolved and self.verdict is not Verdict.OPEN:
             raise ValueError(f"a {self.verdict} verdict has no unresolved parts")
 
@@ -178,7 +207,7 @@ def holds(
     evidence: Mapping[str, Any] | None = None,
 ) -> Outcome:
     """The printed statement was proved (or reproduced to every printed digit)."""
-    return Outcome(Verdict.HOLDS, method, summary, _items(printed), _items(derived), evidence=_items(evidence))
+    return Outcome(Verdict.HOLDS, method, summary, _items(printed), _items(derived), evidence=_items(evidence, markdown=True))
 
 
 def erratum(
@@ -200,7 +229,7 @@ def erratum(
         _items(derived),
         _items(correction),
         _items(witness),
-        _items(evidence),
+        _items(evidence, markdown=True),
     )
 
 
@@ -221,7 +250,7 @@ def refuted(
         _items(printed),
         _items(derived),
         witness=_items(witness),
-        evidence=_items(evidence),
+        evidence=_items(evidence, markdown=True),
     )
 
 
@@ -244,9 +273,9 @@ def undecided(
         "",
         summary or (reason.splitlines() or [""])[0] or "open",
         _items(printed),
-        evidence=_items(evidence),
+        evidence=_items(evidence, markdown=True),
         reason=reason,
-        unresolved=_items(unresolved),
+        unresolved=_items(unresolved, markdown=True),
     )
 
 

@@ -12,7 +12,7 @@ from collections import Counter, defaultdict
 from collections.abc import Mapping, Sequence
 
 from ..claims.engine import Result
-from ..claims.model import Verdict
+from ..claims.model import Verdict, is_markdown
 from ..claims.registry import natural_key
 from ..claims.transcription import Transcription
 from .figures import Figure
@@ -41,12 +41,17 @@ def section_key(section: str, order: Sequence[str] = ()) -> tuple:
 
 
 def _cell(text: str) -> str:
-    """Make LaTeX or text safe inside a Markdown table cell."""
-    return text.replace("|", r"\vert ").replace("\n", " ")
+    """Make Markdown (with or without ``$...$`` math) safe inside a table cell: a ``|``
+    becomes ``\\vert`` in math and an HTML entity in prose."""
+    parts = re.split(r"(?<!\\)\$", text.replace("\n", " "))
+    return "$".join(p.replace("|", r"\vert " if k % 2 else "&#124;") for k, p in enumerate(parts))
 
 
-def _math(latex: str) -> str:
-    return f"${latex}$" if latex else ""
+def _math(item: str) -> str:
+    """An item of a LaTeX field as Markdown: LaTeX in ``$...$``, Markdown as it is."""
+    if is_markdown(item):
+        return item
+    return f"${item}$" if item else ""
 
 
 def _verdict_counts(results: Sequence[Result]) -> Counter:

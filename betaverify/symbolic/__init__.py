@@ -12,7 +12,7 @@ from .constraints import (
     solve_basis,
     uniform_bspline_basis,
 )
-from .identity import compare_forms, find_witness, format_point, is_zero
+from .identity import compare_forms, find_witness, format_point, is_zero, sides_at
 
 __all__ = [
     "SEGMENTS",
@@ -27,6 +27,7 @@ __all__ = [
     "find_witness",
     "format_point",
     "is_zero",
+    "sides_at",
     "solve_basis",
     "uniform_bspline_basis",
 ]

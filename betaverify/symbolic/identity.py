@@ -22,6 +22,7 @@ __all__ = [
     "find_witness",
     "format_point",
     "is_zero",
+    "sides_at",
 ]
 
 #: Witness candidates per domain, simplest first.
@@ -111,6 +112,21 @@ def format_point(point: Mapping[sympy.Symbol, sympy.Expr]) -> str:
     return r",\ ".join(f"{sympy.latex(s)} = {sympy.latex(v)}" for s, v in sorted(point.items(), key=lambda i: i[0].name))
 
 
+def sides_at(where: Mapping[sympy.Symbol, sympy.Expr] | str, printed, other, *, other_name: str = "derived") -> str:
+    r"""The witness text of one comparison whose two sides differ at a point (LaTeX):
+    ``<where>:\ \text{printed} = <printed>,\ \text{derived} = <other>``.
+
+    ``where`` is the point (shown by :func:`format_point`) or its LaTeX; ``printed`` and
+    ``other`` are the values of the two sides there, SymPy objects or LaTeX; ``other_name``
+    names the second side (``derived``, ``counted``, ...). This is the one form in which
+    :class:`~betaverify.claims.model.Outcome` recognises a witness whose sides coincide.
+    """
+    point = where if isinstance(where, str) else format_point(where)
+    shown = [v if isinstance(v, str) else sympy.latex(v) for v in (printed, other)]
+    prefix = rf"{point}:\ " if point else ""
+    return rf"{prefix}\text{{printed}} = {shown[0]},\ \text{{{other_name}}} = {shown[1]}"
+
+
 def compare_forms(
     printed: Mapping[str, sympy.Expr],
     derived: Mapping[str, sympy.Expr],
@@ -158,7 +174,7 @@ def compare_forms(
             continue
         p = _value(printed[n], point)
         d = _value(derived[n], point)
-        witness[n] = rf"{format_point(point)}:\ \text{{printed}} = {sympy.latex(p)},\ \text{{derived}} = {sympy.latex(d)}"
+        witness[n] = sides_at(point, p, d)
     return erratum(
         method,
         f"{what}: printed {', '.join(wrong)} {'differs' if len(wrong) == 1 else 'differ'} from the derivation",
