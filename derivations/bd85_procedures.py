@@ -104,7 +104,7 @@ def evaluation_count(ctx):
     wrong = [n for n in printed if not is_zero(printed[n] - derived[n])]
     method = ("statements counted as written by betaverify.symbolic.opcount (one per + - * /, x^3 = 2 mults, "
               "constants folded, copies free); compute_c once plus compute_b p + 1 times")
-    evidence = {"compute_c": str(c), "compute_b (one u)": str(b)}
+    evidence = {"compute_c": c.markdown(), "compute_b (one u)": b.markdown()}
     if not wrong:
         return holds(method, "evaluation count: adds, mults and divs agree with the counted procedures",
                      printed=printed, derived=derived, evidence=evidence)

@@ -391,7 +391,7 @@ def _surface_map_counts(ctx) -> tuple[OpCount, OpCount, dict]:
     gamma_text = ctx.entry("E13").raw["exprs"]["gamma"]
     with_gamma = count_procedure([f"gamma := {gamma_text}", *entry.procedure("Map_Beta2_Surface_To_Bezier").body],
                                  vectors=VECTORS)
-    detail = {"as printed, gamma an input": str(as_printed), "with gamma := E13 prepended": str(with_gamma)}
+    detail = {"as printed, gamma an input": as_printed.markdown(), "with gamma := E13 prepended": with_gamma.markdown()}
     return as_printed, with_gamma, detail
 
 
@@ -408,8 +408,8 @@ def surface_total(ctx):
         e = ctx.entry(key)
         calls = (int(e.parameter("loop_last")) - int(e.parameter("loop_first")) + 1) * int(e.parameter("Subdivide_Bezier"))
         steps.append(sub * calls)
-    detail["one step along u"] = str(steps[0])
-    detail["one step along v"] = str(steps[1])
+    detail["one step along u"] = steps[0].markdown()
+    detail["one step along v"] = steps[1].markdown()
     # a full binary recursion with k splits has k + 1 leaves: L(0) = 1, L(a) + L(b) = L(a + b + 1) for L(n) = n + 1
     a, b = sympy.symbols("a b")
     leaves = k + 1
@@ -481,7 +481,7 @@ def step_count(ctx):
         e = ctx.entry(key)
         calls = (int(e.parameter("loop_last")) - int(e.parameter("loop_first")) + 1) * int(e.parameter("Subdivide_Bezier"))
         c = sub * calls * k
-        detail[f"k steps along {tag}"] = str(c)
+        detail[f"k steps along {tag}"] = c.markdown()
         for n in ("adds", "mults", "divs"):
             derived[f"{n} ({tag})"] = c.as_dict()[n]
     printed = {f"{n} ({tag})": printed[n] for n in ("adds", "mults", "divs") for tag in ("u", "v")}

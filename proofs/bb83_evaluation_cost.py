@@ -35,7 +35,12 @@ read from another printed entry the claim uses):
   coordinate of the E10 sum into power coefficients (``c_j = sum_r V_{i+r}
   a_{jr}``, the dense 4x4 coefficient-times-vertex sum, exhibited and verified
   below) per segment for uniform Horner, and that sum plus one Horner
-  coordinate per point for continuous Horner;
+  coordinate per point for continuous Horner. With continuous shape each
+  coordinate is also divided once: §5.6 describes a coordinate of a
+  continuously-shaped curve as a quotient (of an 18th and a 15th degree
+  polynomial, BB83:5.6-degrees), and a basis normalised at every point would
+  cost more than the division (the exhibited continuous procedures use the
+  numerators of E17 over ``delta/2``);
 * Horner per point: Horner's rule on ``d`` cubics;
 * continuous shape: the per-segment constant ``A`` is the parameter-free part of
   the printed E26 factorisation for both betas (the operations of the
@@ -120,6 +125,42 @@ BASIS_INDEX = {"Vm2": "m2", "Vm1": "m1", "V0": "0", "V1": "1"}
 E10_COEFFICIENTS = tuple(
     f"c{j} := " + " + ".join(f"{v}*a{j}_{BASIS_INDEX[v]}" for v in VERTICES) for j in range(4)
 )
+#: For a continuously-shaped curve each coordinate is one quotient (§5.6: an 18th over a 15th
+#: degree polynomial), so the basis need not be normalised: its numerators ``n_r = b_r h`` over
+#: ``h = delta/2``, from the betas of the point (the powers of u come from the interpolation).
+NUMERATOR_SETUP = (
+    "q2 := beta1*beta1",
+    "q3 := q2*beta1",
+    "s1 := q2 + beta1",
+    "h := q3 + 2*s1 + 0.5*beta2 + 1",
+)
+NUMERATORS_AT_U = (
+    "w := 1 - u",
+    "w3 := w*w*w",
+    "nm2 := q3*w3",
+    "n0 := 1 + (3*beta1 + (1.5*beta2 + 3*q2 - (beta2 + s1 + 1)*u)*u)*u",
+    "nm1 := h - u3 - n0 - nm2",
+)
+#: E9 on the numerators, each coordinate divided once.
+E9_QUOTIENT = ("Q := (Vm2*nm2 + Vm1*nm1 + V0*n0 + V1*u3)/h",)
+#: Coefficients of h X(u) (partition of unity, as HORNER_COEFFICIENTS), then Horner's rule and one division.
+HORNER_NUMERATOR_COEFFICIENTS = (
+    "e1 := 3*beta1",
+    "e2 := 1.5*beta2 + 3*q2",
+    "e3 := beta2 + s1 + 1",
+    "Dm2 := Vm2 - Vm1",
+    "D0 := V0 - Vm1",
+    "D1 := V1 - Vm1",
+    "g := Dm2*q3",
+    "g3 := 3*g",
+    "c0 := Vm1*h + D0 + g",
+    "c1 := D0*e1 - g3",
+    "c2 := D0*e2 + g3",
+    "c3 := D1 - D0*e3 - g",
+)
+HORNER_QUOTIENT_AT_U = ("X := (c0 + (c1 + (c2 + c3*u)*u)*u)/h",)
+#: The division of one coordinate by the common denominator.
+DIVIDE = ("Q := Q/h",)
 #: One forward-difference step of a cubic (differences f1, f2, f3 of step h).
 FORWARD_STEP = ("x := x + f1", "f1 := f1 + f2", "f2 := f2 + f3")
 
@@ -142,9 +183,9 @@ SCHEMES = {
     "basis": ((), BASIS_SETUP + POWERS + BASIS_AT_U),
     "point": ((), BASIS_SETUP + POWERS + BASIS_AT_U + E9),
     "uniform-r": (BASIS_SETUP, POWERS + BASIS_AT_U + E9),
-    "continuous-r": (INTERP_SETUP, INTERP_AT_U + BASIS_SETUP + BASIS_AT_U + E9),
+    "continuous-r": (INTERP_SETUP, INTERP_AT_U + NUMERATOR_SETUP + NUMERATORS_AT_U + E9_QUOTIENT),
     "horner-uniform": (BASIS_SETUP + HORNER_COEFFICIENTS, HORNER_AT_U),
-    "horner-continuous": (INTERP_SETUP, INTERP_AT_U + BASIS_SETUP + HORNER_COEFFICIENTS + HORNER_AT_U),
+    "horner-continuous": (INTERP_SETUP, INTERP_AT_U + NUMERATOR_SETUP + HORNER_NUMERATOR_COEFFICIENTS + HORNER_QUOTIENT_AT_U),
     "forward": ((), FORWARD_STEP),
 }
 
@@ -181,6 +222,17 @@ def verify_e9_and_horner() -> bool:
     target = sum(v * beta_spline_basis()[r] for v, r in zip(vs, (-2, -1, 0, 1)))
     point = run(BASIS_SETUP, POWERS, BASIS_AT_U, E9, beta1=beta1, beta2=beta2, u=u, **vertex)
     horner = run(BASIS_SETUP, HORNER_COEFFICIENTS, HORNER_AT_U, beta1=beta1, beta2=beta2, u=u, **vertex)
+    return is_zero(point["Q"] - target) and is_zero(horner["X"] - target)
+
+
+def verify_quotients() -> bool:
+    """The numerator procedures, each coordinate divided by delta/2, give sum_r V_{i+r} b_r(u) (one coordinate)."""
+    vs = sympy.symbols("v_m2 v_m1 v_0 v_1")
+    vertex = dict(zip(VERTICES, vs))
+    target = sum(v * beta_spline_basis()[r] for v, r in zip(vs, (-2, -1, 0, 1)))
+    point = run(NUMERATOR_SETUP, POWERS, NUMERATORS_AT_U, E9_QUOTIENT, beta1=beta1, beta2=beta2, u=u, **vertex)
+    horner = run(NUMERATOR_SETUP, HORNER_NUMERATOR_COEFFICIENTS, HORNER_QUOTIENT_AT_U, beta1=beta1, beta2=beta2, u=u,
+                 **vertex)
     return is_zero(point["Q"] - target) and is_zero(horner["X"] - target)
 
 
@@ -247,9 +299,11 @@ VERIFIED = {
     "basis": ("basis", verify_basis),
     "point": ("basis, E9", lambda: verify_basis() and verify_e9_and_horner()),
     "uniform-r": ("basis, E9", lambda: verify_basis() and verify_e9_and_horner()),
-    "continuous-r": ("interpolation, basis, E9", lambda: verify_interpolation() and verify_basis() and verify_e9_and_horner()),
+    "continuous-r": ("interpolation, E9 on the basis numerators over delta/2",
+                     lambda: verify_interpolation() and verify_quotients()),
     "horner-uniform": ("Horner coefficients", verify_e9_and_horner),
-    "horner-continuous": ("interpolation, Horner coefficients", lambda: verify_interpolation() and verify_e9_and_horner()),
+    "horner-continuous": ("interpolation, Horner coefficients of the numerator over delta/2",
+                          lambda: verify_interpolation() and verify_quotients()),
     "forward": ("forward differencing", verify_forward),
 }
 
@@ -271,7 +325,8 @@ def achievable(exhibited: tuple, printed) -> bool:
 
 
 def fmt(a, b) -> str:
-    return str(sympy.expand(a + b * R))
+    """``a + b r`` as Markdown math."""
+    return f"${sympy.latex(sympy.expand(a + b * R))}$"
 
 
 METHOD = ("exhibited procedure (ours; the paper cites but does not print the factorisation) verified exactly to "
@@ -307,7 +362,7 @@ def _achievable_claim(ctx, key, scheme, per_point: bool, what, consistency=None)
     if not problems and not unreached:
         return holds(method, f"{what}: achievable (exhibited counts at or below every printed count)",
                      derived={k: v for k, v in rows.items()},
-                     evidence={**facts, "procedure": "; ".join(s for part in SCHEMES[scheme] for s in part)})
+                     evidence={**facts, "procedure": "; ".join(f"`{s}`" for part in SCHEMES[scheme] for s in part)})
     reasons = []
     if problems:
         reasons.append(f"the printed counts contradict the paper's own statements ({'; '.join(problems.values())}), "
@@ -539,8 +594,14 @@ def uniform_r(ctx):
        uses=["5.6-continuous-r", "5.6-E9-cost", "5.6-hermite-cost"],
        title="a continuously-shaped segment at r points: 36r / 2 + 31r (2D), 41r / 2 + 34r (3D)")
 def continuous_r(ctx):
-    return _achievable_claim(ctx, "5.6-continuous-r", "continuous-r", True, "continuous shape, r points",
-                             consistency=_continuous_consistency(_e9_row, "one more E9 coordinate (printed E9 cost)"))
+    def row(ctx):
+        e9, division = _e9_row(ctx), one_more_coordinate(DIVIDE)
+        return {cls: e9[cls] + division[cls] for cls in CLASSES}
+
+    return _achievable_claim(
+        ctx, "5.6-continuous-r", "continuous-r", True, "continuous shape, r points",
+        consistency=_continuous_consistency(
+            row, "one more E9 coordinate (printed E9 cost) and its division by the common denominator"))
 
 
 @claim("BB83:5.6-horner-uniform", section="5.6", label="§5.6 (uniform, Horner)", uses=["5.6-horner-uniform"],
@@ -555,12 +616,13 @@ def horner_uniform(ctx):
        title="the modified Horner algorithm, continuous shape: 55r / 2 + 48r (2D), 75r / 2 + 63r (3D)")
 def horner_continuous(ctx):
     def row(ctx):
-        e10, horner = _e10_row(), one_more_coordinate(HORNER_AT_U)
-        return {cls: e10[cls] + horner[cls] for cls in CLASSES}
+        e10, horner, division = _e10_row(), one_more_coordinate(HORNER_AT_U), one_more_coordinate(DIVIDE)
+        return {cls: e10[cls] + horner[cls] + division[cls] for cls in CLASSES}
 
     return _achievable_claim(
         ctx, "5.6-horner-continuous", "horner-continuous", True, "continuous shape, Horner",
-        consistency=_continuous_consistency(row, "one more coordinate of the E10 coefficient sum plus one of Horner's rule"))
+        consistency=_continuous_consistency(
+            row, "one more coordinate of the E10 coefficient sum, of Horner's rule and of the division by the common denominator"))
 
 
 @claim("BB83:5.6-continuous-accounting", section="5.6", label="§5.6 (continuous counts from components)",
@@ -575,7 +637,7 @@ def continuous_accounting(ctx):
     shared = count(POWERS).mult_div
     segment = _interpolation_per_segment(ctx)
     seg_md, seg_as = segment["mult_div"], segment["add_sub"]
-    rows, unresolved = {}, {}
+    rows, unresolved, savings = {}, {}, {}
     for dim, suffix in ((2, "_2d"), (3, "_3d")):
         for label, base_md, base_as, entry, share in (
             ("repeated basis", totals.count("mult_div" + suffix), totals.count("add_sub" + suffix), cont, shared),
@@ -586,26 +648,36 @@ def continuous_accounting(ctx):
             pa = linear_in_r(entry.count("add_sub" + suffix))
             want_add = (seg_as, base_as + ia - seg_as)
             md_part, as_part = f"{label} {dim}D mult/div per point", f"{label} {dim}D add/sub"
-            rows[md_part] = f"components give {lo}..{hi}, printed {pm[1]}"
+            rows[md_part] = f"components give ${lo}$ to ${hi}$, printed ${pm[1]}$"
             rows[as_part] = f"components give {fmt(*want_add)}, printed {fmt(*pa)}"
+            savings[f"{label} {dim}D"] = hi + dim - pm[1]
             if not (pm[0] == seg_md and lo <= pm[1] <= hi):
-                unresolved[md_part] = f"printed {fmt(*pm)}, components give {fmt(seg_md, lo)}..{fmt(seg_md, hi)}"
+                unresolved[md_part] = f"printed {fmt(*pm)}, components give {fmt(seg_md, lo)} to {fmt(seg_md, hi)}"
             if pa != want_add:
                 unresolved[as_part] = rows[as_part]
     step = {k: _step(entry, "mult_div", 1) for k, entry in (("repeated basis", cont), ("Horner", hc))}
     e9_step = _e9_row(ctx)["mult_div"]
     hu_step = linear_in_r(hu.count("mult_div_3d"))[1] + linear_in_r(hu.count("mult_div_3d"))[0] - sum(
         linear_in_r(hu.count("mult_div_2d")))
-    rows["3D - 2D mult/div per point"] = (f"printed {step['repeated basis']} (repeated basis), {step['Horner']} (Horner); "
-                                         f"one more coordinate costs {e9_step} (E9) and {hu_step} (uniform Horner)")
+    rows["3D - 2D mult/div per point"] = (f"printed ${step['repeated basis']}$ (repeated basis), ${step['Horner']}$ (Horner); "
+                                         f"one more coordinate costs ${e9_step}$ (E9) and ${hu_step}$ (uniform Horner)")
+    rows["saving implied with one division per coordinate"] = (
+        "components plus $d$ divisions minus printed: " + ", ".join(f"${n}$ ({k})" for k, n in savings.items())
+        + ("; the same for all four counts" if len(set(savings.values())) == 1 else ""))
     if not unresolved:
         return holds("printed component counts summed exactly", "continuous counts = uniform counts + interpolation",
                      evidence=rows)
     return undecided(
-        "the paper does not print the continuously-shaped algorithm; its stated components (uniform cost per point "
-        f"plus {im} mult / {ia - seg_as} + {seg_as} add for the interpolation, at most u^2 and u^3 shared) do not "
-        f"reproduce the printed counts {', '.join(unresolved)}",
-        "printed continuously-shaped counts are not all reproduced from the paper's own components",
+        "the paper names the causes of the extra cost of continuous shape (re-evaluating the basis coefficients at "
+        "every point, and the interpolation) but not the method of [Barsky81a, 82d]; the printed uniform costs "
+        f"redone at every point plus the printed interpolation ({im} mult / {ia - seg_as} + {seg_as} add, at most "
+        f"u^2 and u^3 shared) do not give the printed counts {', '.join(unresolved)}. The printed counts are "
+        "consistent with re-evaluating the unnormalised numerators and dividing each coordinate once "
+        "(BB83:5.6-continuous-r, BB83:5.6-horner-continuous); what that saves against the uniform procedure "
+        "depends on its factorisation, which the paper does not print"
+        + (": the four printed counts imply one and the same saving, but no printed count states it"
+           if len(set(savings.values())) == 1 else ", and the four printed counts imply different savings"),
+        "printed continuously-shaped counts are not the printed uniform costs plus interpolation",
         evidence=rows, unresolved=unresolved)
 
 

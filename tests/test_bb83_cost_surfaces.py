@@ -76,9 +76,9 @@ EXPECTED = {
     "BB83:5.6-hermite-cost": "holds",
     "BB83:5.6-overhead": "holds",
     "BB83:5.6-uniform-r": "holds",
-    "BB83:5.6-continuous-r": "open",
+    "BB83:5.6-continuous-r": "holds",
     "BB83:5.6-horner-uniform": "holds",
-    "BB83:5.6-horner-continuous": "open",
+    "BB83:5.6-horner-continuous": "holds",
     "BB83:5.6-continuous-accounting": "open",
     "BB83:5.6-forward-differencing": "holds",
 }
@@ -197,39 +197,47 @@ def test_a_changed_count_changes_the_verdict(papers_copy, key, old, new, claim_i
     assert verdict(claim_id, papers_copy) == expected
 
 
-MULT_STEP = "mult_div 3D - 2D per point"  # violated by the printed continuous counts (41 - 36, 75 - 55)
+MULT_STEP = "mult_div 3D - 2D per point"
 
 
-def test_printed_continuous_counts_violate_only_the_mult_div_dimension_step(checked):
-    # one more coordinate costs 4 mult (an E9 row) and 16 + 3 = 19 (E10 sum and Horner); printed 5 and 20
-    assert fine(checked("BB83:5.6-continuous-r")) == ("open", {MULT_STEP})
-    assert fine(checked("BB83:5.6-horner-continuous")) == ("open", {MULT_STEP})
+def test_printed_continuous_counts_keep_every_relation_with_one_division_per_coordinate(checked):
+    # one more coordinate costs an E9 row (4 mult) or the E10 sum and Horner (16 + 3), and its division:
+    # 5 and 20, as printed (41 - 36, 75 - 55); without the division the printed steps would be one too many
+    repeated, horner = checked("BB83:5.6-continuous-r"), checked("BB83:5.6-horner-continuous")
+    assert fine(repeated) == fine(horner) == ("holds", set())
+    assert dict(repeated.evidence)[MULT_STEP] == (
+        "printed 5, one more E9 coordinate (printed E9 cost) and its division by the common denominator: 5")
+    assert dict(horner.evidence)[MULT_STEP].startswith("printed 20, ") and dict(horner.evidence)[MULT_STEP].endswith(": 20")
+    cost = _load("bb83_evaluation_cost")
+    assert cost.one_more_coordinate(cost.DIVIDE) == {"mult_div": 1, "add_sub": 0}
+    assert [cost.scheme_cost("continuous-r", d) for d in (2, 3)] == [((0, 2), (30, 24)), ((0, 2), (35, 27))]
+    assert [cost.scheme_cost("horner-continuous", d) for d in (2, 3)] == [((0, 2), (34, 35)), ((0, 2), (44, 47))]
 
 
 @pytest.mark.parametrize("key, old, new, claim_id, expected", [
     # per-segment constant of the continuous counts: the two alpha differences of E26
-    ('"5.6-continuous-r"', '"2 + 31*r"', '"3 + 31*r"', "BB83:5.6-continuous-r", ("open", {MULT_STEP, "add_sub_2d per segment"})),
-    ('"5.6-continuous-r"', '"2 + 34*r"', '"3 + 34*r"', "BB83:5.6-continuous-r", ("open", {MULT_STEP, "add_sub_3d per segment"})),
-    ('"5.6-horner-continuous"', '"2 + 48*r"', '"3 + 48*r"', "BB83:5.6-horner-continuous", ("open", {MULT_STEP, "add_sub_2d per segment"})),
-    ('"5.6-horner-continuous"', '"2 + 63*r"', '"3 + 63*r"', "BB83:5.6-horner-continuous", ("open", {MULT_STEP, "add_sub_3d per segment"})),
-    # per-point dimension step: an E9 row, or the E10 coordinate sum plus Horner
-    ('"5.6-continuous-r"', '"2 + 31*r"', '"2 + 32*r"', "BB83:5.6-continuous-r", ("open", {MULT_STEP, "add_sub 3D - 2D per point"})),
-    ('"5.6-continuous-r"', '"2 + 34*r"', '"2 + 35*r"', "BB83:5.6-continuous-r", ("open", {MULT_STEP, "add_sub 3D - 2D per point"})),
-    ('"5.6-horner-continuous"', '"2 + 48*r"', '"2 + 49*r"', "BB83:5.6-horner-continuous", ("open", {MULT_STEP, "add_sub 3D - 2D per point"})),
-    ('"5.6-horner-continuous"', '"2 + 63*r"', '"2 + 64*r"', "BB83:5.6-horner-continuous", ("open", {MULT_STEP, "add_sub 3D - 2D per point"})),
-    # a 2D count one larger makes the mult/div step consistent: nothing is left unresolved
-    ('"5.6-continuous-r"', '"36*r"', '"37*r"', "BB83:5.6-continuous-r", ("holds", set())),
-    ('"5.6-horner-continuous"', '"55*r"', '"56*r"', "BB83:5.6-horner-continuous", ("holds", set())),
+    ('"5.6-continuous-r"', '"2 + 31*r"', '"3 + 31*r"', "BB83:5.6-continuous-r", ("open", {"add_sub_2d per segment"})),
+    ('"5.6-continuous-r"', '"2 + 34*r"', '"3 + 34*r"', "BB83:5.6-continuous-r", ("open", {"add_sub_3d per segment"})),
+    ('"5.6-horner-continuous"', '"2 + 48*r"', '"3 + 48*r"', "BB83:5.6-horner-continuous", ("open", {"add_sub_2d per segment"})),
+    ('"5.6-horner-continuous"', '"2 + 63*r"', '"3 + 63*r"', "BB83:5.6-horner-continuous", ("open", {"add_sub_3d per segment"})),
+    # per-point dimension step: an E9 row, or the E10 coordinate sum plus Horner, and the division
+    ('"5.6-continuous-r"', '"2 + 31*r"', '"2 + 32*r"', "BB83:5.6-continuous-r", ("open", {"add_sub 3D - 2D per point"})),
+    ('"5.6-continuous-r"', '"2 + 34*r"', '"2 + 35*r"', "BB83:5.6-continuous-r", ("open", {"add_sub 3D - 2D per point"})),
+    ('"5.6-horner-continuous"', '"2 + 48*r"', '"2 + 49*r"', "BB83:5.6-horner-continuous", ("open", {"add_sub 3D - 2D per point"})),
+    ('"5.6-horner-continuous"', '"2 + 63*r"', '"2 + 64*r"', "BB83:5.6-horner-continuous", ("open", {"add_sub 3D - 2D per point"})),
+    # a 2D count one larger breaks the mult/div step (no division per coordinate would fit it)
+    ('"5.6-continuous-r"', '"36*r"', '"37*r"', "BB83:5.6-continuous-r", ("open", {MULT_STEP})),
+    ('"5.6-horner-continuous"', '"55*r"', '"56*r"', "BB83:5.6-horner-continuous", ("open", {MULT_STEP})),
     # uniform Horner setup: 3D - 2D is one coordinate of the dense E10 sum (16 mult, 12 add)
     ('"5.6-horner-uniform"', '"38 + 6*r"', '"39 + 6*r"', "BB83:5.6-horner-uniform", ("open", {"add_sub 3D - 2D per segment"})),
     ('"5.6-horner-uniform"', '"50 + 9*r"', '"51 + 9*r"', "BB83:5.6-horner-uniform", ("open", {"add_sub 3D - 2D per segment"})),
     ('"5.6-horner-uniform"', '"49 + 6*r"', '"50 + 6*r"', "BB83:5.6-horner-uniform", ("open", {"mult_div 3D - 2D per segment"})),
     ('"5.6-horner-uniform"', '"65 + 9*r"', '"66 + 9*r"', "BB83:5.6-horner-uniform", ("open", {"mult_div 3D - 2D per segment"})),
-    # below the exhibited count: not reached, as well as inconsistent
-    ('"5.6-continuous-r"', '"36*r"', '"30*r"', "BB83:5.6-continuous-r", ("open", {MULT_STEP, "mult_div_2d not reached"})),
+    # below the exhibited count (30r, 24r + 2; Horner 44r in 3D): not reached, as well as inconsistent
+    ('"5.6-continuous-r"', '"36*r"', '"29*r"', "BB83:5.6-continuous-r", ("open", {MULT_STEP, "mult_div_2d not reached"})),
     ('"5.6-continuous-r"', '"2 + 31*r"', '"2 + 21*r"', "BB83:5.6-continuous-r",
-     ("open", {MULT_STEP, "add_sub 3D - 2D per point", "add_sub_2d not reached"})),
-    ('"5.6-horner-continuous"', '"75*r"', '"45*r"', "BB83:5.6-horner-continuous", ("open", {MULT_STEP, "mult_div_3d not reached"})),
+     ("open", {"add_sub 3D - 2D per point", "add_sub_2d not reached"})),
+    ('"5.6-horner-continuous"', '"75*r"', '"43*r"', "BB83:5.6-horner-continuous", ("open", {MULT_STEP, "mult_div_3d not reached"})),
     ('"5.6-horner-uniform"', '"49 + 6*r"', '"49 + 5*r"', "BB83:5.6-horner-uniform",
      ("open", {"mult_div_2d per point", "mult_div_2d not reached"})),
 ])
@@ -244,7 +252,7 @@ def test_a_u_dependent_alpha_difference_changes_the_per_segment_constant(papers_
     edit_entry(papers_copy, S56, '"5.6-hermite-cost"', '"H2 := alpha2_im1 + (alpha2_i - alpha2_im1)*p"',
                '"H2 := alpha2_im1 + (alpha2_i - alpha2_im1*u)*p"')
     for claim_id in ("BB83:5.6-continuous-r", "BB83:5.6-horner-continuous"):
-        assert fine_verdict(claim_id, papers_copy) == ("open", {MULT_STEP, "add_sub_2d per segment", "add_sub_3d per segment"})
+        assert fine_verdict(claim_id, papers_copy) == ("open", {"add_sub_2d per segment", "add_sub_3d per segment"})
 
 
 def test_continuous_accounting_holds_when_counts_follow_the_components(papers_copy):
@@ -280,6 +288,10 @@ def test_exhibited_procedures_are_verified_exactly_and_counted():
     from betaverify.symbolic import beta_spline_basis, is_zero
 
     assert not is_zero(out["b0"] - beta_spline_basis()[0])
+    # the quotient procedures of continuous shape too (this module instance is the test's own)
+    assert cost.verify_quotients()
+    cost.NUMERATORS_AT_U = tuple(s.replace("(beta2 + s1 + 1)*u", "(beta2 + s1 + 2)*u") for s in cost.NUMERATORS_AT_U)
+    assert not cost.verify_quotients()
 
 
 def test_e10_coefficient_sum_is_verified_and_costs_16_mult_12_add_per_coordinate():
@@ -314,11 +326,12 @@ def test_an_open_outcome_carries_its_unresolved_parts_into_the_lock_and_report(a
     from betaverify.claims.lock import compare, lock_json
     from betaverify.report.markdown import _claim_block
 
-    result = all_results["BB83:5.6-continuous-r"]
-    assert json.loads(lock_json([result]))["claims"]["BB83:5.6-continuous-r"]["unresolved"] == [MULT_STEP]
-    assert f"- {MULT_STEP}: " in "\n".join(_claim_block(result, None))
+    claim_id, part = "BB83:5.6-continuous-accounting", "repeated basis 2D mult/div per point"
+    result = all_results[claim_id]
+    assert part in json.loads(lock_json([result]))["claims"][claim_id]["unresolved"]
+    assert f"- {part}: " in "\n".join(_claim_block(result, None))
     locked = json.loads(lock_json([result]))["claims"]
-    locked["BB83:5.6-continuous-r"]["unresolved"] = []
+    locked[claim_id]["unresolved"] = []
     (drift,) = compare([result], locked, partial=True)
     assert "unresolved parts" in drift.detail
     # outcomes without unresolved parts keep the JSON (and so the digests) they had before the field

@@ -2,8 +2,9 @@
 
 An item of printed/derived/correction/witness is LaTeX (wrapped in ``$...$`` by the
 report) or Markdown with inline math (shown as it is); evidence and unresolved parts are
-Markdown. Prose set as LaTeX runs its words together in italics, and LaTeX set as
-Markdown shows its backslashes, so both are looked for in every registered claim.
+Markdown. Prose set as LaTeX runs its words together in italics, LaTeX set as
+Markdown shows its backslashes, and ``*`` in Markdown prose sets text in italics, so all
+three are looked for in every registered claim.
 """
 
 from __future__ import annotations
@@ -37,6 +38,13 @@ def latex_in_markdown(text: str) -> list[str]:
     return re.findall(r"\\[A-Za-z]+|[_^]\{", _INLINE.sub(" ", text))
 
 
+def stray_emphasis(text: str) -> bool:
+    """Whether Markdown outside math and code would set part of a Markdown item in italics:
+    two ``*`` (``81*d + 1 add/sub, 43*d``) or a ``_word_``."""
+    outside = re.sub(r"`[^`]*`", " ", _INLINE.sub(" ", text))
+    return outside.count("*") >= 2 or bool(re.search(r"(?<![\\\w])_\w+_", outside))
+
+
 def test_the_detectors_tell_prose_from_symbols():
     assert prose_in_latex(r"\text{all differences vanish there}") == []
     assert prose_in_latex(r"alpha1[-1] b[1,1,1] - \frac{\beta_{2}}{2} \left[\begin{matrix}1\end{matrix}\right]") == []
@@ -45,6 +53,8 @@ def test_the_detectors_tell_prose_from_symbols():
     assert latex_in_markdown(r"at $u = \frac{1}{2}$ the sum is $1$") == []
     assert latex_in_markdown(r"at u = \frac{1}{2} the sum is 1") == [r"\frac"]
     assert latex_in_markdown("b_{-2} vanishes") == ["_{"]
+    assert stray_emphasis("81*d + 1 add/sub, 43*d + 8 mult") and stray_emphasis("see _this_ part")
+    assert not stray_emphasis("$81 d + 1$ add/sub, `u2 := u*u; u3 := u2*u`, $a*b*c$, alpha1_i")
 
 
 @pytest.mark.parametrize("field", _LATEX_FIELDS + ("evidence", "unresolved"))
@@ -56,7 +66,7 @@ def test_every_item_of_every_claim_is_set_as_what_it_is(all_results, field):
             if field in _LATEX_FIELDS and not is_markdown(text):
                 found = prose_in_latex(text)
             else:
-                found = latex_in_markdown(text)
+                found = latex_in_markdown(text) + (["emphasis"] if stray_emphasis(text) else [])
             if found:
                 wrong.append(f"{claim_id} {field} {label!r}: {found[:3]} in {text[:80]!r}")
     assert not wrong, "\n".join(wrong)

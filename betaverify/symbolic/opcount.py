@@ -136,6 +136,11 @@ class OpCount:
         parts += [f"{n} {name}" for name, n in self.other]
         return ", ".join(parts)
 
+    def markdown(self) -> str:
+        """The counts as Markdown with inline math, ``$81 d + 1$ add/sub, ...`` (for reports)."""
+        parts = [(self.adds, "add/sub"), (self.mults, "mult"), (self.divs, "div"), *((n, name) for name, n in self.other)]
+        return ", ".join(f"${sympy.latex(sympy.sympify(n))}$ {name}" for n, name in parts)
+
 
 @dataclass(frozen=True)
 class StatementCount:
