@@ -11,15 +11,17 @@ patch itself, never the printed matrices. Vertices are one coordinate each
 coordinate decides the procedure, and counts charge ``d`` per vector operation.
 """
 
+import dataclasses
 from functools import lru_cache
 
 import sympy
 
 from betaverify.claims import claim, erratum, holds
+from betaverify.claims.model import Verdict
 from betaverify.symbolic.identity import CANDIDATES, sides_at
 from betaverify.symbolic import SEGMENTS, beta2_basis, coefficient_matrix, compare_forms, find_witness, format_point, is_zero
 from betaverify.symbolic.bezier import bernstein, power_matrix, split_matrices, to_bernstein, to_bernstein_2d
-from betaverify.symbolic.opcount import OpCount, count_procedure
+from betaverify.symbolic.opcount import OpCount, count_procedure, reuse_named_products
 
 u, v, beta2, d, k = sympy.symbols("u v beta2 d k")
 HALF = sympy.Rational(1, 2)
@@ -139,7 +141,7 @@ def map_curve(ctx):
 def count_claim(printed: dict, derived: dict, what: str, method: str, detail: dict | None = None):
     """Compare printed and derived counts (polynomials in d, k, p) part by part."""
     wrong = [n for n in printed if not is_zero(printed[n] - derived[n])]
-    evidence = {n: sympy.latex(derived[n]) for n in derived}
+    evidence = dict(derived)
     evidence.update(detail or {})
     if not wrong:
         return holds(method, f"{what}: all {len(printed)} counts agree with the counted procedures",
@@ -381,7 +383,26 @@ def e29_e32(ctx):
     outcome = compare_forms(printed, derived, domains={}, what="E29-E32",
                             method="the printed matrix products (printed L, R) against the tensor Bernstein "
                             "coefficients of the Bezier patch on the halves in u and in v")
-    return outcome
+    # A printed product that is the transpose of its subgraph, and the product that is the subgraph.
+    whole, plain, transposes = {}, [], []
+    for name, factor, want in (("LU", lmat, u_l), ("RU", rmat, u_r), ("LV", lmat, v_l), ("RV", rmat, v_r)):
+        graph = factor * (WG.T if int(entry.parameter(f"{name}_transposed")) else WG)
+        if all(is_zero(graph[r, c] - want[r, c]) for r in range(4) for c in range(4)):
+            continue
+        m = name[0]
+        for latex, text, product in ((rf"\bar{{W}} \bar{{{m}}}^{{T}}", f"W {m}^T", WG * factor.T),
+                                     (rf"\bar{{{m}}} \bar{{W}}", f"{m} W", factor * WG)):
+            if all(is_zero(product[r, c] - want[r, c]) for r in range(4) for c in range(4)):
+                whole[f"W^{name}"] = rf"\bar{{W}}^{{{name}}} = {latex}"
+                plain.append(f"W^{name} = {text}")
+                break
+        if all(is_zero(graph[c, r] - want[r, c]) for r in range(4) for c in range(4)):
+            transposes.append(f"W^{name}")
+    if outcome.verdict is not Verdict.ERRATUM or not whole:
+        return outcome
+    summary = "E29-E32: " + (f"the printed products for {', '.join(transposes)} are the transposes of the subgraphs; "
+                             if transposes else "") + "the subgraphs are " + ", ".join(plain)
+    return dataclasses.replace(outcome, summary=summary, correction=tuple(whole.items()) + outcome.correction)
 
 
 def _surface_map_counts(ctx) -> tuple[OpCount, OpCount, dict]:
@@ -392,6 +413,11 @@ def _surface_map_counts(ctx) -> tuple[OpCount, OpCount, dict]:
     with_gamma = count_procedure([f"gamma := {gamma_text}", *entry.procedure("Map_Beta2_Surface_To_Bezier").body],
                                  vectors=VECTORS)
     detail = {"as printed, gamma an input": as_printed.markdown(), "with gamma := E13 prepended": with_gamma.markdown()}
+    body, reused = reuse_named_products([f"gamma := {gamma_text}", *entry.procedure("Map_Beta2_Surface_To_Bezier").body])
+    if reused:
+        detail["with gamma, reusing products the procedure has already named"] = (
+            count_procedure(body, vectors=VECTORS).markdown() + " ("
+            + "; ".join(f"`{target}` recomputes `{product}`, which is `{name}`" for target, product, name in reused) + ")")
     return as_printed, with_gamma, detail
 
 
@@ -443,7 +469,8 @@ def map_surface_count(ctx):
     return count_claim(printed, {"adds": m.adds, "mults": m.mults, "divs": m.divs},
                        "Map_Beta2_Surface_To_Bezier count",
                        COUNT_METHOD + "; gamma := 1/(beta2 + 12) (E13) prepended, since the first statement reads gamma "
-                       "and the printed count includes one division", detail)
+                       "and the printed count includes one division; the statements are counted as printed, including "
+                       "any that BD85:Map_Beta2_Surface_To_Bezier finds wrong", detail)
 
 
 @claim("BD85:Polygon_Approximate_Bezier", section="Subdivision of Beta2-spline surfaces",

@@ -148,7 +148,7 @@ def decide_segments_nonnegative(certificates: dict[int, BernsteinCertificate], b
     )
 
 
-@claim("BB83:5.4-partition-of-unity", section="5.4", label="5.4 (sum of E17)", uses=["5.4-partition"],
+@claim("BB83:5.4-partition-of-unity", section="5.4", label="§5.4 (sum of E17)", uses=["5.4-partition"],
        title="the four derived E17 segments sum to 1 for all beta1, beta2, u (so also with beta1(u), beta2(u))")
 def partition_of_unity(ctx):
     printed = ctx.entry("5.4-partition").expr("sum")
@@ -173,7 +173,7 @@ def partition_of_unity(ctx):
     )
 
 
-@claim("BB83:5.4-segments-nonnegative", section="5.4", label="5.4 (E17 nonnegative)", uses=["5.4-segments-nonnegative"],
+@claim("BB83:5.4-segments-nonnegative", section="5.4", label="§5.4 (E17 nonnegative)", uses=["5.4-segments-nonnegative"],
        title="the derived E17 segments are nonnegative for beta1, beta2 >= 0 and u in [0, 1] (exact Bernstein certificate)")
 def segments_nonnegative(ctx):
     entry = ctx.entry("5.4-segments-nonnegative")
@@ -182,7 +182,7 @@ def segments_nonnegative(ctx):
     return decide_segments_nonnegative(segment_certificates(beta_min, u_range), beta_min, u_range)
 
 
-@claim("BB83:5.4-b-1-derivatives", section="5.4", label="5.4 (b-1 terms, derivatives)", uses=["5.4-b-1-derivatives"],
+@claim("BB83:5.4-b-1-derivatives", section="5.4", label="§5.4 (b-1 terms, derivatives)", uses=["5.4-b-1-derivatives"],
        title="the printed derivatives 3u(u-2), 3(u-1)(u-1), 6u(u-1) of the three cubics in b_{-1}")
 def b_minus1_derivatives(ctx):
     entry = ctx.entry("5.4-b-1-derivatives")
@@ -205,7 +205,7 @@ def b_minus1_derivatives(ctx):
     return outcome
 
 
-@claim("BB83:5.4-b-1-terms-nonnegative", section="5.4", label="5.4 (b-1 terms, nonnegative)", uses=["5.4-b-1-derivatives"],
+@claim("BB83:5.4-b-1-terms-nonnegative", section="5.4", label="§5.4 (b-1 terms, nonnegative)", uses=["5.4-b-1-derivatives"],
        title="u^3-3u^2+2, u^3-3u+2, 2u^3-3u^2+1 are the beta1^2, beta1, beta2 parts of delta*b_{-1} and are >= 0 on [0, 1]")
 def b_minus1_terms(ctx):
     entry = ctx.entry("5.4-b-1-derivatives")
@@ -295,7 +295,7 @@ def decide_hermite(certs) -> tuple[bool, dict]:
     return valid, evidence
 
 
-@claim("BB83:5.4-hermite-nonnegative", section="5.4", label="5.4 (E26 nonnegative)", uses=["5.4-hermite"],
+@claim("BB83:5.4-hermite-nonnegative", section="5.4", label="§5.4 (E26 nonnegative)", uses=["5.4-hermite"],
        title="beta_i(u) from E26 is >= 0 on [0, 1] when alpha_{i-1}, alpha_i >= 0 (exact Bernstein certificate)")
 def hermite_nonnegative(ctx):
     entry = ctx.entry("5.4-hermite")

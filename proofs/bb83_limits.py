@@ -269,11 +269,12 @@ def tension_joint(ctx):
         f"with E10's indexing the joint Q_(i-1)/Q_i moves along a line through V_(i{right:+d}), not V_(i{k:+d})",
         printed={"vertex": f"V_{{i{k:+d}}}"},
         derived={"joint": joint, "line through": f"V_{{i{right:+d}}}", "direction": d, "factor": f},
-        correction={"vertex": f"$V_{{i{right:+d}}}$ (equivalently: the joint between $Q_i$ and $Q_{{i+1}}$ moves along a line "
-                              "through $V_i$)"},
+        correction={"vertex": f"$V_{{i{right:+d}}}$ (equivalently, every index raised by one: the joint between $Q_i$ and "
+                              f"$Q_{{i+1}}$ moves along a line through $V_{{i{right + 1:+d}}}$)"},
         witness={"polygon": r",\ ".join(f"V_{{i{j:+d}}} = {p}" for j, p in sorted(verts.items())) + r",\ \beta_{1} = 1",
                  "line of joints": f"through ${base}$ with direction $({dx[0]}, {dx[1]})$",
                  f"V_(i{k:+d}) off that line": rf"\text{{cross product}} = {cross}"},
+        evidence={"index shift": f"printed minus derived vertex index: ${k - right:+d}$"},
     )
 
 

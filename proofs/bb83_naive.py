@@ -97,7 +97,7 @@ def _joints(first: int, last: int) -> str:
     return rf"u_{{i{first:+d}}}, \dots, u_{{i{last:+d}}}"
 
 
-@claim("BB83:6-dependencies", section="6", label="6 (Q_i dependencies)", uses=["6-dependencies"],
+@claim("BB83:6-dependencies", section="6", label="§6 (Q_i dependencies)", uses=["6-dependencies"],
        title="each basis segment of Q_i depends on the alphas of exactly three consecutive joints, as listed")
 def dependencies(ctx):
     entry = ctx.entry("6-dependencies")
@@ -137,7 +137,7 @@ def _sum_witness(centres, joint):
     return None
 
 
-@claim("BB83:6-sum-not-one", section="6", label="6 (sum not one)", uses=["6-sum-not-one", "6-dependencies"],
+@claim("BB83:6-sum-not-one", section="6", label="§6 (sum not one)", uses=["6-sum-not-one", "6-dependencies"],
        title="the four basis segments of a curve segment need not sum to 1: altering an outer joint's alpha changes exactly one of them")
 def sum_not_one(ctx):
     entry = ctx.entry("6-sum-not-one")
@@ -174,7 +174,7 @@ def sum_not_one(ctx):
     )
 
 
-@claim("BB83:6-translation", section="6", label="6 (translation)", uses=["6-translation", "6-dependencies"],
+@claim("BB83:6-translation", section="6", label="§6 (translation)", uses=["6-translation", "6-dependencies"],
        title="curves of the naive scheme are not translation invariant: Q(V + t) != Q(V) + t")
 def translation(ctx):
     _, centres = segment_centres(ctx.entry("6-dependencies"))
@@ -236,7 +236,7 @@ def alpha2_derivatives():
     return sympy.expand(common.as_expr()), positive
 
 
-@claim("BB83:6-independent-of-alpha2", section="6", label="6 (B_i and alpha2_i)", uses=["6-independent-of-alpha2"],
+@claim("BB83:6-independent-of-alpha2", section="6", label="§6 (B_i and alpha2_i)", uses=["6-independent-of-alpha2"],
        title="B_i is independent of alpha2 at u_i when the alphas at u_{i-1} and u_{i+1} agree (decided exactly)")
 def independent_of_alpha2(ctx):
     entry = ctx.entry("6-independent-of-alpha2")
@@ -270,6 +270,11 @@ def independent_of_alpha2(ctx):
     full = {**{s: v.subs(point) for s, v in condition.items()}, **point}
     others = {s: sympy.Integer(1) for s in A1.values() if s not in full} | {s: sympy.Integer(0) for s in A2.values() if s not in full and s != varied}
     full.update(others)
+    # F is also what the slope of B_i where its segments b_0 and b_{-1} meet is made of.
+    slope_ratio = sympy.cancel(sympy.fraction(sympy.cancel(sympy.diff(basis[0], u).subs(u, 1)))[0] / common)
+    slope = ({"equivalently": r"b_{0}'(1) = 0\ \text{(the slope of } B_i \text{ where its segments } b_0, b_{-1}"
+                              r"\text{ meet)}"}
+             if slope_ratio.is_number and slope_ratio != 0 else {})
     at = sympy.Integer(1)
     v0 = sympy.cancel(basis[1].subs({**full, varied: 0, u: at}))
     v1 = sympy.cancel(basis[1].subs({**full, varied: 1, u: at}))
@@ -282,13 +287,15 @@ def independent_of_alpha2(ctx):
         correction={
             "condition": f"F = {sympy.latex(f_factored)} = 0",
             "with the printed condition": f"F = {sympy.latex(reduced)}",
+            **slope,
         },
         witness={
             "point": format_point(full),
             "b_1(1) at alpha2_i = 0": sympy.latex(v0),
             "b_1(1) at alpha2_i = 1": sympy.latex(v1),
         },
-        evidence={"outer joints": "$B_i$ does not depend on the alphas at $u_{i-2}$, $u_{i+2}$ (derived free symbols)"},
+        evidence={"outer joints": "$B_i$ does not depend on the alphas at $u_{i-2}$, $u_{i+2}$ (derived free symbols)",
+                  **({"slope": f"the numerator of $b_0'(1)$ is ${sympy.latex(slope_ratio)}\\,F$"} if slope else {})},
     )
 
 
@@ -309,7 +316,7 @@ def _sum_family(condition, raised, a1, b2, h):
     return joints
 
 
-@claim("BB83:6-sum-below-one", section="6", label="6 (sum at u_i)", uses=["6-sum-below-one"],
+@claim("BB83:6-sum-below-one", section="6", label="§6 (sum at u_i)", uses=["6-sum-below-one"],
        title="in that situation, raising alpha2 at u_i makes the basis functions at u_i sum to less than one")
 def sum_below_one(ctx):
     entry = ctx.entry("6-sum-below-one")

@@ -141,7 +141,8 @@ def joint_offset(ctx):
                    + (f": it equals Q_({_sub(matches[0][0])})(0) - V_({_sub(matches[0][1])})" if matches else ""),
                    printed={"offset": entry.latex("offset"), "left side": f"{_tex('Q', s)}(0) - {_tex('V', k)}"},
                    derived={f"Q_({_sub(s)})(0) - V_({_sub(k)})": display_form(derived)},
-                   correction=correction, witness=witness)
+                   correction=correction, witness=witness,
+                   evidence={"index shift": f"printed minus derived segment index: ${matches[0][0] - s:+d}$"} if matches else None)
 
 
 @claim("BB83:5.3-C-c", section="5.3", label="§5.3 tension (C, c)", uses=["5.3-joint-offset"],

@@ -105,13 +105,13 @@ def test_p5_far_data_do_not_matter(checked):
 
 def test_p5_tangents_differ_exactly(checked):
     evidence = dict(checked("BB83:P5-tangents").evidence)
-    assert evidence["cross product z (exact)"] == r"\frac{324000}{6539203}"
+    assert evidence["cross product z (exact)"] == r"$\frac{324000}{6539203}$"
 
 
 def test_cubic_hermite_fails_first_at_g2(checked):
     evidence = dict(checked("BB83:5-cubic-hermite-fails").evidence)
     assert evidence["first failing order"] == "G2"
-    assert evidence["cross product z of the tangents"] == "0"
+    assert evidence["cross product z of the tangents"] == "$0$"
 
 
 @pytest.mark.parametrize("claim_id", ["BB83:5-linear-fails", "BB83:5-quintic-constant-derivative-fails"])

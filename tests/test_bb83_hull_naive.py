@@ -118,7 +118,7 @@ def test_naive_verdicts(claim_id, expected, checked):
 def test_translation_witness_is_exact(checked):
     evidence = dict(checked("BB83:6-translation").evidence)
     assert evidence["Q(V + t)"] != evidence["Q(V) + t"]
-    assert evidence["sum of weights"] == r"\frac{1297}{1296}"
+    assert evidence["sum of weights"] == r"$\frac{1297}{1296}$"
 
 
 def test_sum_below_one_witness_exceeds_one(checked):

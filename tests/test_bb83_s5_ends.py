@@ -117,8 +117,8 @@ def test_one_change_in_the_transcription_changes_the_verdict(papers_copy, part, 
 def test_offset_erratum_names_the_joint_and_vertex_of_e10(checked):
     outcome = checked("BB83:5.3-joint-offset")
     correction = dict(outcome.correction)
-    assert "Q_(i)(0) - V_(i-1)" in correction["statement"]
-    assert "Q_(i+1)(0) - V_(i)" in correction["equivalently"]
+    assert "Q_{i}(0) - V_{i-1}" in correction["statement"]
+    assert "$Q_{i+1}(0) - V_{i}$" in correction["equivalently"]
     assert dict(outcome.witness)["printed"] != dict(outcome.witness)["derived"]
 
 

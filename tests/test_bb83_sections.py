@@ -120,7 +120,7 @@ def test_tension_joint_erratum_names_the_right_vertex(checked):
 def test_e3_e5_correction_is_the_shared_knot(checked):
     outcome = checked("BB83:E3-E5")
     correction = dict(outcome.correction)
-    assert correction["knot"] == "u_{i-1}" and correction["check"] == "all differences vanish there"
+    assert correction["knot"] == "u_{i-1}" and correction["check"] == r"\text{all differences vanish there}"
 
 
 def test_e16_factor_vanishing_on_the_domain_is_no_match(papers_copy):

@@ -122,3 +122,15 @@ def test_roughly_reads_the_printed_precision(tmp_path, percent, expected):
     # 50.0 (unit 0.1) and 51 (unit 1) need 47.6% to round to them; 60 needs 55-65% at p = 0.
     papers = mutated_papers(tmp_path, "bd85.procedures.toml", 'given.percent = "50"', f'given.percent = "{percent}"')
     assert verdict("BD85:cost-50-percent", papers) == expected
+
+
+def test_e31_e32_are_reported_as_transposes_with_the_products_that_are_the_subgraphs(tmp_path, checked):
+    outcome = checked("BD85:E29-E32")
+    assert "the printed products for W^LV, W^RV are the transposes of the subgraphs" in outcome.summary
+    assert dict(outcome.correction)["W^LV"] == r"\bar{W}^{LV} = \bar{W} \bar{L}^{T}"
+    assert dict(outcome.correction)["W^RV"] == r"\bar{W}^{RV} = \bar{W} \bar{R}^{T}"
+    # with E31 printed as L W instead, only E32 is a transpose; both are still corrected as wholes
+    mutated = outcome_of(CLAIMS["BD85:E29-E32"], mutated_papers(
+        tmp_path, "bd85.subdivision.toml", 'given.LV_transposed = "1"', 'given.LV_transposed = "0"'))
+    assert "the printed products for W^RV are the transposes" in mutated.summary
+    assert {"W^LV", "W^RV"} <= set(dict(mutated.correction))

@@ -122,7 +122,8 @@ def test_the_check_reads_through_its_declared_reading():
     as_declared = run_one(e21, context).outcome
     as_printed = run_one(dataclasses.replace(e21, reading=lambda key, location: {}), context).outcome
     assert as_declared.digest != as_printed.digest
-    assert "printed 0," in str(as_declared.witness) and "su[2]" in str(as_printed.witness)
+    assert r"\text{printed} = 0," in " ".join(text for _, text in as_declared.witness)
+    assert "su[2]" in str(as_printed.witness)
 
 
 # -- report ------------------------------------------------------------------------------------

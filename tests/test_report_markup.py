@@ -90,3 +90,16 @@ def test_a_markdown_witness_renders_as_text_with_math_in_the_html_report():
     assert "- `vertex`: $V_{i-1}$ (the joint moves through $V_i$)" in lines
     body = render_html({"BB83.md": "\n".join(lines)}, {}).split("<body>")[1]
     assert "through <math" in body and "$" not in body
+
+
+def test_errata_with_the_same_index_shift_are_linked_in_the_index():
+    from betaverify.report.markdown import render_index
+
+    def result(claim_id, shift):
+        outcome = erratum("m", f"{claim_id} is off", correction={"k": "1"}, witness={"k": "2"},
+                          evidence={"index shift": f"printed minus derived knot index: ${shift}$"})
+        return Result(Claim(claim_id, section="3", label="x", title="t", uses=(), check=lambda ctx: outcome), outcome, 0.0)
+
+    index = render_index([result("BB83:A", "+1"), result("BB83:B", "+1"), result("BB83:C", "-1")], {"BB83": "t"})
+    assert "- The printed index is off by $+1$ in each of [BB83:A](BB83.md#bb83-a), [BB83:B](BB83.md#bb83-b)" in index
+    assert "off by $-1$" not in index  # a shift no other erratum has is not a pattern

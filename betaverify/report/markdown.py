@@ -101,6 +101,9 @@ def _claim_block(result: Result, transcription: Transcription | None) -> list[st
                 row += f" {_cell(_math(correction.get(name, '')))} |"
             lines.append(row)
         lines.append("")
+        whole = {name: text for name, text in correction.items() if name not in printed}
+        if whole:  # corrections of the statement as a whole, not of one part
+            lines += ["**Correction:**", ""] + [f"- `{name}`: {_math(text)}" for name, text in whole.items()] + [""]
     else:
         for title, items in (("Printed", printed), ("Derived", derived), ("Correction", correction)):
             if items:
@@ -189,6 +192,23 @@ def render_paper(
     return "\n".join(lines).rstrip() + "\n"
 
 
+def _shared_index_shifts(errata: Sequence[Result]) -> list[str]:
+    """A line for each index shift (evidence item ``index shift``) that several errata share:
+    the same index off by the same amount is more likely one slip of convention than
+    independent errors."""
+    groups: dict[str, list[Result]] = defaultdict(list)
+    for r in errata:
+        text = dict(r.outcome.evidence).get("index shift")
+        if text:
+            groups[text.rpartition(": ")[2]].append(r)
+    return [
+        f"- The printed index is off by {shift} in each of "
+        + ", ".join(f"[{r.claim.id}]({PAPER_REPORTS[r.claim.paper]}#{anchor(r.claim.id)})" for r in group)
+        + ": probably one slip of indexing convention rather than independent errors."
+        for shift, group in groups.items() if len(group) > 1
+    ]
+
+
 def render_index(results: Sequence[Result], titles: Mapping[str, str], figures: Sequence[Figure] = ()) -> str:
     """``reports/index.md``: verdict counts per paper, errata, and the table of claims."""
     papers = [p for p in PAPER_REPORTS if any(r.claim.paper == p for r in results)]
@@ -214,10 +234,17 @@ def render_index(results: Sequence[Result], titles: Mapping[str, str], figures: 
     lines += ["## Errata and refuted statements", ""]
     if errata:
         lines += [
+            "A printed form is what the plain-text transcription of the paper (made from scans) prints. Where "
+            "the printed and the derived form differ in a single symbol, the difference may come from the "
+            "scan rather than from the paper.",
+            "",
+        ]
+        lines += [
             f"- [{r.claim.id}]({PAPER_REPORTS[r.claim.paper]}#{anchor(r.claim.id)}) ({r.outcome.verdict.value}): "
             f"{r.outcome.summary}"
             for r in errata
         ]
+        lines += _shared_index_shifts(errata)
     else:
         lines.append("None found.")
     lines.append("")

@@ -57,6 +57,7 @@ __all__ = [
     "count_expression",
     "count_procedure",
     "count_statements",
+    "reuse_named_products",
 ]
 
 #: The spatial dimension of vector operands, as in the papers' "``7d`` additions".
@@ -445,6 +446,33 @@ def count_procedure(
     for item in count_statements(body, vectors=vectors, d=d, power=power, negation=negation):
         total = total + item.count
     return total
+
+
+#: A right-hand side that is one product of two names, ``tau5*V[2,1]``.
+_NAMED_PRODUCT = re.compile(r"^\s*([A-Za-z_]\w*(?:\[[^\]]*\])?)\s*\*\s*([A-Za-z_]\w*(?:\[[^\]]*\])?)\s*$")
+
+
+def reuse_named_products(body: Iterable[str]) -> tuple[list[str], list[tuple[str, str, str]]]:
+    """The statements with every later occurrence of a product already assigned to a name
+    (``T21 := tau5*V[2,1]``) replaced by that name, and the replacements made as
+    ``(statement target, product, name)``: what a procedure costs when it does not
+    recompute a product it has named. A product is forgotten once its name or one of its
+    factors is assigned again.
+    """
+    named: dict[str, str] = {}
+    out, reused = [], []
+    for statement in body:
+        target, _, formula = (part.strip() for part in statement.partition(":="))
+        for product, name in named.items():
+            pattern = re.compile(r"(?<![\w\]])" + re.escape(product) + r"(?![\w\[])")
+            formula, n = pattern.subn(name, formula)
+            if n:
+                reused.append((target, product, name))
+        out.append(f"{target} := {formula}")
+        named = {p: n for p, n in named.items() if n != target and not re.search(rf"(?<!\w){re.escape(target)}(?![\w\[])", p)}
+        if m := _NAMED_PRODUCT.match(formula):
+            named[f"{m.group(1)}*{m.group(2)}"] = target
+    return out, reused
 
 
 def _summary(counts: Collection[StatementCount]) -> str:  # pragma: no cover - debugging aid
