@@ -174,7 +174,10 @@ def _solve_ts(entry, names):
             row = []
             for t in ts[:3]:
                 c = sympy.Poly(sympy.cancel(sympy.diff(structure, t)), u).coeff_monomial(u**g) if structure.has(t) else 0
-                row.append(k0.from_sympy(sympy.cancel(c)))
+                element = _element(k0, c)
+                if element is None:  # a symbol no joint of the segment has: no solution of this structure
+                    return None
+                row.append(element)
             row.append(-coeffs[(r, g)])
             rest = sympy.expand(structure - sum(sympy.diff(structure, t) * t for t in ts[:3]))
             if rest != 0:
@@ -274,7 +277,8 @@ def _witness_for(ctx, entry, name, corrected):
 def e37(ctx):
     entry = ctx.entry("E37")
     report = decide_e37(ctx, entry)
-    parts = [n for n in ("b1", "b0", "bm1", "bm2", "t1", "t2", "t3") if n in report["wrong"]]
+    # delta too: the segments are printed over it, so a wrong delta makes them wrong (E37-delta says which delta)
+    parts = [n for n in ("b1", "b0", "bm1", "bm2", "t1", "t2", "t3", "delta") if n in report["wrong"]]
     method = ("E34 generated from five JointRule's (alpha1[k], alpha2[k]) plus normalisation, solved by fraction-field LU "
               "over QQ(alphas); segments compared as elements of QQ(u, alphas); t1, t2, t3, delta solved from the printed "
               "structure up to a common factor")

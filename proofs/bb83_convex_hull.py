@@ -344,9 +344,19 @@ def _hull_range_erratum(weights, influential, first, last, segs, basis):
     )
 
 
-@claim("BB83:5.4-hull", section="5.4", label="E27 and 5.4 (conclusion)",
-       uses=["5.4-hull", "5.4-partition", "5.4-segments-nonnegative", "5.4-hermite"],
-       title="Q_i(u) lies in the convex hull of V_{i-2}..V_{i+1} when the alphas are nonnegative (combining the certified pieces)")
+@claim("BB83:E27", section="5.4", label="E27", uses=["5.4-hull"],
+       title="E27 writes Q_i as E10 does: V_{i+r} weighted by the segment b_r at the interpolated betas")
+def e27(ctx):
+    entry = ctx.entry("5.4-hull")
+    e10 = sum(sympy.Symbol(f"V[{r}]") * sympy.Symbol(f"seg[{r}]") for r in SEGMENTS)
+    return compare_forms({"Q": entry.expr("Q")}, {"Q": e10}, domains=ctx.domains(), what="E27",
+                         method="the printed E27 compared exactly with E10's weighted sum (V_{i+r} b_r, BB83:E10) in the "
+                                "vertex and segment symbols", printed_latex={"Q": entry.latex("Q")})
+
+
+@claim("BB83:5.4-hull", section="5.4", label="§5.4 (conclusion)", uses=["5.4-hull"],
+       title="Q_i(u) as printed in E27 lies in the convex hull of V_{i-2}..V_{i+1} when the alphas are nonnegative "
+             "(combining the certified pieces)")
 def hull(ctx):
     entry = ctx.entry("5.4-hull")
     q = entry.expr("Q")
@@ -387,10 +397,11 @@ def hull(ctx):
     if list(range(first, last + 1)) != influential:
         return _hull_range_erratum(weights, influential, first, last, segs, basis)
     return holds(
-        "composition of exact certificates: E27 weights are nonnegative combinations of the segments; the segments sum "
-        "to 1 identically; each delta*b_r has Bernstein coefficients with nonnegative coefficients in beta1, beta2 and "
-        "delta > 0; E26 keeps beta1(u), beta2(u) >= 0 for nonnegative alphas; the printed range is exactly the "
-        "vertices of nonzero weight",
+        "composition of exact certificates, each derived here rather than read from the transcription (the "
+        "printed pieces are checked by their own claims): E27 weights are nonnegative combinations of the segments; "
+        "the segments sum to 1 identically; each delta*b_r has Bernstein coefficients with nonnegative coefficients "
+        "in beta1, beta2 and delta > 0; E26 keeps beta1(u), beta2(u) >= 0 for nonnegative alphas; the printed range "
+        "is exactly the vertices of nonzero weight",
         f"for nonnegative alphas Q_i(u) is a convex combination of V[{first}]..V[{last}] for every u in [0, 1]",
         printed={"Q": entry.latex("Q")},
         evidence={

@@ -15,7 +15,7 @@ from __future__ import annotations
 import sympy
 
 from betaverify.claims import claim, erratum, holds, refuted
-from betaverify.symbolic import compare_forms
+from betaverify.symbolic import compare_forms, find_witness
 from betaverify.symbolic.identity import sides_at
 
 u, beta1, beta2 = sympy.symbols("u beta1 beta2")
@@ -76,13 +76,14 @@ def _sum_claim(ctx, key: str, order: int):
     # form is a single product (the others would need the whole difference added).
     fixes = {t: sympy.simplify(sympy.powsimp(sympy.expand(e - difference), force=True)) for t, e in terms.items()}
     single = {t: f for t, f in fixes.items() if not isinstance(sympy.expand(f), sympy.Add)}
-    point = {B: 2, B1: 1, B2: 1, DL: 3, DL1: 1, DL2: 2, C0: 1, u: sympy.Rational(1, 2), p: 2, q: 3}
+    point = find_witness(printed, derived, ctx.domains())
     return erratum(method, f"{key}: the printed terms do not sum to the derivative"
                    + (f"; {', '.join(single)} printed wrong" if single else ""),
                    printed={t: entry.latex(t) for t in terms},
                    derived={f"printed minus derived": difference},
                    correction=single or {key: derived},
-                   witness={"sum": sides_at(point, printed.subs(point), derived.subs(point))})
+                   witness={"sum": sides_at(point, printed.subs(point), derived.subs(point)) if point
+                            else r"\text{no small rational witness found; the difference is not zero}"})
 
 
 @claim("BB83:E23", section="5", label="E23", uses=["E22", "E23"],

@@ -177,23 +177,29 @@ def limit_beta1_0(ctx):
     entry, derived, segments = _limit_claim(ctx, "4-limit-beta1-0", lambda b: limit_at_zero(b, beta1), "beta1 -> 0")
     if segments.verdict.value != "holds":
         return segments
-    # Witness of non-straightness: beta2 = 1, a 2-D polygon; three limit points not collinear.
+    # Non-straightness for every beta2 at once: three limit points of a 2-D polygon, symbolic beta2.
     verts = {-2: (0, 0), -1: (0, 0), 0: (1, 0), 1: (1, 1)}
-    at = {beta2: sympy.Integer(1)}
-    curve = segment_curve(derived).subs(at)
-    pts = [tuple(curve.subs({vertex(k): verts[k][c] for k in verts}).subs(u, x) for c in (0, 1)) for x in (0, sympy.Rational(1, 2), 1)]
-    area = (pts[1][0] - pts[0][0]) * (pts[2][1] - pts[0][1]) - (pts[1][1] - pts[0][1]) * (pts[2][0] - pts[0][0])
+    curve = segment_curve(derived)
+    pts = [tuple(sympy.cancel(curve.subs({vertex(k): verts[k][c] for k in verts}).subs(u, x)) for c in (0, 1))
+           for x in (0, sympy.Rational(1, 2), 1)]
+    area = sympy.factor((pts[1][0] - pts[0][0]) * (pts[2][1] - pts[0][1]) - (pts[1][1] - pts[0][1]) * (pts[2][0] - pts[0][0]))
     support = line_support(segment_curve(derived))
-    if area == 0:
-        return refuted("three points of the limit segment tested for collinearity", "the witness polygon gives a straight limit",
-                       witness={"points": str(pts)})
+    # beta2 values (real) where the three points are collinear or the limit has a pole
+    exceptions = sorted({x for factor in sympy.fraction(area) for x in sympy.real_roots(sympy.Poly(factor, beta2))}
+                        if area != 0 else set())
+    if area == 0 or any(x > 0 for x in exceptions):
+        return refuted("three points of the limit segment tested for collinearity, symbolic beta2",
+                       "the witness polygon gives a straight limit for some beta2 > 0",
+                       witness={"twice the signed area": sympy.latex(area)})
     return holds(
-        segments.method + "; non-straightness shown by three non-collinear limit points",
-        f"limit segments agree; the limit weights {len(support)} vertices and is not straight (beta2 = 1 witness)",
+        segments.method + "; non-straightness shown by three limit points whose signed area is nonzero for every "
+        "beta2 > 0 (its numerator's and denominator's real roots are listed)",
+        f"limit segments agree; the limit weights {len(support)} vertices and is not straight for any beta2 > 0",
         printed=dict(segments.printed), derived=dict(segments.derived),
-        evidence={"witness polygon": "V_(i-1) = (0,0), V_i = (1,0), V_(i+1) = (1,1), beta2 = 1",
+        evidence={"witness polygon": "$V_{i-1} = (0,0)$, $V_i = (1,0)$, $V_{i+1} = (1,1)$",
                   "limit points at u = 0, 1/2, 1": f"${sympy.latex(pts)}$",
-                  "twice the signed area": f"${sympy.latex(area)}$"},
+                  "twice the signed area": f"${sympy.latex(area)}$",
+                  "real beta2 where it vanishes or has a pole": ", ".join(f"${sympy.latex(x)}$" for x in exceptions) or "none"},
     )
 
 

@@ -110,9 +110,12 @@ def dependencies(ctx):
     if not wrong:
         return holds(
             "free symbols of the segments solved from E34 + E36 (each depends on its centre's joint and the two "
-            "neighbours, not on the outer joints); centres placed so all four segments cover one interval",
-            f"the four dependency lists are as derived: three consecutive joints each, basis functions centred at "
-            f"u_{{i+{centres[-2]}}}..u_{{i+{centres[1]}}}, segment on [u_{{i+{start}}}, u_{{i+{start + 1}}}]",
+            "neighbours, not on the outer joints); centres placed so all four segments cover one interval, inferred "
+            "from the printed lists themselves (so the lists are checked up to a common shift of their joint indices, "
+            "not against E9's placement of Q_i)",
+            f"the four dependency lists are as derived up to a common index shift: three consecutive joints each, "
+            f"basis functions centred at u_{{i+{centres[-2]}}}..u_{{i+{centres[1]}}} if the segment is on "
+            f"[u_{{i+{start}}}, u_{{i+{start + 1}}}]",
             printed=show,
             evidence={"derived offsets from the centre": ", ".join(f"{SEGMENT_NAMES[r]}: {sorted(offsets[r])}" for r in SEGMENTS)},
         )

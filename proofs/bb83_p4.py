@@ -32,7 +32,7 @@ from collections.abc import Callable, Sequence
 
 import sympy
 
-from betaverify.claims import claim, holds, refuted
+from betaverify.claims import claim, erratum, holds, refuted
 from betaverify.symbolic import beta_spline_basis, format_point
 from betaverify.symbolic.geometry import (
     Rule,
@@ -220,7 +220,8 @@ def rule_from_equations(equations) -> Callable:
 
 
 @claim("BB83:E11-E12-sufficiency", section="4", label="E13-E15 => G2", uses=["E13-E15", "E11-E12"],
-       title="for beta1 > 0, E14/E15 make the unit tangent E11 and curvature vector E12 continuous (symbolic 3-D vectors)")
+       title="E14/E15 make the unit tangent E11 and curvature vector E12 continuous for the printed range of beta1 "
+             "(symbolic 3-D vectors)")
 def e11_e12_sufficiency(ctx):
     rule, geo = ctx.entry("E13-E15"), ctx.entry("E11-E12")
     jumps = sufficiency(rule_from_equations([rule.equation("E14"), rule.equation("E15")]),
@@ -231,6 +232,20 @@ def e11_e12_sufficiency(ctx):
     bad = {k: v for k, v in jumps.items() if v is None or any(x != 0 for x in v)}
     evidence = {"Q_i'(0)": sympy.Matrix(r1).T, "Q_i''(0)": sympy.Matrix(r2).T,
                 "cross product of the right derivatives": sympy.Matrix([sympy.factor(x) for x in cross(r1, r2)]).T}
+    if not bad and int(rule.parameter("beta1_any")):
+        # The printed quantifier, 'for any beta1': at beta1 = -1 the first derivative reverses.
+        r1_neg, _ = rule_from_equations([rule.equation("E14"), rule.equation("E15")])(-1, B2, (1, 0, 0), (0, 1, 0))
+        left, right = (1, 0, 0), tuple(sympy.nsimplify(x / sympy.sqrt(dot(r1_neg, r1_neg))) for x in r1_neg)
+        if right != left:
+            return erratum(method + "; the printed range of beta1 tested at beta1 = -1",
+                           "E13-E15 are sufficient for G2 only for beta1 > 0, not for any beta1: for beta1 < 0 the "
+                           "unit tangent reverses at the joint (and for beta1 = 0 it is undefined)",
+                           correction={"beta1": r"\beta_1 > 0\ \text{(any } \beta_2)"},
+                           witness={"point": r"\beta_1 = -1,\ Q_{i-1}'(1) = (1, 0, 0)",
+                                    "unit tangent left of the joint": sympy.latex(sympy.Matrix([left])),
+                                    "unit tangent right of the joint": sympy.latex(sympy.Matrix([right]))},
+                           evidence={"for beta1 > 0": "T-hat and K (either grouping of the triple product) agree exactly "
+                                                      "across the joint", **evidence})
     if not bad:
         return holds(method, "T-hat and K (either grouping of the triple product) agree exactly across the joint",
                      evidence=evidence)

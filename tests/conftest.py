@@ -97,6 +97,11 @@ def claims_of(*modules: str) -> dict:
     return {c.id: c for rel in modules for c in claims_in_file(ROOT / rel, ROOT)}
 
 
+def signature(outcome) -> tuple:
+    """The verdict and, for an erratum, the parts it corrects (what a changed item must change)."""
+    return outcome.verdict.value, tuple(sorted(name for name, _ in outcome.correction))
+
+
 def outcome_of(claim, papers: Path = ROOT / "papers"):
     """The outcome of one claim checked on ``papers`` (a check that fails loudly fails the test)."""
     from betaverify.claims import Context

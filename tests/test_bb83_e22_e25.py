@@ -3,7 +3,7 @@ transcription and on copies with one printed item changed."""
 
 import pytest
 
-from .conftest import claims_of, mutated_papers, outcome_of
+from .conftest import claims_of, mutated_papers, outcome_of, signature
 
 CLAIMS = claims_of("proofs/bb83_e22_e25.py")
 PART = "bb83.s5_e22.toml"
@@ -26,11 +26,6 @@ def test_e25_names_the_one_wrong_term_and_its_correction(checked):
     assert dict(outcome.correction) == {"t2": r"- \frac{b^{m} c_{0} dl_{2} u^{n}}{dl^{2}}"}
 
 
-def signature(outcome) -> tuple:
-    """The verdict and, for an erratum, the parts it corrects."""
-    return outcome.verdict.value, tuple(sorted(name for name, _ in outcome.correction))
-
-
 @pytest.mark.parametrize("claim_id, old, new, expected", [
     # delta'' in the second term, where the printed beta'' belongs to no term of the derivative
     ("BB83:E25", '"-c0*b^m*b2*u^n/dl^2"', '"-c0*b^m*dl2*u^n/dl^2"', ("holds", ())),
@@ -38,6 +33,8 @@ def signature(outcome) -> tuple:
     ("BB83:E25", '"-2*c0*n*b^m*dl1*u^(n - 1)/dl^2"', '"-2*c0*n*b^m*dl1*u^(n - 2)/dl^2"', ("erratum", ("E25",))),
     ("BB83:E23", '"-c0*b^p*dl1*u^q/dl^2"', '"-c0*b^p*dl1*u^q/dl"', ("erratum", ("t3",))),
     ("BB83:E23", '"c0*b^p*u^q/dl"', '"c0*b^p*u^q/dl^2"', ("refuted", ())),
+    # beta'' for beta': the witness must be a point where the sums differ (a fixed point with b1 = b2 did not)
+    ("BB83:E23", '"c0*p*b^(p - 1)*b1*u^q/dl"', '"c0*p*b^(p - 1)*b2*u^q/dl"', ("erratum", ("t2",))),
     ("BB83:E24", '"beta2d + 6*beta1^2*beta1d + 8*beta1*beta1d + 4*beta1d"',
      '"beta2d + 6*beta1^2*beta1d + 4*beta1*beta1d + 4*beta1d"', ("erratum", ("delta1",))),
     ("BB83:E24", '+ 8*beta1d^2"', '+ 4*beta1d^2"', ("erratum", ("delta2",))),

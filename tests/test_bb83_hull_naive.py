@@ -43,7 +43,7 @@ def test_certificate_rejects_negative_and_tampered():
 
 @pytest.mark.parametrize("claim_id", [
     "BB83:5.4-partition-of-unity", "BB83:5.4-segments-nonnegative", "BB83:5.4-b-1-terms-nonnegative",
-    "BB83:5.4-hermite-nonnegative", "BB83:5.4-hull",
+    "BB83:5.4-hermite-nonnegative", "BB83:5.4-hull", "BB83:E27",
 ])
 def test_hull_pieces_hold(claim_id, checked):
     assert checked(claim_id).verdict.value == "holds"
@@ -79,10 +79,19 @@ def test_tampered_segment_certificate_does_not_prove(tmp_path):
                 assert decide(tampered).verdict.value == "open"
 
 
+def test_a_permuted_e27_is_an_erratum_though_its_hull_still_holds(tmp_path):
+    # the vertices paired with the segments in reverse: still a convex combination, but not E10's sum
+    papers = mutated(tmp_path, "bb83.s5_4.toml", 'exprs.Q = "V[-2]*seg[-2] + V[-1]*seg[-1] + V[0]*seg[0] + V[1]*seg[1]"',
+                     'exprs.Q = "V[-2]*seg[1] + V[-1]*seg[0] + V[0]*seg[-1] + V[1]*seg[-2]"')
+    assert verdict("BB83:E27", papers).verdict.value == "erratum"
+    assert verdict("BB83:5.4-hull", papers).verdict.value == "holds"
+
+
 @pytest.mark.parametrize("file,old,new,claim_id,expected", [
     ("bb83.s5_4.toml", 'given.u_max = "1"', 'given.u_max = "2"', "BB83:5.4-segments-nonnegative", "refuted"),
     ("bb83.s5_4.toml", 'given.beta1_min = "0"', 'given.beta1_min = "-1"', "BB83:5.4-segments-nonnegative", "refuted"),
     ("bb83.s5_4.toml", "V[1]*seg[1]", "V[1]*seg[0]", "BB83:5.4-hull", "refuted"),
+    ("bb83.s5_4.toml", "V[1]*seg[1]", "V[1]*seg[0]", "BB83:E27", "erratum"),
     ("bb83.s5_4.toml", 'given.last_vertex = "1"', 'given.last_vertex = "0"', "BB83:5.4-hull", "erratum"),
     ("bb83.s5_4.toml", 'exprs.sum = "1"', 'exprs.sum = "2"', "BB83:5.4-partition-of-unity", "erratum"),
     ("bb83.s5_4.toml", 'exprs.p2 = "u^3 - 3*u + 2"', 'exprs.p2 = "u^3 - 3*u + 3"', "BB83:5.4-b-1-terms-nonnegative", "erratum"),
@@ -167,3 +176,19 @@ def test_sum_below_one_holds_when_all_alpha1_are_one(tmp_path):
     new = "\n".join(f'given."alpha1[{k}]" = "1"' for k in (-2, -1, 0, 1, 2)) + '\ngiven."alpha2[1]" = "alpha2[-1]"\nexprs.raised'
     out = verdict("BB83:6-sum-below-one", mutated(tmp_path, "bb83.s6.toml", old, new))
     assert out.verdict.value == "holds"
+
+
+def test_a_wrong_printed_delta_makes_e37_an_erratum_too(tmp_path):
+    # the segments are printed over delta: E37 may not hold while E37-delta finds delta wrong
+    papers = mutated(tmp_path, "bb83.s6.toml", "+ (2*alpha1[1]^3*t2)\"", "+ (3*alpha1[1]^3*t2)\"")
+    for claim_id in ("BB83:E37", "BB83:E37-delta"):
+        outcome = verdict(claim_id, papers)
+        assert outcome.verdict.value == "erratum" and "delta" in dict(outcome.correction), claim_id
+
+
+def test_a_symbol_of_no_joint_of_the_segment_makes_that_segment_wrong(tmp_path):
+    # alpha2 at u_{i-2} in b0, which depends on u_{i-1}..u_{i+1} only: b0 is wrong, not a failed check
+    papers = mutated(tmp_path, "bb83.s6.toml", "(3*(alpha2[-1] + 2*alpha1[-1]^2)*t1)*u^2",
+                     "(3*(alpha2[-2] + 2*alpha1[-1]^2)*t1)*u^2")
+    outcome = verdict("BB83:E37", papers)
+    assert outcome.verdict.value == "erratum" and set(dict(outcome.correction)) == {"b0"}

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from .conftest import claims_of, mutated_papers, outcome_of
+from .conftest import claims_of, mutated_papers, outcome_of, signature
 
 MODULES = ["derivations/bd85_constraints.py", "derivations/bd85_procedures.py",
            "derivations/bd85_subdivision.py", "proofs/bd85_properties.py"]
@@ -17,11 +17,6 @@ CLAIMS = claims_of(*MODULES)
 
 def verdict(claim_id: str, papers: Path) -> str:
     return outcome_of(CLAIMS[claim_id], papers).verdict.value
-
-
-def signature(outcome) -> tuple:
-    """The verdict and, for an erratum, which parts are corrected."""
-    return outcome.verdict.value, tuple(sorted(name for name, _ in outcome.correction))
 
 
 EXPECTED = {

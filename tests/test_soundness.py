@@ -36,6 +36,24 @@ def test_a_fixed_sample_of_mutants_is_killed_or_explained(all_results):
                  if r.status == "survived" and not explanation_for(r, explanations)]
     assert not survivors, "\n".join(survivors)
     assert sum(r.status == "killed" for r in results) >= 25
+    # a kill names the claims it changed, each one that uses the entry, and each named in the detail
+    for r in results:
+        if r.status == "killed":
+            assert r.deciders and set(r.deciders) <= set(r.claims), r
+            assert all(f"{cid}: " in r.detail for cid in r.deciders), r
+        else:
+            assert not r.deciders or r.status == "check-failed", r
+
+
+def test_the_claim_table_credits_a_kill_only_to_the_claims_it_changed():
+    from betaverify.claims.mutate import Mutant, MutantResult
+    from betaverify.report.mutation import render_mutation_report
+
+    mutant = Mutant("BB83", "bb83.toml", "E17", "exprs.b1", "coefficient", "(2*u^3)/delta", "(3*u^3)/delta")
+    killed = MutantResult(mutant, "killed", "BB83:A: holds -> erratum", ("BB83:A", "BB83:B"), ("BB83:A",))
+    report = render_mutation_report([killed], command="betaverify mutate")
+    assert "| BB83:A | 1 killed, 0 equivalent, 0 survived of 1 (100.0%) | 1 |" in report
+    assert "| BB83:B | 1 killed, 0 equivalent, 0 survived of 1 (100.0%) | 0 |" in report
 
 
 def test_mutation_operators_cover_the_kinds_the_issue_lists():

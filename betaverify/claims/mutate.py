@@ -84,6 +84,8 @@ class MutantResult:
     status: str  # "killed" | "check-failed" | "already-wrong" | "equivalent" | "survived" | "invalid"
     detail: str
     claims: tuple[str, ...]
+    #: The claims whose verdict or wrong parts the mutant changed (or whose check failed on it).
+    deciders: tuple[str, ...] = ()
 
 
 def _tokens(text: str) -> list[tuple[str, str, int]]:
@@ -362,7 +364,7 @@ def run_mutants(
                 if not users:
                     results.append(MutantResult(mutant, "survived", "no claim uses this entry", ()))
                     continue
-                changed, still_wrong, failed = [], [], False
+                changed, deciders, still_wrong, failed = [], [], [], False
                 for c in users:
                     r, base = run_one(c, context), unmutated(c)
                     before = base.outcome
@@ -375,17 +377,20 @@ def run_mutants(
                         changed.append(
                             f"{c.id}: {r.verdict}, wrong parts {sorted(_wrong_parts(before))} -> {sorted(_wrong_parts(r.outcome))}"
                         )
-                    elif (r.outcome.verdict.value in ("erratum", "refuted") or r.outcome.unresolved) \
-                            and r.outcome.digest != before.digest:
-                        # Same wrong (or unreconciled) parts, new witness: the mutant changed a part
-                        # the claim already rejects, where no finer verdict exists to change.
-                        still_wrong.append(c.id)
+                    else:
+                        if (r.outcome.verdict.value in ("erratum", "refuted") or r.outcome.unresolved) \
+                                and r.outcome.digest != before.digest:
+                            # Same wrong (or unreconciled) parts, new witness: the mutant changed a part
+                            # the claim already rejects, where no finer verdict exists to change.
+                            still_wrong.append(c.id)
+                        continue
+                    deciders.append(c.id)
                 ids = tuple(c.id for c in users)
                 if failed:
-                    results.append(MutantResult(mutant, "check-failed", "; ".join(changed), ids))
+                    results.append(MutantResult(mutant, "check-failed", "; ".join(changed), ids, tuple(deciders)))
                     continue
                 if changed:
-                    results.append(MutantResult(mutant, "killed", "; ".join(changed), ids))
+                    results.append(MutantResult(mutant, "killed", "; ".join(changed), ids, tuple(deciders)))
                     continue
                 if still_wrong:
                     results.append(MutantResult(

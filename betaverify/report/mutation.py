@@ -81,12 +81,16 @@ def render_mutation_report(
         by_operator[r.mutant.operator].append(r)
     lines += ["## By operator", "", "| operator | score |", "|---|---|"]
     lines += [f"| {op} | {_score(rs)} |" for op, rs in sorted(by_operator.items())]
-    lines += ["", "## By claim", "", "| claim | score |", "|---|---|"]
+    lines += ["", "## By claim", "",
+              "Score: the mutants of the entries a claim uses, whichever claim they changed. *Changed here*: "
+              "those that changed this claim's own verdict or wrong parts (a claim whose entry other claims "
+              "also use may be insensitive to a mutant they kill).", "",
+              "| claim | score | changed here |", "|---|---|---:|"]
     by_claim: dict[str, list[MutantResult]] = defaultdict(list)
     for r in results:
         for claim_id in r.claims:
             by_claim[claim_id].append(r)
-    lines += [f"| {cid} | {_score(rs)} |" for cid, rs in sorted(by_claim.items())]
+    lines += [f"| {cid} | {_score(rs)} | {sum(cid in r.deciders for r in rs)} |" for cid, rs in sorted(by_claim.items())]
     survivors = [r for r in results if r.status == "survived"]
     unexplained = [r for r in survivors if not explanation_for(r, explanations)]
     lines += ["", "## Surviving mutants", ""]
