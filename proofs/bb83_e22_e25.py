@@ -60,6 +60,18 @@ def delta_derivatives() -> tuple[sympy.Expr, sympy.Expr, sympy.Expr]:
                  for k in range(3))
 
 
+def _witness(printed: sympy.Expr, derived: sympy.Expr, symbols) -> dict | None:
+    """A point where the two sides differ: values distinct primes (so that no two symbols
+    coincide, as b1 = b2 would hide a beta'-for-beta'' slip), else the systematic search."""
+    primes = (2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37)
+    for shift in range(3):
+        point = {s: sympy.Integer(primes[(k + shift) % len(primes)]) for k, s in enumerate(symbols)}
+        point[u] = sympy.Rational(1, primes[shift])
+        if sympy.cancel(printed.subs(point) - derived.subs(point)) != 0:
+            return point
+    return find_witness(printed, derived, {s.name: "real" for s in symbols})
+
+
 def _sum_claim(ctx, key: str, order: int):
     entry = ctx.entry(key)
     p, q = (sympy.Symbol(x) for x in EXPONENTS[key])
@@ -76,7 +88,7 @@ def _sum_claim(ctx, key: str, order: int):
     # form is a single product (the others would need the whole difference added).
     fixes = {t: sympy.simplify(sympy.powsimp(sympy.expand(e - difference), force=True)) for t, e in terms.items()}
     single = {t: f for t, f in fixes.items() if not isinstance(sympy.expand(f), sympy.Add)}
-    point = find_witness(printed, derived, ctx.domains())
+    point = _witness(printed, derived, (p, q, B, B1, B2, DL, DL1, DL2, C0, u))
     return erratum(method, f"{key}: the printed terms do not sum to the derivative"
                    + (f"; {', '.join(single)} printed wrong" if single else ""),
                    printed={t: entry.latex(t) for t in terms},

@@ -150,8 +150,8 @@ PART_FILE_CASES = [
                  "procedures = { p = { inputs = ['u'], body = [] } }\n",
                  "non-empty list of statements", id="procedure without statements"),
     pytest.param("[entry.X]\nsection = '3'\nlabel = 'X'\nwhat = 'w'\n"
-                 "procedures = { p = { inputs = ['q'], body = ['y := 1'] } }\n",
-                 "'q' is not a declared symbol", id="procedure input not declared"),
+                 "procedures = { p = { inputs = ['qz'], body = ['y := 1'] } }\n",
+                 "'qz' is not a declared symbol", id="procedure input not declared"),
 ]
 
 
