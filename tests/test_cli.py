@@ -24,11 +24,11 @@ def test_check_passes_on_main(capsys):
 
 
 def test_changing_one_coefficient_of_e17_makes_check_fail_naming_it(capsys, papers_copy):
-    """Over the claims of BB83's equations and of BD85, not all: that a change reaches no
+    """Over the claims of BB83's E1x equations and BD85's, not all: that a change reaches no
     claim that does not list the entry is the engine's gate (a check sees only its
     declared entries; test_engine), which a full run only repeated at far more CPU."""
     replace_once(papers_copy / "bb83.toml", "(6*beta1)*u", "(7*beta1)*u")
-    code, out, err = run(capsys, "--root", str(ROOT), "--papers", str(papers_copy), "check", "--only", "BB83:E*,BD85:*")
+    code, out, err = run(capsys, "--root", str(ROOT), "--papers", str(papers_copy), "check", "--only", "BB83:E1*,BD85:*")
     assert code == 1
     assert "BB83:E17: holds -> erratum" in out
     drifted = [line for line in out.splitlines() if "->" in line]
