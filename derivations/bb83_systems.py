@@ -19,7 +19,7 @@ import itertools
 import sympy
 from sympy.polys.matrices import DomainMatrix
 
-from betaverify.claims import claim, erratum, holds, refuted
+from betaverify.claims import claim, erratum, holds, index_shift, refuted
 from betaverify.symbolic import (
     JointRule,
     basis_system,
@@ -284,7 +284,7 @@ def e3_e5(ctx):
                     "check": r"\text{all differences vanish there}" if corrected and all(v == 0 for v in corrected.values())
                     else r"\text{still differ}"},
         witness={f"order {k_bad}": _value_at(point, "difference", diffs[k_bad])},
-        evidence={"index shift": f"printed minus derived knot index: ${knot - shared[0]:+d}$"} if shared else None,
+        evidence=index_shift("knot", knot - shared[0]) if shared else None,
     )
 
 

@@ -365,6 +365,10 @@ def along_v(ctx):
     return _along(ctx, "Subdivide_Bezier_Along_v", "v")
 
 
+def _same_matrix(a: sympy.Matrix, b: sympy.Matrix) -> bool:
+    return all(is_zero(x) for x in a - b)
+
+
 @claim("BD85:E29-E32", section="Subdivision of Beta2-spline surfaces", label="E29-E32",
        uses=["E29-E32", "E22", "E23"],
        title="the matrix forms W^LU = L W, W^RU = R W, W^LV = L W^T, W^RV = R W^T of midpoint subdivision")
@@ -373,30 +377,27 @@ def e29_e32(ctx):
     lmat, rmat = ctx.entry("E22").matrix("L"), ctx.entry("E23").matrix("R")
     u_l, u_r = split_derived("u")
     v_l, v_r = split_derived("v")
-    printed, derived = {}, {}
-    for name, factor, want in (("LU", lmat, u_l), ("RU", rmat, u_r), ("LV", lmat, v_l), ("RV", rmat, v_r)):
-        graph = factor * (WG.T if int(entry.parameter(f"{name}_transposed")) else WG)
-        for r in range(4):
-            for s in range(4):
-                printed[f"W^{name}[{r},{s}]"] = graph[r, s]
-                derived[f"W^{name}[{r},{s}]"] = want[r, s]
+    # name -> (printed factor, printed product, derived subgraph)
+    splits = {name: (factor, factor * (WG.T if int(entry.parameter(f"{name}_transposed")) else WG), want)
+              for name, factor, want in (("LU", lmat, u_l), ("RU", rmat, u_r), ("LV", lmat, v_l), ("RV", rmat, v_r))}
+    printed = {f"W^{name}[{r},{s}]": graph[r, s] for name, (_, graph, _) in splits.items() for r in range(4) for s in range(4)}
+    derived = {f"W^{name}[{r},{s}]": want[r, s] for name, (_, _, want) in splits.items() for r in range(4) for s in range(4)}
     outcome = compare_forms(printed, derived, domains={}, what="E29-E32",
                             method="the printed matrix products (printed L, R) against the tensor Bernstein "
                             "coefficients of the Bezier patch on the halves in u and in v")
     # A printed product that is the transpose of its subgraph, and the product that is the subgraph.
     whole, plain, transposes = {}, [], []
-    for name, factor, want in (("LU", lmat, u_l), ("RU", rmat, u_r), ("LV", lmat, v_l), ("RV", rmat, v_r)):
-        graph = factor * (WG.T if int(entry.parameter(f"{name}_transposed")) else WG)
-        if all(is_zero(graph[r, c] - want[r, c]) for r in range(4) for c in range(4)):
+    for name, (factor, graph, want) in splits.items():
+        if _same_matrix(graph, want):
             continue
         m = name[0]
         for latex, text, product in ((rf"\bar{{W}} \bar{{{m}}}^{{T}}", f"W {m}^T", WG * factor.T),
                                      (rf"\bar{{{m}}} \bar{{W}}", f"{m} W", factor * WG)):
-            if all(is_zero(product[r, c] - want[r, c]) for r in range(4) for c in range(4)):
+            if _same_matrix(product, want):
                 whole[f"W^{name}"] = rf"\bar{{W}}^{{{name}}} = {latex}"
                 plain.append(f"W^{name} = {text}")
                 break
-        if all(is_zero(graph[c, r] - want[r, c]) for r in range(4) for c in range(4)):
+        if _same_matrix(graph.T, want):
             transposes.append(f"W^{name}")
     if outcome.verdict is not Verdict.ERRATUM or not whole:
         return outcome

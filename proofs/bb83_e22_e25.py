@@ -15,8 +15,7 @@ from __future__ import annotations
 import sympy
 
 from betaverify.claims import claim, erratum, holds, refuted
-from betaverify.symbolic import compare_forms, find_witness
-from betaverify.symbolic.identity import sides_at
+from betaverify.symbolic import beta_spline_denominator, compare_forms, find_witness, generic_witness, sides_at
 
 u, beta1, beta2 = sympy.symbols("u beta1 beta2")
 B, B1, B2, DL, DL1, DL2 = sympy.symbols("b b1 b2 dl dl1 dl2")
@@ -27,9 +26,14 @@ TERMS = {"E23": ("t1", "t2", "t3"), "E25": tuple(f"t{k}" for k in range(1, 9))}
 EXPONENTS = {"E23": ("p", "q"), "E25": ("m", "n")}
 
 
+def normal(expr: sympy.Expr) -> sympy.Expr:
+    """``expr`` with powers of one base combined (``b^(p-1) b = b^p``, symbolic exponents)
+    and simplified: zero exactly when ``expr`` is."""
+    return sympy.simplify(sympy.expand(sympy.powsimp(sympy.expand(expr), force=True)))
+
+
 def is_identity(expr: sympy.Expr) -> bool:
-    """``expr == 0`` for sums of powers with symbolic exponents (``b^(p-1) b = b^p``)."""
-    return sympy.simplify(sympy.expand(sympy.powsimp(sympy.expand(expr), force=True))) == 0
+    return normal(expr) == 0
 
 
 def derivative_of_term(order: int, p: sympy.Symbol, q: sympy.Symbol) -> sympy.Expr:
@@ -46,30 +50,13 @@ def derivative_of_term(order: int, p: sympy.Symbol, q: sympy.Symbol) -> sympy.Ex
 def delta_derivatives() -> tuple[sympy.Expr, sympy.Expr, sympy.Expr]:
     """``delta(u)`` of E17 (derived from E16, scaled like the paper's) and its first two
     u-derivatives by the chain rule, with ``beta1, beta2`` functions of u."""
-    from betaverify.numeric.basis import delta_expr
-
     f1, f2 = sympy.Function("beta1")(u), sympy.Function("beta2")(u)
-    delta = delta_expr()
-    lead = sympy.Poly(delta, beta1, beta2).coeff_monomial(beta1**3)
-    delta = sympy.expand(2 * delta / lead)  # the paper's normalisation, 2 beta1^3 + ...
-    along = delta.subs({beta1: f1, beta2: f2})
+    along = beta_spline_denominator().subs({beta1: f1, beta2: f2})
     second = {sympy.Derivative(f1, (u, 2)): BETA_DERIVATIVES[1], sympy.Derivative(f2, (u, 2)): BETA_DERIVATIVES[3]}
     first = {sympy.Derivative(f1, u): BETA_DERIVATIVES[0], sympy.Derivative(f2, u): BETA_DERIVATIVES[2]}
     # second derivatives first: SymPy would otherwise read beta'' as the derivative of beta'
     return tuple(sympy.expand(sympy.diff(along, u, k).subs(second).subs(first).subs({f1: beta1, f2: beta2}))
                  for k in range(3))
-
-
-def _witness(printed: sympy.Expr, derived: sympy.Expr, symbols) -> dict | None:
-    """A point where the two sides differ: values distinct primes (so that no two symbols
-    coincide, as b1 = b2 would hide a beta'-for-beta'' slip), else the systematic search."""
-    primes = (2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37)
-    for shift in range(3):
-        point = {s: sympy.Integer(primes[(k + shift) % len(primes)]) for k, s in enumerate(symbols)}
-        point[u] = sympy.Rational(1, primes[shift])
-        if sympy.cancel(printed.subs(point) - derived.subs(point)) != 0:
-            return point
-    return find_witness(printed, derived, {s.name: "real" for s in symbols})
 
 
 def _sum_claim(ctx, key: str, order: int):
@@ -79,20 +66,22 @@ def _sum_claim(ctx, key: str, order: int):
     printed, derived = sum(terms.values()), derivative_of_term(order, p, q)
     method = (f"the {'first' if order == 1 else 'second'} u-derivative of c beta(u)^{p} u^{q} / delta(u) taken by SymPy "
               "(beta, delta undetermined functions, symbolic exponents), compared with the sum of the printed terms")
-    difference = sympy.simplify(sympy.powsimp(sympy.expand(printed - derived), force=True))
+    difference = normal(printed - derived)
     if difference == 0:
         return holds(method, f"{key}: the {len(terms)} printed terms sum to the derivative exactly",
                      printed={t: entry.latex(t) for t in terms},
                      derived={key: sympy.powsimp(sympy.expand(derived), force=True)})
     # The printed term that, corrected by itself, makes the sum right: the one whose corrected
     # form is a single product (the others would need the whole difference added).
-    fixes = {t: sympy.simplify(sympy.powsimp(sympy.expand(e - difference), force=True)) for t, e in terms.items()}
+    fixes = {t: normal(e - difference) for t, e in terms.items()}
     single = {t: f for t, f in fixes.items() if not isinstance(sympy.expand(f), sympy.Add)}
-    point = _witness(printed, derived, (p, q, B, B1, B2, DL, DL1, DL2, C0, u))
+    # distinct values (a point with beta' = beta'' would hide a beta'-for-beta'' slip), for every
+    # symbol of either side: the sides themselves are avoided as zero
+    point = generic_witness(printed - derived, avoid=(printed, derived)) or find_witness(printed, derived, ctx.domains())
     return erratum(method, f"{key}: the printed terms do not sum to the derivative"
                    + (f"; {', '.join(single)} printed wrong" if single else ""),
                    printed={t: entry.latex(t) for t in terms},
-                   derived={f"printed minus derived": difference},
+                   derived={"printed minus derived": difference},
                    correction=single or {key: derived},
                    witness={"sum": sides_at(point, printed.subs(point), derived.subs(point)) if point
                             else r"\text{no small rational witness found; the difference is not zero}"})

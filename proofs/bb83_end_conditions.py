@@ -21,7 +21,15 @@ from __future__ import annotations
 import sympy
 
 from betaverify.claims import claim, erratum, holds, refuted
-from betaverify.symbolic import beta_spline_basis, compare_forms, find_witness, format_point, is_zero
+from betaverify.symbolic import (
+    beta_spline_basis,
+    beta_spline_denominator,
+    compare_forms,
+    find_witness,
+    format_point,
+    generic_witness,
+    is_zero,
+)
 from betaverify.symbolic.constraints import SEGMENTS
 from betaverify.symbolic.continuous import quintic_hermite
 
@@ -116,31 +124,6 @@ def _domains(ctx):
     d = dict(ctx.domains())
     d.update({"beta1": "positive", "beta2": "nonnegative"})
     return d
-
-
-def _delta():
-    return 2 * beta1**3 + 4 * beta1**2 + 4 * beta1 + beta2 + 2
-
-
-_GENERIC = [sympy.Rational(x) for x in ("3", "2", "5", "1/2", "7", "3/2", "4", "1/3", "6", "5/2", "9", "2/3", "1")]
-
-
-def generic_witness(expr: sympy.Expr, avoid=()) -> dict[sympy.Symbol, sympy.Rational] | None:
-    """An exact point (positive rationals: admissible for every domain used here)
-    where ``expr`` is defined and nonzero and no ``avoid`` expression vanishes."""
-    symbols = sorted(sympy.sympify(expr).free_symbols | set().union(*(sympy.sympify(a).free_symbols for a in avoid)),
-                     key=lambda t: t.name)
-    for shift in range(len(_GENERIC)):
-        pt = {t: _GENERIC[(k * 5 + shift) % len(_GENERIC)] for k, t in enumerate(symbols)}
-        try:
-            if any(sympy.sympify(a).xreplace(pt) == 0 for a in avoid):
-                continue
-            value = sympy.sympify(expr).xreplace(pt)
-        except ZeroDivisionError:
-            continue
-        if value.is_Rational and value != 0:
-            return pt
-    return None
 
 
 def _positive_on_domain(expr: sympy.Expr) -> bool:
@@ -250,7 +233,7 @@ def double_vertex(ctx):
               "of u (symbolic beta1 > 0, beta2 >= 0); start point, Q'(0), Q''(0) in 2-D with symbolic vertices")
     if not is_zero(printed - derived):
         return compare_forms({"Q": printed}, {"Q": derived}, domains=_domains(ctx), method=method,
-                             what=f"double-vertex segment Q_{s}", printed_latex={"Q": entry.latex("Q")}, avoid=[_delta()])
+                             what=f"double-vertex segment Q_{s}", printed_latex={"Q": entry.latex("Q")}, avoid=[beta_spline_denominator()])
     lam, on_line, tangent, curv, jet = _start_geometry(derived, a, b)
     inside = lam is not None and _positive_on_domain(sympy.fraction(lam)[0] * sympy.fraction(lam)[1]) and \
         _positive_on_domain(sympy.expand(sympy.fraction(sympy.cancel(1 - lam))[0] * sympy.fraction(sympy.cancel(1 - lam))[1]))
@@ -282,7 +265,7 @@ def triple_vertex(ctx):
     method = ("E10 segments Q_0, Q_1 of the vertex list with V_(-2) = V_(-1) = V_0 prepended, compared with the printed "
               "weights as functions of u (symbolic betas); start, straightness and the Q_0/Q_1 joint (E13-E15) exact")
     compare = compare_forms(printed, derived, domains=_domains(ctx), method=method, what="triple-vertex segments",
-                            printed_latex={n: entry.latex(n) for n in printed}, avoid=[_delta()])
+                            printed_latex={n: entry.latex(n) for n in printed}, avoid=[beta_spline_denominator()])
     # Properties, on the derived segments.
     q0, q1 = derived["Q0"], derived["Q1"]
     start_ok = is_zero(q0.subs(u, 0) - entry.expr("start"))
@@ -365,7 +348,7 @@ def phantom_segment(ctx):
     s = int(entry.parameter("segment"))
     return compare_forms({"Q": _basis_values(entry.expr("Q"))}, {"Q": e10_segment(s, V)}, domains=_domains(ctx),
                          method="E10 segment Q_s of V_(-1), V_0, V_1, ... compared as a function of u (symbolic betas)",
-                         what=f"phantom-vertex segment Q_{s}", printed_latex={"Q": entry.latex("Q")}, avoid=[_delta()])
+                         what=f"phantom-vertex segment Q_{s}", printed_latex={"Q": entry.latex("Q")}, avoid=[beta_spline_denominator()])
 
 
 def _phantom(ctx, key: str):
@@ -388,9 +371,9 @@ def _phantom(ctx, key: str):
     method = (f"requirement Q_1^({order})(0) = target solved exactly for V_(-1) (2-D, E10 segment, derived E17, symbolic "
               "beta1 > 0, beta2 >= 0); curvature at Q_1(0) zero iff Q'(0) x Q''(0) = 0")
     derived = {"V_(-1)": sympy.latex(solution[unknown[0]]).replace("_{x}", "")}
-    avoid = [_delta(), sum(x**2 for x in d1)]
+    avoid = [beta_spline_denominator(), sum(x**2 for x in d1)]
     if k_num == 0:
-        d1_nonzero = generic_witness(d1[0] ** 2 + d1[1] ** 2, avoid=[_delta()])
+        d1_nonzero = generic_witness(d1[0] ** 2 + d1[1] ** 2, avoid=[beta_spline_denominator()])
         if zero_claimed and d1_nonzero is not None:
             return holds(method, "V_(-1) is determined; Q'(0) x Q''(0) = 0 identically with Q'(0) not identically 0: zero curvature",
                          printed={"order": order, "target": entry.latex("target"), "zero curvature": r"\text{yes}"}, derived=derived,

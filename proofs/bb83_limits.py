@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import sympy
 
-from betaverify.claims import claim, erratum, holds, refuted
+from betaverify.claims import claim, erratum, holds, index_shift, refuted
 from betaverify.symbolic import SEGMENT_NAMES, beta_spline_basis, compare_forms, is_zero
 from betaverify.symbolic.equations import LEFT_TO_RIGHT, SEGMENTS
 
@@ -280,7 +280,7 @@ def tension_joint(ctx):
         witness={"polygon": r",\ ".join(f"V_{{i{j:+d}}} = {p}" for j, p in sorted(verts.items())) + r",\ \beta_{1} = 1",
                  "line of joints": f"through ${base}$ with direction $({dx[0]}, {dx[1]})$",
                  f"V_(i{k:+d}) off that line": rf"\text{{cross product}} = {cross}"},
-        evidence={"index shift": f"printed minus derived vertex index: ${k - right:+d}$"},
+        evidence=index_shift("vertex", k - right),
     )
 
 

@@ -235,16 +235,17 @@ def e11_e12_sufficiency(ctx):
     if not bad and int(rule.parameter("beta1_any")):
         # The printed quantifier, 'for any beta1': at beta1 = -1 the first derivative reverses.
         right_of = rule_from_equations([rule.equation("E14"), rule.equation("E15")])
-        r1_neg, _ = right_of(-1, B2, (1, 0, 0), (0, 1, 0))
-        left, right = (1, 0, 0), tuple(sympy.nsimplify(x / sympy.sqrt(dot(r1_neg, r1_neg))) for x in r1_neg)
-        vanishes = all(x == 0 for x in right_of(0, B2, (1, 0, 0), (0, 1, 0))[0])
+        left, second = (1, 0, 0), (0, 1, 0)  # a unit Q_{i-1}'(1), and some Q_{i-1}''(1)
+        r1_neg, _ = right_of(-1, B2, left, second)
+        right = tuple(sympy.nsimplify(x / sympy.sqrt(dot(r1_neg, r1_neg))) for x in r1_neg)
+        vanishes = all(x == 0 for x in right_of(0, B2, left, second)[0])
         if right != left:
             return erratum(method + "; the printed range of beta1 tested at beta1 = -1 and 0",
                            "E13-E15 are sufficient for G2 only for beta1 > 0, not for any beta1: for beta1 < 0 the "
                            "unit tangent reverses at the joint"
                            + (" (and for beta1 = 0, Q_i'(0) = 0 leaves it undefined)" if vanishes else ""),
                            correction={"beta1": r"\beta_1 > 0\ \text{(any } \beta_2)"},
-                           witness={"point": r"\beta_1 = -1,\ Q_{i-1}'(1) = (1, 0, 0)",
+                           witness={"point": rf"\beta_1 = -1,\ Q_{{i-1}}'(1) = {sympy.latex(sympy.Matrix([left]))}",
                                     "unit tangent left of the joint": sympy.latex(sympy.Matrix([left])),
                                     "unit tangent right of the joint": sympy.latex(sympy.Matrix([right]))},
                            evidence={"for beta1 > 0": "T-hat and K (either grouping of the triple product) agree exactly "

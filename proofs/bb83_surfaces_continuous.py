@@ -51,7 +51,7 @@ from functools import lru_cache
 import sympy
 
 from betaverify.claims import claim, erratum, holds, refuted, undecided
-from betaverify.symbolic import beta_spline_basis, compare_forms, format_point, is_zero, sides_at
+from betaverify.symbolic import beta_spline_basis, beta_spline_denominator, compare_forms, format_point, is_zero, sides_at
 from betaverify.symbolic.continuous import quintic_hermite
 
 u, v = sympy.symbols("u v")
@@ -90,13 +90,7 @@ def W(k: int) -> sympy.Symbol:
 @lru_cache(maxsize=None)
 def basis_fraction() -> tuple[dict[int, sympy.Expr], sympy.Expr]:
     """``({r: N_r(beta1, beta2, u)}, delta)`` with ``b_r = N_r / delta`` (``delta`` derived)."""
-    basis = beta_spline_basis()
-    delta = sympy.Integer(1)
-    for b in basis.values():
-        delta = sympy.lcm(delta, sympy.fraction(sympy.together(b))[1])
-    delta = sympy.expand(delta)
-    lc = sympy.Poly(delta, beta1, beta2).LC()
-    delta = sympy.expand(delta / lc * 2)  # normalised like the paper (leading 2 beta1^3)
+    basis, delta = beta_spline_basis(), beta_spline_denominator()
     numerators = {r: sympy.expand(sympy.cancel(b * delta)) for r, b in basis.items()}
     return numerators, delta
 

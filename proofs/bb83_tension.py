@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import sympy
 
-from betaverify.claims import claim, erratum, holds, refuted
+from betaverify.claims import claim, erratum, holds, index_shift, refuted
 from betaverify.symbolic import find_witness, format_point, is_zero
 from betaverify.symbolic.constraints import SEGMENTS
 from betaverify.symbolic.continuous import continuous_segments, quintic_hermite
@@ -142,7 +142,7 @@ def joint_offset(ctx):
                    printed={"offset": entry.latex("offset"), "left side": f"{_tex('Q', s)}(0) - {_tex('V', k)}"},
                    derived={f"Q_({_sub(s)})(0) - V_({_sub(k)})": display_form(derived)},
                    correction=correction, witness=witness,
-                   evidence={"index shift": f"printed minus derived segment index: ${matches[0][0] - s:+d}$"} if matches else None)
+                   evidence=index_shift("segment", matches[0][0] - s) if matches else None)
 
 
 @claim("BB83:5.3-C-c", section="5.3", label="§5.3 tension (C, c)", uses=["5.3-joint-offset"],

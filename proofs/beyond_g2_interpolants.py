@@ -52,7 +52,7 @@ from functools import lru_cache
 import sympy
 
 from betaverify.claims import claim, holds, refuted
-from betaverify.symbolic import beta_spline_basis
+from betaverify.symbolic import beta_spline_basis, beta_spline_denominator
 from betaverify.symbolic.continuous import hermite_interpolant
 from betaverify.symbolic.geometry import composite_jet, jet
 
@@ -211,7 +211,9 @@ def _nonzero_point(expr, avoid=()):
 
 
 def _delta():
-    return 2 * a1**3 + 4 * a1**2 + 4 * a1 + a2 + 2
+    """delta at the joint: the derived denominator of the basis in ``(a1, a2)``."""
+    b1, b2 = sympy.symbols("beta1 beta2")
+    return beta_spline_denominator().subs({b1: a1, b2: a2}, simultaneous=True)
 
 
 def _refute_identity(what, residual, method):

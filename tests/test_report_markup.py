@@ -14,7 +14,7 @@ import re
 import pytest
 
 from betaverify.claims.engine import Result
-from betaverify.claims.model import Claim, erratum, is_markdown
+from betaverify.claims.model import Claim, erratum, index_shift, is_markdown, split_inline_math
 from betaverify.report.html import render_html
 from betaverify.report.markdown import _cell, _claim_block, _math
 
@@ -22,8 +22,6 @@ from betaverify.report.markdown import _cell, _claim_block, _math
 _TEXT_GROUP = re.compile(r"\\(?:text|mathrm|operatorname|begin|end)\{[^{}]*\}")
 #: A word of four letters or more that is not a symbol's name (``alpha1``, ``b[0]``, ``V_x``).
 _WORD = re.compile(r"(?<![\\A-Za-z])[A-Za-z]{4,}(?![A-Za-z\[_({0-9])")
-#: Inline math in Markdown.
-_INLINE = re.compile(r"(?<!\\)\$.+?(?<!\\)\$")
 _LATEX_FIELDS = ("printed", "derived", "correction", "witness")
 
 
@@ -33,15 +31,20 @@ def prose_in_latex(text: str) -> list[str]:
     return _WORD.findall(stripped)
 
 
+def _prose(text: str) -> str:
+    """The prose of a Markdown item, its inline math left out."""
+    return " ".join(split_inline_math(text)[::2])
+
+
 def latex_in_markdown(text: str) -> list[str]:
     """LaTeX (a macro, ``_{`` or ``^{``) outside the inline math of a Markdown item."""
-    return re.findall(r"\\[A-Za-z]+|[_^]\{", _INLINE.sub(" ", text))
+    return re.findall(r"\\[A-Za-z]+|[_^]\{", _prose(text))
 
 
 def stray_emphasis(text: str) -> bool:
     """Whether Markdown outside math and code would set part of a Markdown item in italics:
     two ``*`` (``81*d + 1 add/sub, 43*d``) or a ``_word_``."""
-    outside = re.sub(r"`[^`]*`", " ", _INLINE.sub(" ", text))
+    outside = re.sub(r"`[^`]*`", " ", _prose(text))
     return outside.count("*") >= 2 or bool(re.search(r"(?<![\\\w])_\w+_", outside))
 
 
@@ -97,9 +100,9 @@ def test_errata_with_the_same_index_shift_are_linked_in_the_index():
 
     def result(claim_id, shift):
         outcome = erratum("m", f"{claim_id} is off", correction={"k": "1"}, witness={"k": "2"},
-                          evidence={"index shift": f"printed minus derived knot index: ${shift}$"})
+                          evidence=index_shift("knot", shift))
         return Result(Claim(claim_id, section="3", label="x", title="t", uses=(), check=lambda ctx: outcome), outcome, 0.0)
 
-    index = render_index([result("BB83:A", "+1"), result("BB83:B", "+1"), result("BB83:C", "-1")], {"BB83": "t"})
+    index = render_index([result("BB83:A", 1), result("BB83:B", 1), result("BB83:C", -1)], {"BB83": "t"})
     assert "- The printed index is off by $+1$ in each of [BB83:A](BB83.md#bb83-a), [BB83:B](BB83.md#bb83-b)" in index
     assert "off by $-1$" not in index  # a shift no other erratum has is not a pattern

@@ -2,7 +2,7 @@
 
 from .engine import ClaimContext, Context, Result, run_claims
 from .expr import ExprError, parse_expr
-from .model import Claim, Outcome, Verdict, claim, erratum, holds, refuted, undecided
+from .model import Claim, Outcome, Verdict, claim, erratum, holds, index_shift, refuted, undecided
 from .registry import RegistryError, collect, find_project_root
 from .transcription import Entry, PrintedNumber, Procedure, Transcription, TranscriptionError, load_paper
 
@@ -25,6 +25,7 @@ __all__ = [
     "erratum",
     "find_project_root",
     "holds",
+    "index_shift",
     "load_paper",
     "parse_expr",
     "refuted",

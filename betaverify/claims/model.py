@@ -90,6 +90,23 @@ def coinciding_sides(witness: Items) -> list[tuple[str, str]]:
     return found
 
 
+#: The evidence label of a printed index that is off by a constant from the derived one.
+INDEX_SHIFT = "index shift"
+
+
+def index_shift(what: str, shift: int) -> dict[str, str]:
+    """Evidence that the printed ``what`` index (knot, vertex, segment) is the derived one
+    plus ``shift``: errata sharing a shift are likely one slip of convention, and the index
+    report links them (:func:`index_shift_of`)."""
+    return {INDEX_SHIFT: f"printed minus derived {what} index: ${shift:+d}$"}
+
+
+def index_shift_of(outcome: Outcome) -> str | None:
+    """The shift an outcome's :func:`index_shift` evidence records, as written (``$+1$``)."""
+    text = dict(outcome.evidence).get(INDEX_SHIFT)
+    return text.rpartition(": ")[2] if text else None
+
+
 #: A ``$`` not escaped as ``\$``: a text holding one is Markdown with inline math.
 _DOLLAR = re.compile(r"(?<!\\)\$")
 
@@ -100,6 +117,12 @@ def is_markdown(text: str) -> bool:
     return bool(_DOLLAR.search(text))
 
 
+def split_inline_math(text: str) -> list[str]:
+    """``text`` cut at its unescaped ``$``: prose at even positions, math at odd ones (an
+    even number of parts means a ``$`` is left open)."""
+    return _DOLLAR.split(text)
+
+
 def check_markup(field_name: str, items: Items) -> None:
     """Items of a LaTeX field are LaTeX, or Markdown whose inline math is closed.
 
@@ -108,7 +131,7 @@ def check_markup(field_name: str, items: Items) -> None:
             which does not belong in a list item or a table cell).
     """
     for label, text in items:
-        if "$$" in text or len(_DOLLAR.findall(text)) % 2:
+        if "$$" in text or len(split_inline_math(text)) % 2 == 0:
             raise ValueError(f"{field_name} {label!r}: inline math must be closed $...$ pairs, got {text!r}")
 
 

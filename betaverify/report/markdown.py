@@ -12,7 +12,7 @@ from collections import Counter, defaultdict
 from collections.abc import Mapping, Sequence
 
 from ..claims.engine import Result
-from ..claims.model import Verdict, is_markdown
+from ..claims.model import Verdict, index_shift_of, is_markdown, split_inline_math
 from ..claims.registry import natural_key
 from ..claims.transcription import Transcription
 from .figures import Figure
@@ -43,7 +43,7 @@ def section_key(section: str, order: Sequence[str] = ()) -> tuple:
 def _cell(text: str) -> str:
     """Make Markdown (with or without ``$...$`` math) safe inside a table cell: a ``|``
     becomes ``\\vert`` in math and an HTML entity in prose."""
-    parts = re.split(r"(?<!\\)\$", text.replace("\n", " "))
+    parts = split_inline_math(text.replace("\n", " "))
     return "$".join(p.replace("|", r"\vert " if k % 2 else "&#124;") for k, p in enumerate(parts))
 
 
@@ -193,14 +193,13 @@ def render_paper(
 
 
 def _shared_index_shifts(errata: Sequence[Result]) -> list[str]:
-    """A line for each index shift (evidence item ``index shift``) that several errata share:
+    """A line for each index shift (:func:`~betaverify.claims.model.index_shift`) that several errata share:
     the same index off by the same amount is more likely one slip of convention than
     independent errors."""
     groups: dict[str, list[Result]] = defaultdict(list)
     for r in errata:
-        text = dict(r.outcome.evidence).get("index shift")
-        if text:
-            groups[text.rpartition(": ")[2]].append(r)
+        if shift := index_shift_of(r.outcome):
+            groups[shift].append(r)
     return [
         f"- The printed index is off by {shift} in each of "
         + ", ".join(f"[{r.claim.id}]({PAPER_REPORTS[r.claim.paper]}#{anchor(r.claim.id)})" for r in group)

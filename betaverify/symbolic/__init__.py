@@ -9,10 +9,11 @@ from .constraints import (
     basis_system,
     beta2_basis,
     beta_spline_basis,
+    beta_spline_denominator,
     solve_basis,
     uniform_bspline_basis,
 )
-from .identity import compare_forms, find_witness, format_point, is_zero, sides_at
+from .identity import compare_forms, find_witness, format_point, generic_witness, is_zero, sides_at
 
 __all__ = [
     "SEGMENTS",
@@ -23,9 +24,11 @@ __all__ = [
     "basis_system",
     "beta2_basis",
     "beta_spline_basis",
+    "beta_spline_denominator",
     "compare_forms",
     "find_witness",
     "format_point",
+    "generic_witness",
     "is_zero",
     "sides_at",
     "solve_basis",

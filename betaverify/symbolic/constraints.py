@@ -39,6 +39,7 @@ __all__ = [
     "basis_system",
     "beta2_basis",
     "beta_spline_basis",
+    "beta_spline_denominator",
     "solve_basis",
     "uniform_bspline_basis",
 ]
@@ -150,6 +151,17 @@ def solve_basis(system: BasisSystem) -> dict[int, sympy.Expr]:
 def beta_spline_basis() -> dict[int, sympy.Expr]:
     """Beta-spline basis segments for symbolic ``beta1``, ``beta2`` (solution of BB83 E16)."""
     return solve_basis(basis_system([JointRule(beta1, beta2)] * 5))
+
+
+@lru_cache(maxsize=None)
+def beta_spline_denominator() -> sympy.Expr:
+    """``delta(beta1, beta2)``: the least common denominator of :func:`beta_spline_basis`,
+    scaled as BB83 writes it (leading term ``2 beta1^3``), expanded."""
+    delta = sympy.Integer(1)
+    for b in beta_spline_basis().values():
+        delta = sympy.lcm(delta, sympy.fraction(sympy.together(b))[1])
+    delta = sympy.expand(delta)
+    return sympy.expand(2 * delta / sympy.Poly(delta, beta1, beta2).coeff_monomial(beta1**3))
 
 
 @lru_cache(maxsize=None)

@@ -21,6 +21,7 @@ __all__ = [
     "display_form",
     "find_witness",
     "format_point",
+    "generic_witness",
     "is_zero",
     "sides_at",
 ]
@@ -125,6 +126,31 @@ def sides_at(where: Mapping[sympy.Symbol, sympy.Expr] | str, printed, other, *, 
     shown = [v if isinstance(v, str) else sympy.latex(v) for v in (printed, other)]
     prefix = rf"{point}:\ " if point else ""
     return rf"{prefix}\text{{printed}} = {shown[0]},\ \text{{{other_name}}} = {shown[1]}"
+
+
+#: Values for :func:`generic_witness`: positive and distinct.
+_GENERIC = tuple(sympy.Rational(x) for x in ("3", "2", "5", "1/2", "7", "3/2", "4", "1/3", "6", "5/2", "9", "2/3", "1"))
+
+
+def generic_witness(expr: sympy.Expr, avoid: Sequence[sympy.Expr] = ()) -> dict[sympy.Symbol, sympy.Rational] | None:
+    """An exact point where ``expr`` is a nonzero rational and no ``avoid`` expression
+    vanishes: positive rationals (admissible for every domain used here), distinct for up
+    to 13 symbols, so no two symbols coincide as they may at :func:`find_witness`'s
+    simplest points. ``None`` if none of the 13 placements works.
+    """
+    symbols = sorted(sympy.sympify(expr).free_symbols | set().union(*(sympy.sympify(a).free_symbols for a in avoid)),
+                     key=lambda t: t.name)
+    for shift in range(len(_GENERIC)):
+        pt = {t: _GENERIC[(k * 5 + shift) % len(_GENERIC)] for k, t in enumerate(symbols)}
+        try:
+            if any(sympy.sympify(a).xreplace(pt) == 0 for a in avoid):
+                continue
+            value = sympy.sympify(expr).xreplace(pt)
+        except ZeroDivisionError:
+            continue
+        if value.is_Rational and value != 0:
+            return pt
+    return None
 
 
 def compare_forms(
