@@ -30,7 +30,6 @@ from betaverify.symbolic import (
     uniform_bspline_basis,
 )
 from betaverify.symbolic.equations import (
-    LEFT_TO_RIGHT,
     NORMALISATION,
     SEGMENTS,
     bsym,
@@ -38,6 +37,7 @@ from betaverify.symbolic.equations import (
     joint_equations,
     linear_form,
     multiple_of,
+    placed_segment,
     proportional_factor,
 )
 from betaverify.symbolic.identity import CANDIDATES, sides_at
@@ -289,14 +289,9 @@ def e3_e5(ctx):
 
 
 def basis_function_on(segments, j: int, m: int) -> sympy.Expr:
-    """B_j on the interval [u_{m-1}, u_m] as a polynomial in the local u.
-
-    B_j peaks at u_j (E8) and the maximum of the derived B is the joint of its
-    2nd and 3rd pieces, so its pieces LEFT_TO_RIGHT occupy [u_{j-2}, u_{j+2}]."""
-    position = m - 1 - (j - 2)
-    if 0 <= position < 4:
-        return segments[LEFT_TO_RIGHT[position]]
-    return sympy.Integer(0)
+    """B_j on the interval [u_{m-1}, u_m] as a polynomial in the local u (E8 placement)."""
+    r = placed_segment(j, m)
+    return sympy.Integer(0) if r is None else segments[r]
 
 
 def _seg_values(entry, segments):

@@ -46,6 +46,7 @@ from betaverify.symbolic.certificates import (
     on_interval,
 )
 from betaverify.symbolic.continuous import quintic_hermite
+from betaverify.symbolic.equations import placed_segment
 
 u, beta1, beta2 = sympy.symbols("u beta1 beta2")
 s = sympy.Symbol("s")  # u rescaled to [0, 1]
@@ -348,10 +349,13 @@ def _hull_range_erratum(weights, influential, first, last, segs, basis):
        title="E27 writes Q_i as E10 does: V_{i+r} weighted by the segment b_r at the interpolated betas")
 def e27(ctx):
     entry = ctx.entry("5.4-hull")
-    e10 = sum(sympy.Symbol(f"V[{r}]") * sympy.Symbol(f"seg[{r}]") for r in SEGMENTS)
-    return compare_forms({"Q": entry.expr("Q")}, {"Q": e10}, domains=ctx.domains(), what="E27",
-                         method="the printed E27 compared exactly with E10's weighted sum (V_{i+r} b_r, BB83:E10) in the "
-                                "vertex and segment symbols", printed_latex={"Q": entry.latex("Q")})
+    # Q_i on [u_{i-1}, u_i] (i = 0) as E8 places the basis functions: V_j times the piece B_j has there
+    placed = {j: placed_segment(j, 0) for j in range(-4, 5)}
+    e8 = sum(sympy.Symbol(f"V[{j}]") * sympy.Symbol(f"seg[{r}]") for j, r in placed.items() if r is not None)
+    return compare_forms({"Q": entry.expr("Q")}, {"Q": e8}, domains=ctx.domains(), what="E27",
+                         method="the printed E27 compared exactly with the sum over the basis functions E8 places on "
+                                "the segment's interval (V_{i+j} times the piece of B_{i+j} there) in the vertex and "
+                                "segment symbols", printed_latex={"Q": entry.latex("Q")})
 
 
 @claim("BB83:5.4-hull", section="5.4", label="§5.4 (conclusion)", uses=["5.4-hull"],

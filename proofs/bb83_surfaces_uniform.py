@@ -16,7 +16,7 @@ import sympy
 
 from betaverify.claims import claim, erratum, holds
 from betaverify.symbolic import JointRule, beta_spline_basis, format_point, is_zero
-from betaverify.symbolic.equations import LEFT_TO_RIGHT, SEGMENTS
+from betaverify.symbolic.equations import SEGMENTS, placed_segment
 from betaverify.symbolic.identity import sides_at
 
 u, v, beta1, beta2 = sympy.symbols("u v beta1 beta2")
@@ -84,8 +84,8 @@ def _coefficient_witness(printed: sympy.Expr, derived: sympy.Expr, *, other_name
 
 def piece(j: int, m: int, var: sympy.Symbol) -> sympy.Expr:
     """B_j on [u_{m-1}, u_m] in the local parameter ``var`` (E8 placement)."""
-    position = m - 1 - (j - 2)
-    return seg(LEFT_TO_RIGHT[position], var) if 0 <= position < 4 else sympy.Integer(0)
+    r = placed_segment(j, m)
+    return sympy.Integer(0) if r is None else seg(r, var)
 
 
 def patch(i_off: int = 0, j_off: int = 0) -> sympy.Expr:

@@ -22,6 +22,7 @@ from .identity import is_zero
 __all__ = [
     "B_SYMBOLS",
     "LEFT_TO_RIGHT",
+    "placed_segment",
     "NORMALISATION",
     "SEGMENTS",
     "bsym",
@@ -39,6 +40,14 @@ SEGMENTS = (-2, -1, 0, 1)
 LEFT_TO_RIGHT = (1, 0, -1, -2)
 
 u = sympy.Symbol("u")
+
+
+def placed_segment(j: int, m: int) -> int | None:
+    """The segment ``r`` that the basis function ``B_j`` is on ``[u_{m-1}, u_m]``, or ``None``
+    where ``B_j`` is zero (BB83 E8: ``B_j`` peaks at ``u_j``, the joint of its 2nd and 3rd
+    pieces, so its pieces ``LEFT_TO_RIGHT`` occupy ``[u_{j-2}, u_{j+2}]``)."""
+    position = m - 1 - (j - 2)
+    return LEFT_TO_RIGHT[position] if 0 <= position < 4 else None
 
 
 def bsym(r: int, k: int, x: int) -> sympy.Symbol:
