@@ -19,9 +19,10 @@ from functools import lru_cache
 
 import sympy
 
-from betaverify.claims import claim, erratum, holds, refuted, undecided
+from betaverify.claims import claim, erratum, holds, index_shift, refuted, undecided
 from betaverify.symbolic import SEGMENT_NAMES, SEGMENTS, JointRule, basis_system, format_point, sides_at
 from betaverify.symbolic.certificates import is_positive_on_orthant
+from betaverify.symbolic.equations import placed_segment
 
 u = sympy.Symbol("u")
 JOINTS = (-2, -1, 0, 1, 2)
@@ -60,13 +61,22 @@ def segment_weights(joints: dict, centres: dict[int, int]) -> dict[int, sympy.Ex
     return {r: basis_function(joints, centres[r])[r] for r in SEGMENTS}
 
 
+def knot_terms(i: int = 0) -> list[tuple[int, int]]:
+    """The basis functions nonzero at the knot ``u_i``, as ``(c, r)``: segment ``b_r`` of
+    ``B_{i+c}`` starts at ``u_i`` (E8's placement). ``b_1`` is left out: it is zero at its
+    left end (E34's first row)."""
+    placed = ((c, placed_segment(i + c, i + 1)) for c in range(-3, 4))
+    return [(c, r) for c, r in placed if r is not None and r != 1]
+
+
+def sum_of_terms(joints: dict, terms, i: int = 0) -> sympy.Expr:
+    """``sum b_{i+c,r}(0)`` over ``terms``, for the joint values ``joints``."""
+    return sympy.cancel(sum(basis_function(joints, i + c)[r].subs(u, 0) for c, r in terms))
+
+
 def sum_at_knot(joints: dict, i: int = 0) -> sympy.Expr:
-    """``B_{i-1}(u_i) + B_i(u_i) + B_{i+1}(u_i)``."""
-    return sympy.cancel(
-        basis_function(joints, i - 1)[-2].subs(u, 0)
-        + basis_function(joints, i)[-1].subs(u, 0)
-        + basis_function(joints, i + 1)[0].subs(u, 0)
-    )
+    """``sum_j B_j(u_i)``, which is ``B_{i-1}(u_i) + B_i(u_i) + B_{i+1}(u_i)``."""
+    return sum_of_terms(joints, knot_terms(i), i)
 
 
 def derived_offsets() -> dict[int, set[int]]:
@@ -83,13 +93,29 @@ def printed_lists(entry) -> dict[int, tuple[int, int]]:
     return {r: (int(entry.parameter(f"{SEGMENT_NAMES[r]}_first")), int(entry.parameter(f"{SEGMENT_NAMES[r]}_last"))) for r in SEGMENTS}
 
 
-def segment_centres(entry) -> tuple[int, dict[int, int]]:
-    """The common interval start of the segment (majority over the printed lists,
-    each read as centre = first + 1) and the centre of each weighting basis function:
-    segment ``b_r`` of ``B_c`` covers ``[u_{c-r-1}, u_{c-r}]``."""
-    starts = [first + 1 - r - 1 for r, (first, _) in printed_lists(entry).items()]
-    start = max(set(starts), key=starts.count)
-    return start, {r: start + r + 1 for r in SEGMENTS}
+def e9_centres() -> dict[int, int]:
+    """``{r: c}``: on ``Q_i``'s interval ``[u_{i-1}, u_i]`` (E9) segment ``b_r`` is that of
+    ``B_{i+c}`` (E8's placement; so ``V_{i+r}`` weights ``B_{i+r}``)."""
+    return {r: next(j for j in range(-4, 5) if placed_segment(j, 0) == r) for r in SEGMENTS}
+
+
+def derived_lists() -> dict[int, tuple[int, int]]:
+    """First and last joint offset (relative to ``i``) of the alphas each segment of
+    ``Q_i`` depends on: its basis function's centre plus the derived offsets."""
+    offsets, centres = derived_offsets(), e9_centres()
+    return {r: (centres[r] + min(offsets[r]), centres[r] + max(offsets[r])) for r in SEGMENTS}
+
+
+def common_shift(printed, derived) -> int | None:
+    """The one difference ``printed - derived`` of paired joint offsets, or ``None``."""
+    shifts = {p - d for p, d in zip(printed, derived)}
+    return shifts.pop() if len(shifts) == 1 else None
+
+
+def list_shift(entry) -> int | None:
+    """The common shift of the printed dependency lists against E9's, or ``None``."""
+    printed, derived = printed_lists(entry), derived_lists()
+    return common_shift([x for r in SEGMENTS for x in printed[r]], [x for r in SEGMENTS for x in derived[r]])
 
 
 def _joints(first: int, last: int) -> str:
@@ -97,34 +123,42 @@ def _joints(first: int, last: int) -> str:
     return rf"u_{{i{first:+d}}}, \dots, u_{{i{last:+d}}}"
 
 
+def _knot(k: int) -> str:
+    return f"u_{{i{k:+d}}}" if k else "u_i"
+
+
 @claim("BB83:6-dependencies", section="6", label="§6 (Q_i dependencies)", uses=["6-dependencies"],
        title="each basis segment of Q_i depends on the alphas of exactly three consecutive joints, as listed")
 def dependencies(ctx):
     entry = ctx.entry("6-dependencies")
-    offsets = derived_offsets()
-    start, centres = segment_centres(entry)
-    printed = printed_lists(entry)
-    derived = {r: (centres[r] + min(offsets[r]), centres[r] + max(offsets[r])) for r in SEGMENTS}
-    wrong = [r for r in SEGMENTS if printed[r] != derived[r] or offsets[r] != set(range(min(offsets[r]), max(offsets[r]) + 1))]
+    offsets, centres = derived_offsets(), e9_centres()
+    printed, derived = printed_lists(entry), derived_lists()
+    consecutive = all(offsets[r] == set(range(min(offsets[r]), max(offsets[r]) + 1)) for r in SEGMENTS)
     show = {SEGMENT_NAMES[r]: f"$\\alpha$ at ${_joints(first, last)}$" for r, (first, last) in printed.items()}
-    if not wrong:
-        return holds(
-            "free symbols of the segments solved from E34 + E36 (each depends on its centre's joint and the two "
-            "neighbours, not on the outer joints); centres placed so all four segments cover one interval, inferred "
-            "from the printed lists themselves (so the lists are checked up to a common shift of their joint indices, "
-            "not against E9's placement of Q_i)",
-            f"the four dependency lists are as derived up to a common index shift: three consecutive joints each, "
-            f"basis functions centred at u_{{i+{centres[-2]}}}..u_{{i+{centres[1]}}} if the segment is on "
-            f"[u_{{i+{start}}}, u_{{i+{start + 1}}}]",
-            printed=show,
-            evidence={"derived offsets from the centre": ", ".join(f"{SEGMENT_NAMES[r]}: {sorted(offsets[r])}" for r in SEGMENTS)},
-        )
+    method = ("free symbols of the segments solved from E34 + E36 (each depends on its centre's joint and the two "
+              "neighbours, not on the outer joints); on Q_i's interval [u_{i-1}, u_i] (E9) segment b_r is that of "
+              "B_{i+r} (E8's placement)")
+    found = {"derived offsets from the centre": ", ".join(f"{SEGMENT_NAMES[r]}: {sorted(offsets[r])}" for r in SEGMENTS)}
+    if printed == derived and consecutive:
+        return holds(method, "the four dependency lists are as derived: three consecutive joints each",
+                     printed=show, evidence=found)
+    wrong = [r for r in SEGMENTS if printed[r] != derived[r]]
+    shift = list_shift(entry) if consecutive else None
+    if shift is not None:
+        start = shift - 1
+        found |= index_shift("joint", shift)
+        found["the printed lists together"] = (
+            f"those of the segment on $[{_knot(start)}, {_knot(start + 1)}]$: they read $V_j$ as weighting "
+            f"$B_{{j{shift:+d}}}$ where E9 has $B_j$")
     return erratum(
-        "free symbols of the derived segments; centres from the common interval",
-        f"dependency list of {', '.join(SEGMENT_NAMES[r] for r in wrong)} differs from the derivation",
+        method,
+        (f"dependency list of {', '.join(SEGMENT_NAMES[r] for r in wrong)} differs from the derivation"
+         + (" by one common shift of the joint indices" if shift is not None else "")) if wrong
+        else "a derived segment does not depend on consecutive joints",
         correction={SEGMENT_NAMES[r]: f"$\\alpha$ at ${_joints(*derived[r])}$" for r in wrong},
         witness={SEGMENT_NAMES[r]: sides_at("", _joints(*printed[r]), _joints(*derived[r])) for r in wrong},
         printed=show,
+        evidence=found,
     )
 
 
@@ -140,47 +174,117 @@ def _sum_witness(centres, joint):
     return None
 
 
+def outer_joints() -> tuple[int, int]:
+    """The first and last joint Q_i depends on (E9's placement)."""
+    lists = derived_lists().values()
+    return min(first for first, _ in lists), max(last for _, last in lists)
+
+
+def segments_touched(joint: int) -> list[str]:
+    """The segments of Q_i (E9) whose alphas include those at ``u_{i+joint}``."""
+    offsets, centres = derived_offsets(), e9_centres()
+    return [SEGMENT_NAMES[r] for r in SEGMENTS if joint - centres[r] in offsets[r]]
+
+
 @claim("BB83:6-sum-not-one", section="6", label="§6 (sum not one)", uses=["6-sum-not-one", "6-dependencies"],
        title="the four basis segments of a curve segment need not sum to 1: altering an outer joint's alpha changes exactly one of them")
 def sum_not_one(ctx):
     entry = ctx.entry("6-sum-not-one")
-    _, centres = segment_centres(ctx.entry("6-dependencies"))
-    offsets = derived_offsets()
+    centres = e9_centres()
+    printed = (int(entry.parameter("altered_left")), int(entry.parameter("altered_right")))
+    derived = outer_joints()
+    shift = common_shift(printed, derived)
+    if shift is None:
+        joint = next(p for p in printed if len(segments_touched(p)) != 1)
+        return refuted(
+            "derived dependencies of Q_i's segments (E9's placement)",
+            f"altering the alphas at ${_knot(joint)}$ changes {len(segments_touched(joint))} segments, not exactly one",
+            witness={"joint": f"${_knot(joint)}$", "segments depending on it": ", ".join(segments_touched(joint)) or "none"},
+        )
     evidence, witness = {}, {}
-    for side in ("altered_left", "altered_right"):
-        joint = int(entry.parameter(side))
-        touched = [SEGMENT_NAMES[r] for r in SEGMENTS if joint - centres[r] in offsets[r]]
-        if len(touched) != 1:
-            joints = {joint: (UNIFORM[0], sympy.Integer(1))}
-            changed = [SEGMENT_NAMES[r] for r, w in segment_weights(joints, centres).items()
-                       if sympy.expand(w - segment_weights({}, centres)[r]) != 0]
-            return refuted(
-                "derived dependencies; segments recomputed exactly with the alpha changed",
-                f"altering the alphas at u_{{i{joint:+d}}} changes {len(changed)} segments, not exactly one",
-                witness={"joint": f"u_{{i{joint:+d}}}: alpha2 0 -> 1, others (1, 0)", "segments changed": ", ".join(changed) or "none"},
-            )
+    for joint in derived:
         found = _sum_witness(centres, joint)
         if found is None:
             return undecided(f"no small witness found for the joint u_{{i{joint:+d}}}")
         joints, t, value, base_total = found
         (j, (a1, a2)), = joints.items()
         witness[f"alter u_{{i{j:+d}}}"] = (
-            f"all joints $(\\alpha_1, \\alpha_2) = (1, 0)$ except $u_{{i{j:+d}}}$: $({a1}, {a2})$; at $u = {sympy.latex(t)}$ "
+            f"all joints $(\\alpha_1, \\alpha_2) = (1, 0)$ except ${_knot(j)}$: $({a1}, {a2})$; at $u = {sympy.latex(t)}$ "
             f"the sum is ${sympy.latex(value)}$"
         )
-        evidence[f"u_{{i{j:+d}}} changes only"] = touched[0]
+        evidence[f"u_{{i{j:+d}}} changes only"] = segments_touched(j)[0]
         evidence["sum with uniform alphas"] = base_total
-    return holds(
-        "segments of the four weighting basis functions solved exactly over QQ from E34 + E36; dependencies from the symbolic solution",
-        "the basis segments of one curve segment do not sum to 1 in general (exact witnesses); each printed outer joint alters exactly one segment",
-        evidence={**evidence, **witness},
+    method = "segments of the four weighting basis functions solved exactly over QQ from E34 + E36; dependencies from the symbolic solution, placed by E9"
+    if shift == 0:
+        return holds(
+            method,
+            "the basis segments of one curve segment do not sum to 1 in general (exact witnesses); each printed outer joint alters exactly one segment",
+            evidence={**evidence, **witness},
+        )
+    same = list_shift(ctx.entry("6-dependencies")) == shift
+    return erratum(
+        method,
+        "the basis segments of one curve segment do not sum to 1 in general (exact witnesses), and altering an outer "
+        "joint changes exactly one of them; the printed joints are those outer joints shifted by "
+        f"{shift:+d}" + (", the shift of the printed dependency lists (BB83:6-dependencies)" if same else ""),
+        correction={"altered joints": f"${_knot(derived[0])}$ and ${_knot(derived[1])}$"},
+        witness={"printed joints": ", ".join(f"${_knot(p)}$: {len(segments_touched(p))} segments ({', '.join(segments_touched(p)) or 'none'})"
+                                             for p in printed), **witness},
+        evidence={**index_shift("joint", shift), **evidence},
     )
 
 
-@claim("BB83:6-translation", section="6", label="§6 (translation)", uses=["6-translation", "6-dependencies"],
+def _term(c: int, r: int) -> str:
+    """LaTeX of ``b_{i+c,r}(0)``."""
+    return rf"b_{{i{c:+d},{r}}}(0)" if c else rf"b_{{i,{r}}}(0)"
+
+
+def printed_knot_terms(entry) -> list[tuple[int, int]]:
+    return [(int(entry.parameter(f"term{k}_basis")), int(entry.parameter(f"term{k}_segment"))) for k in (1, 2, 3)]
+
+
+def _where_it_is(c: int, r: int) -> str:
+    """Where ``b_{i+c,r}(0)`` is a value of ``B_{i+c}``: at the left end of the interval
+    that segment occupies (E8's placement)."""
+    m = next((m for m in range(-6, 7) if placed_segment(c, m) == r), None)
+    return f"$B_{{{'i' if not c else f'i{c:+d}'}}}({_knot(m - 1)})$" if m is not None else "not a segment of a basis function"
+
+
+@claim("BB83:E35", section="6", label="E35", uses=["E35"],
+       title="the normalisation at a knot sums, at u_i, the segments of the basis functions nonzero there")
+def e35(ctx):
+    printed = printed_knot_terms(ctx.entry("E35"))
+    derived = knot_terms()
+    show = {"sum": " + ".join(_term(*t) for t in printed) + " = 1"}
+    method = ("E8's placement (B_j peaks at u_j; pieces b_1, b_0, b_-1, b_-2 left to right): the segments starting at "
+              "u_i, without b_1, which is zero at its left end (E34)")
+    if sorted(printed) == sorted(derived):
+        return holds(method, "the left side of E35 is the sum of the basis functions at u_i", printed=show)
+    wrong = [t for t in printed if t not in derived]
+    witness = {}
+    for k, values in ((-1, (UNIFORM[0], sympy.Integer(1))), (1, (UNIFORM[0], sympy.Integer(1))), (0, (sympy.Integer(2), UNIFORM[1]))):
+        joints = {k: values}
+        if all(r in SEGMENTS for _, r in printed) and (left := sum_of_terms(joints, printed)) != (total := sum_at_knot(joints)):
+            witness["naive basis (E34 + E36)"] = (
+                f"all joints $(\\alpha_1, \\alpha_2) = (1, 0)$ except ${_knot(k)}$: $({values[0]}, {values[1]})$; "
+                f"the printed left side is ${sympy.latex(left)}$, the sum of the basis functions at $u_i$ is ${sympy.latex(total)}$")
+            break
+    missing = [t for t in derived if t not in printed]
+    faults = ([f"{', '.join(_term(*t) for t in wrong)} is not a value at u_i"] if wrong else []) + \
+        ([f"it lacks {', '.join(_term(*t) for t in missing)}"] if missing else []) or ["it repeats a term"]
+    return erratum(
+        method + "; witness by the naive basis solved exactly",
+        f"E35's {'; '.join(faults)}",
+        correction={"sum": " + ".join(_term(*t) for t in sorted(derived, key=lambda t: -t[1])) + " = 1"},
+        witness={**{_term(*t): f"is {_where_it_is(*t)}" for t in wrong}, **witness},
+        printed=show,
+    )
+
+
+@claim("BB83:6-translation", section="6", label="§6 (translation)", uses=["6-translation"],
        title="curves of the naive scheme are not translation invariant: Q(V + t) != Q(V) + t")
 def translation(ctx):
-    _, centres = segment_centres(ctx.entry("6-dependencies"))
+    centres = e9_centres()
     joints = {centres[-2] - 1: (UNIFORM[0], sympy.Integer(1))}
     weights = segment_weights(joints, centres)
     vertices = {-2: (0, 0), -1: (1, 0), 0: (1, 1), 1: (0, 1)}

@@ -10,7 +10,7 @@ import sympy
 from betaverify.claims import collect
 from betaverify.symbolic.certificates import bernstein_certificate, bernstein_coefficients, check_certificate
 
-from .conftest import ROOT, mutated_papers, outcome_of
+from .conftest import ROOT, mutated_papers, outcome_of, replace_once
 
 CLAIMS = {c.id: c for c in collect(ROOT)}
 
@@ -116,12 +116,46 @@ def test_hull_range_must_be_the_vertices_of_nonzero_weight(tmp_path, old, new, n
 # -- §6 -----------------------------------------------------------------------
 
 @pytest.mark.parametrize("claim_id,expected", [
-    ("BB83:E34", "holds"), ("BB83:E36", "holds"), ("BB83:E37", "holds"), ("BB83:E37-delta", "holds"),
-    ("BB83:6-dependencies", "holds"), ("BB83:6-sum-not-one", "holds"), ("BB83:6-translation", "holds"),
+    ("BB83:E34", "holds"), ("BB83:E35", "erratum"), ("BB83:E36", "holds"), ("BB83:E37", "holds"),
+    ("BB83:E37-delta", "holds"), ("BB83:6-dependencies", "erratum"), ("BB83:6-sum-not-one", "erratum"),
+    ("BB83:6-translation", "holds"),
     ("BB83:6-independent-of-alpha2", "erratum"), ("BB83:6-sum-below-one", "refuted"),
 ])
 def test_naive_verdicts(claim_id, expected, checked):
     assert checked(claim_id).verdict.value == expected
+
+
+def test_e35_names_the_term_that_is_not_at_the_knot(checked):
+    out = checked("BB83:E35")
+    assert dict(out.correction) == {"sum": "b_{i+1,0}(0) + b_{i,-1}(0) + b_{i-1,-2}(0) = 1"}
+    assert dict(out.witness)["b_{i,-2}(0)"] == "is $B_{i}(u_{i+1})$"
+
+
+def test_e35_holds_with_the_term_the_next_sentence_substitutes(tmp_path):
+    papers = mutated(tmp_path, "bb83.s6.toml", 'given.term3_basis = "0"', 'given.term3_basis = "-1"')
+    assert verdict("BB83:E35", papers).verdict.value == "holds"
+
+
+def test_dependency_lists_are_e9s_shifted_by_two_and_sum_not_one_shares_the_shift(checked):
+    lists, joints = checked("BB83:6-dependencies"), checked("BB83:6-sum-not-one")
+    assert dict(lists.correction)["bm2"] == r"$\alpha$ at $u_{i-3}, \dots, u_{i-1}$"
+    assert dict(joints.correction) == {"altered joints": "$u_{i-3}$ and $u_{i+2}$"}
+    assert dict(lists.evidence)["index shift"] == dict(joints.evidence)["index shift"] == "printed minus derived joint index: $+2$"
+    assert "BB83:6-dependencies" in joints.summary
+
+
+def test_dependency_lists_and_altered_joints_under_e9_hold(tmp_path):
+    papers = tmp_path / "papers"
+    mutated(tmp_path, "bb83.s6.toml", 'given.bm2_first = "-1"', 'given.bm2_first = "-3"')
+    for old, new in [('given.bm2_last = "1"', 'given.bm2_last = "-1"'),
+                     ('given.bm1_first = "0"', 'given.bm1_first = "-2"'), ('given.bm1_last = "2"', 'given.bm1_last = "0"'),
+                     ('given.b0_first = "1"', 'given.b0_first = "-1"'), ('given.b0_last = "3"', 'given.b0_last = "1"'),
+                     ('given.b1_first = "2"', 'given.b1_first = "0"'), ('given.b1_last = "4"', 'given.b1_last = "2"'),
+                     ('given.altered_left = "-1"', 'given.altered_left = "-3"'),
+                     ('given.altered_right = "4"', 'given.altered_right = "2"')]:
+        replace_once(papers / "bb83.s6.toml", old, new)
+    assert verdict("BB83:6-dependencies", papers).verdict.value == "holds"
+    assert verdict("BB83:6-sum-not-one", papers).verdict.value == "holds"
 
 
 def test_translation_witness_is_exact(checked):
