@@ -15,7 +15,8 @@ joints ``-2 .. 3``. With ``S(u)`` their sum:
   ``|t| |1 - S|``.
 * (:data:`naive_bound`) For alphas in the box ``alpha1 in [c1 - h, c1 + h]``,
   ``alpha2 in [c2 - h, c2 + h]`` around the B-spline ``(c1, c2) = (1, 0)`` (three families:
-  bias only, tension only, both), an enclosure
+  bias only, tension only, both; the box is symmetric, so it includes the negative tensions
+  ``[-h, 0)`` that BB83 does not admit), an enclosure
 
       L(h) <= sup_{box, u in [0,1]} |1 - S| <= U(h),
 
@@ -94,11 +95,11 @@ def _piece_functions():
     functions of ``(x0, x1, x2, y0, y1, y2, u)``; called with ``Fraction`` arguments they are exact."""
     out = {}
     for r, (n, d) in generic_basis().items():
-        _, n_int = sympy.Poly(n, *X, *Y, u).clear_denoms()
-        _, d_int = sympy.Poly(d, *X, *Y, u).clear_denoms()
+        n_scale, n_int = sympy.Poly(n, *X, *Y, u).clear_denoms()
+        d_scale, d_int = sympy.Poly(d, *X, *Y, u).clear_denoms()
         out[r] = tuple(sympy.lambdify([*X, *Y, u], p.as_expr(), modules="math") for p in (n_int, d_int))
-        # clear_denoms scales each by its own factor: keep the ratio right
-        out[r] = out[r] + (sympy.Rational(sympy.cancel(n_int.as_expr() * d / (d_int.as_expr() * n))),)
+        # clear_denoms multiplies each by its own factor, so n_int / d_int = (n / d) * scale
+        out[r] = out[r] + (sympy.Rational(n_scale) / sympy.Rational(d_scale),)
     return out
 
 
@@ -213,25 +214,26 @@ ALL_SLOTS = tuple([("x", k) for k in range(3)] + [("y", k) for k in range(3)])
 
 
 @lru_cache(maxsize=None)
-def _all_derivatives(slots=ALL_SLOTS):
-    """Exact first and second derivatives ``d c_{r,g} / d slot`` (of the factored forms) in the
-    given local slots, and the first derivatives' values at the centre."""
+def _all_derivatives():
+    """Exact first and second derivatives ``d c_{r,g} / d slot`` (of the factored forms) in
+    every local slot, and the first derivatives' values at the centre (computed once; each
+    family takes those in its own slots)."""
     coeffs = factored_coefficients()
     centre = {**{xx: CENTRE[0] for xx in X}, **{yy: CENTRE[1] for yy in Y}}
     first, second, at_centre = {}, {}, {}
     for (r, g), c in coeffs.items():
-        for i, (kind, k) in enumerate(slots):
+        for i, (kind, k) in enumerate(ALL_SLOTS):
             d = sympy.diff(c, _slot_symbol(kind, k))
             first[(r, g, kind, k)] = d
             at_centre[(r, g, kind, k)] = sympy.Rational(d.xreplace(centre))
-            for kind2, k2 in slots[i:]:
+            for kind2, k2 in ALL_SLOTS[i:]:
                 second[(r, g, (kind, k), (kind2, k2))] = sympy.diff(d, _slot_symbol(kind2, k2))
     return first, second, at_centre
 
 
 def _derivatives(family):
     """First derivatives in the family's slots, and their exact values at the centre."""
-    first, _, at_centre = _all_derivatives(_slots(family))
+    first, _, at_centre = _all_derivatives()
     slots = set(_slots(family))
     keep = [k for k in first if (k[2], k[3]) in slots]
     return {k: first[k] for k in keep}, {k: at_centre[k] for k in keep}
@@ -279,7 +281,7 @@ SUBDIVISION = {3: 16, 6: 4}
 
 def _second_derivatives(family):
     """``d^2 c_{r,g} / d slot_i d slot_j`` (``i <= j``) in the family's slots."""
-    _, second, _ = _all_derivatives(_slots(family))
+    _, second, _ = _all_derivatives()
     slots = set(_slots(family))
     return {k: d for k, d in second.items() if k[2] in slots and k[3] in slots}
 
@@ -451,12 +453,12 @@ def _bound_outcome(families):
 
 
 @claim("BEYOND:naive-bound", section="6", label="naive deviation bound (bias, tension)", uses=[],
-       title="alpha1 or alpha2 within h of the B-spline values: c h <= sup |1 - S| <= C h (stated c, C, listed h)")
+       title="alpha1 or alpha2 within h of the B-spline values (1, 0), so tensions in [-h, h]: c h <= sup |1 - S| <= C h (stated c, C, listed h)")
 def naive_bound(ctx):
     return _bound_outcome(("bias", "tension"))
 
 
 @claim("BEYOND:naive-bound-both", section="6", label="naive deviation bound (both)", uses=[],
-       title="alpha1 and alpha2 within h of the B-spline values: c h <= sup |1 - S| <= C h (stated c, C, listed h)")
+       title="alpha1 and alpha2 within h of the B-spline values (1, 0), so tensions in [-h, h]: c h <= sup |1 - S| <= C h (stated c, C, listed h)")
 def naive_bound_both(ctx):
     return _bound_outcome(("both",))
