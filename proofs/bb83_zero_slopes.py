@@ -80,7 +80,7 @@ def zero_slopes_g1(ctx):
                            witness={EQUATION_NAMES[k]: _nonzero_at(found[k]) or r"\text{a nonzero rational function}"})
     evidence = {}
     if up_to < 2 and (shown := _nonzero_at(found[up_to + 1])):
-        evidence[f"{EQUATION_NAMES[up_to + 1]} is not implied"] = shown
+        evidence[f"{EQUATION_NAMES[up_to + 1]} is not implied"] = f"${shown}$"
     # The condition is needed: one nonzero derivative of that order (beta1's, on the right) breaks the last equation.
     alphas = (sympy.Integer(2), sympy.Integer(1))
     broken = beta_jets(order, alphas)
@@ -90,7 +90,7 @@ def zero_slopes_g1(ctx):
     beta1_right[order] = sympy.Integer(1)
     broken["right"] = (tuple(beta1_right), broken["right"][1])
     if shown := _nonzero_at(joint_residuals(broken, alphas)[up_to]):
-        evidence[f"{EQUATION_NAMES[up_to]} with beta1's order-{order} derivative 1 on the right, alphas (2, 1)"] = shown
+        evidence[f"{EQUATION_NAMES[up_to]} with beta1's order-{order} derivative 1 on the right, alphas (2, 1)"] = f"${shown}$"
     return holds(
         method,
         f"with the interpolants' derivatives of order {order} zero at the joint, "
