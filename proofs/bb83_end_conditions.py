@@ -30,6 +30,7 @@ from betaverify.symbolic import (
     generic_witness,
     is_zero,
 )
+from betaverify.symbolic.certificates import is_positive_on_orthant
 from betaverify.symbolic.constraints import SEGMENTS
 from betaverify.symbolic.continuous import quintic_hermite
 
@@ -405,6 +406,50 @@ for _key, _title in (
 ):
     CLAIMS.append(claim(f"BB83:{_key}", section="5.5", label=f"§5.5 {_key.removeprefix('5.5-')}", uses=[_key], title=_title)(
         (lambda key: lambda ctx: _phantom(ctx, key))(_key)))
+
+
+def _nonzero_on(expr: sympy.Expr, low1, low2, strict1: bool) -> bool:
+    """Whether ``expr(beta1, beta2)`` is certified of one sign (so nonzero) for
+    ``beta1 >= low1`` (``> low1`` if ``strict1``) and ``beta2 >= low2``."""
+    x, y = sympy.symbols("x y")
+    numer = sympy.expand(sympy.fraction(sympy.cancel(expr))[0].subs({beta1: low1 + x, beta2: low2 + y}, simultaneous=True))
+    positive, nonnegative = ([x], [y]) if strict1 else ([], [x, y])
+    return any(is_positive_on_orthant(sign * numer, positive, nonnegative) for sign in (1, -1))
+
+
+@claim("BB83:5.5-extra-alphas", section="5.5", label="§5.5 extra end alphas", uses=["5.5-extra-alphas", "5.5-phantom-segment"],
+       title="the alphas at the joints added at the ends may take any value in the printed range without affecting the phantom-vertex requirements")
+def extra_alphas(ctx):
+    entry = ctx.entry("5.5-extra-alphas")
+    low1, low2 = entry.parameter("alpha1_min"), entry.parameter("alpha2_min")
+    s = int(ctx.entry("5.5-phantom-segment").parameter("segment"))
+    # The weight of V_(-1) in Q_s^(k)(0) at the added joint's betas (a continuously-shaped segment has the
+    # uniformly-shaped 2-jet there: BB83:5.5-joint-agreement); a requirement of order k fixes V_(-1) iff it is nonzero.
+    weight = sympy.diff(e10_segment(s, V), V(-1))
+    weights = {k: sympy.factor(sympy.diff(weight, u, k).subs(u, 0)) for k in range(3)}
+    delta = beta_spline_denominator()
+    method = (f"weight of V_(-1) in Q_{s}^(k)(0), k = 0, 1, 2 (E10 segment, derived E17) and delta, each certified of one "
+              "sign on the range by nonnegative coefficients after shifting to its corner")
+    printed = {"range": rf"\alpha_1 \ge {sympy.latex(low1)},\ \alpha_2 \ge {sympy.latex(low2)}"}
+    derived = {f"weight in Q^({k})(0)": w for k, w in weights.items()}
+    if all(_nonzero_on(e, low1, low2, strict1=False) for e in (*weights.values(), delta)):
+        return holds(method, "on the printed range V_(-1) has nonzero weight in Q(0), Q'(0), Q''(0) and delta > 0: "
+                     "every phantom-vertex requirement determines it", printed=printed, derived=derived)
+    corner = {beta1: low1, beta2: low2}
+    lost = [k for k, w in weights.items() if w.subs(corner) == 0]
+    if not lost or not all(_nonzero_on(e, low1, low2, strict1=True) for e in (*weights.values(), delta)):
+        return refuted(method, "on the printed range some phantom-vertex requirement does not determine V_(-1)",
+                       printed=printed, derived=derived, witness={"corner": format_point(corner)})
+    return erratum(
+        method,
+        f"at alpha1 = {low1} the phantom vertex V_(-1) has no weight in "
+        + ", ".join(("Q(0)", "Q'(0)", "Q''(0)")[k] for k in lost)
+        + ", so those requirements cannot be met; with alpha1 > " + f"{low1} they all determine it",
+        correction={"range": rf"\alpha_1 > {sympy.latex(low1)},\ \alpha_2 \ge {sympy.latex(low2)}"},
+        witness={"at": format_point(corner) + r":\ " + r",\ ".join(
+            rf"\text{{weight in }} Q^{{({k})}}(0) = 0" for k in lost)},
+        printed=printed, derived=derived,
+    )
 
 
 @claim("BB83:5.5-closed", section="5.5", label="§5.5 closed curves", uses=["5.5-closed"],

@@ -35,6 +35,7 @@ EXPECTED = {
     "BB83:5.5-phantom-first-derivative": "holds",
     "BB83:5.5-phantom-second-derivative": "holds",
     "BB83:5.5-phantom-zero-second-derivative": "holds",
+    "BB83:5.5-extra-alphas": "erratum",
     "BB83:5.5-closed": "holds",
 }
 
@@ -100,7 +101,15 @@ MUTATIONS = [
     (S55, "BB83:5.5-phantom-zero-second-derivative", 'given.order = "2"\nexprs.target = "0"', 'given.order = "1"\nexprs.target = "0"', "refuted"),
     (S55, "BB83:5.5-phantom-first-derivative", 'exprs.target = "D1"\ngiven.zero_curvature = "0"', 'exprs.target = "D1"\ngiven.zero_curvature = "1"', "refuted"),
     (S55, "BB83:5.5-closed", 'given.repeated = "3"', 'given.repeated = "2"', "refuted"),
+    # alpha1 bounded away from 0: V_(-1) keeps its weight in every requirement
+    (S55, "BB83:5.5-extra-alphas", 'given.alpha1_min = "0"', 'given.alpha1_min = "1/2"', "holds"),
 ]
+
+
+def test_extra_alphas_correction_is_positive_alpha1_with_the_zero_weights_as_witness(checked):
+    outcome = checked("BB83:5.5-extra-alphas")
+    assert dict(outcome.correction) == {"range": r"\alpha_1 > 0,\ \alpha_2 \ge 0"}
+    assert dict(outcome.witness)["at"].count(r"(0) = 0") == 3
 
 
 @pytest.mark.parametrize("part,claim_id,old,new,expected", MUTATIONS,
