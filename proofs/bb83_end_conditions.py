@@ -128,11 +128,8 @@ def _domains(ctx):
 
 
 def _positive_on_domain(expr: sympy.Expr) -> bool:
-    """Sufficient test that a polynomial in beta1 > 0, beta2 >= 0 is positive:
-    nonnegative coefficients and a positive term free of beta2."""
-    poly = sympy.Poly(sympy.expand(expr), beta1, beta2)
-    terms = poly.terms()
-    return all(c >= 0 for _, c in terms) and any(c > 0 and m[1] == 0 for m, c in terms)
+    """Sufficient test that a polynomial is positive for beta1 > 0, beta2 >= 0."""
+    return is_positive_on_orthant(expr, [beta1], [beta2])
 
 
 # --------------------------------------------------------------------------- claims
