@@ -44,7 +44,7 @@ import sympy
 from betaverify.claims import claim, holds, refuted
 from betaverify.symbolic import JointRule, basis_system, solve_basis
 
-__all__ = ["FAMILIES", "H_VALUES", "STATED_UPPER", "STATED_LOWER", "enclosure", "segment_sum"]
+__all__ = ["FAMILIES", "H_VALUES", "STATED_UPPER", "STATED_LOWER", "enclosure", "fast_diff", "segment_sum"]
 
 u = sympy.Symbol("u")
 X = sympy.symbols("x0:3")  # alpha1 at the interior joints c-1, c, c+1
@@ -213,6 +213,25 @@ def _slot_symbol(kind, k):
 ALL_SLOTS = tuple([("x", k) for k in range(3)] + [("y", k) for k in range(3)])
 
 
+def fast_diff(expr: sympy.Expr, x: sympy.Symbol) -> sympy.Expr:
+    """``d expr / d x`` built by the rules ``sympy.diff`` applies to sums, products and
+    integer powers (the same expression: a product by the Leibniz rule over its factors,
+    a power as ``p * (base' * n / base)``), without SymPy's ``Derivative`` dispatch, which
+    dominates on the large factored coefficients here."""
+    if not expr.has(x):
+        return sympy.Integer(0)
+    if expr == x:
+        return sympy.Integer(1)
+    if expr.is_Add:
+        return sympy.Add(*[fast_diff(a, x) for a in expr.args])
+    if expr.is_Mul:
+        return sympy.Add(*[sympy.Mul(*[fast_diff(a, x) if j == i else a for j, a in enumerate(expr.args)])
+                           for i in range(len(expr.args))])
+    if expr.is_Pow and expr.exp.is_Integer:
+        return expr * (fast_diff(expr.base, x) * expr.exp / expr.base)
+    return sympy.diff(expr, x)
+
+
 @lru_cache(maxsize=None)
 def _all_derivatives():
     """Exact first and second derivatives ``d c_{r,g} / d slot`` (of the factored forms) in
@@ -223,11 +242,11 @@ def _all_derivatives():
     first, second, at_centre = {}, {}, {}
     for (r, g), c in coeffs.items():
         for i, (kind, k) in enumerate(ALL_SLOTS):
-            d = sympy.diff(c, _slot_symbol(kind, k))
+            d = fast_diff(c, _slot_symbol(kind, k))
             first[(r, g, kind, k)] = d
             at_centre[(r, g, kind, k)] = sympy.Rational(d.xreplace(centre))
             for kind2, k2 in ALL_SLOTS[i:]:
-                second[(r, g, (kind, k), (kind2, k2))] = sympy.diff(d, _slot_symbol(kind2, k2))
+                second[(r, g, (kind, k), (kind2, k2))] = fast_diff(d, _slot_symbol(kind2, k2))
     return first, second, at_centre
 
 

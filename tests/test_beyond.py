@@ -122,6 +122,16 @@ def test_inside_point_is_not_a_witness(monkeypatch):
     assert run("BEYOND:hull-witnesses").verdict is Verdict.REFUTED
 
 
+def test_fast_diff_builds_the_expression_sympy_diff_builds():
+    fast_diff = module_globals("BEYOND:naive-bound")["fast_diff"]
+    x, y = sympy.symbols("x y")
+    factored = sympy.Rational(3, 4) * (x + 1) ** 2 * (x * y + 2) / ((y + 1) ** 3 * (2 * x - y))
+    for expr in (factored, sympy.diff(factored, y), x * y + 2, sympy.Integer(5)):
+        for var in (x, y):
+            assert fast_diff(expr, var) == sympy.diff(expr, var)
+            assert fast_diff(fast_diff(expr, var), x) == sympy.diff(sympy.diff(expr, var), x)  # as the check takes them
+
+
 def test_too_small_naive_constant_is_refuted(monkeypatch):
     g = module_globals("BEYOND:naive-bound")
     monkeypatch.setitem(g["STATED_UPPER"], "tension", sympy.Rational(1, 13))  # below kappa = 1/12
