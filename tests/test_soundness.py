@@ -77,6 +77,33 @@ def test_a_mutant_is_applied_to_the_copy_and_undone_after_an_error(tmp_path):
     assert (work / mutant.file).read_text(encoding="utf-8") == before
 
 
+def test_a_printed_item_is_found_in_its_own_entry_and_on_its_own_line():
+    from betaverify.claims.mutate import quoted_span
+
+    text = '[entry.A]\ngiven.x = "1"\ngiven.y = "1"\nexprs.f = "2*u"\n\n[entry."B.c"]\ngiven.x = "1"\n'
+    assert text[slice(*quoted_span(text, "A", "exprs.f", "2*u"))] == '"2*u"'  # once in the file
+    y = quoted_span(text, "A", "given.y", "1")
+    assert text[: y[1]].endswith('given.y = "1"') and text.count('"1"', 0, y[0]) == 1
+    b = quoted_span(text, "B.c", "given.x", "1")
+    assert b[0] > text.index('[entry."B.c"]')
+    assert quoted_span(text, "A", "given.z", "1") is None  # twice in A, on no line of its own
+
+
+def test_a_small_integer_is_mutated_on_its_own_line(tmp_path):
+    import shutil
+
+    from betaverify.claims.mutate import mutant_applied
+
+    mutants = [m for m in generate_mutants(ROOT / "papers") if m.entry == "5-zero-slopes-G1" and m.location == "given.holds_to"]
+    assert [m.mutated for m in mutants] == ["2"]
+    work = tmp_path / "papers"
+    shutil.copytree(ROOT / "papers", work)
+    before = (ROOT / "papers" / mutants[0].file).read_text(encoding="utf-8").splitlines()
+    with mutant_applied(mutants[0], ROOT / "papers", work):
+        after = (work / mutants[0].file).read_text(encoding="utf-8").splitlines()
+    assert [(a, b) for a, b in zip(before, after) if a != b] == [('given.holds_to = "1"', 'given.holds_to = "2"')]
+
+
 @pytest.fixture(scope="module")
 def failing_mutant(all_results):
     """A mutant of BB83:E17's entry, run with that claim and a copy of it whose check raises:

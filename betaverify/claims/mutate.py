@@ -55,7 +55,7 @@ from .engine import Context, Result, run_one
 from .model import Claim
 from .transcription import TranscriptionError, load_paper
 
-__all__ = ["Mutant", "MutantResult", "generate_mutants", "run_mutants"]
+__all__ = ["Mutant", "MutantResult", "generate_mutants", "quoted_span", "run_mutants"]
 
 _TOKEN = re.compile(r"(?P<num>\d+\.\d*|\.\d+|\d+)|(?P<name>[A-Za-z_][A-Za-z_0-9]*)|(?P<op>\*\*|[-+*/^(),\[\]])|\s+")
 _FORMULA_TABLES = ("where", "exprs", "given", "counts", "equations")
@@ -152,6 +152,42 @@ def _mutations(text: str, names: Sequence[str], is_number: bool) -> Iterator[tup
         yield "drop-term", (text[:pos] + text[end:]).strip()
 
 
+_HEADER = re.compile(r'^\[entry\.(?:"(?P<quoted>[^"]*)"|(?P<bare>[^\]."]+))(?P<sub>\.[^\]]*)?\]', re.M)
+
+
+def _entry_span(text: str, entry: str) -> tuple[int, int] | None:
+    """Where the table ``[entry.<entry>]`` (and its sub-tables) is in a transcription file."""
+    start = None
+    for m in _HEADER.finditer(text):
+        name = m.group("quoted") if m.group("quoted") is not None else m.group("bare")
+        if start is None and name == entry and not m.group("sub"):
+            start = m.end()
+        elif start is not None and name != entry:
+            return start, m.start()
+    return (start, len(text)) if start is not None else None
+
+
+def quoted_span(text: str, entry: str, location: str, formula: str) -> tuple[int, int] | None:
+    """Where the quoted ``formula`` at ``location`` of ``entry`` is in a transcription
+    file: its one occurrence in the file, else in the entry's table, else on the one line
+    of that table that assigns ``location`` (a small integer like ``"1"`` recurs
+    everywhere); ``None`` if it is still ambiguous."""
+    quoted = f'"{formula}"'
+    spans = [m.span() for m in re.finditer(re.escape(quoted), text)]
+    if len(spans) == 1:
+        return spans[0]
+    table = _entry_span(text, entry)
+    if table is None:
+        return None
+    inside = [span for span in spans if table[0] <= span[0] < table[1]]
+    if len(inside) == 1:
+        return inside[0]
+    kind, _, name = location.partition(".")
+    assignment = re.compile(rf'^{re.escape(kind)}\.(?:{re.escape(name)}|"{re.escape(name)}")[ \t]*=[ \t]*{re.escape(quoted)}', re.M)
+    lines = list(assignment.finditer(text, *table))
+    return (lines[0].end() - len(quoted), lines[0].end()) if len(lines) == 1 else None
+
+
 def _strings(entry: dict) -> Iterator[tuple[str, str, bool]]:
     """(location, formula text, is a printed number) for each formula of an entry."""
     for table in _FORMULA_TABLES:
@@ -184,7 +220,7 @@ def generate_mutants(papers_dir: Path, papers: Sequence[str] = ("BB83", "BD85"))
             for key, entry in (data.get("entry") or {}).items():
                 local = names + sorted((entry.get("where") or {}).keys())
                 for location, formula, is_number in _strings(entry):
-                    if text.count(f'"{formula}"') != 1:
+                    if quoted_span(text, key, location, formula) is None:
                         continue  # cannot be located unambiguously in the file
                     seen = set()
                     target = formula.partition(":=")[2] if location.startswith("procedures.") else formula
@@ -325,7 +361,10 @@ def mutant_applied(mutant: Mutant, papers_dir: Path, work: Path) -> Iterator[Pat
     """``work``, a copy of ``papers_dir``, with ``mutant``'s one change; restored on exit."""
     target = work / mutant.file
     original_text = (papers_dir / mutant.file).read_text(encoding="utf-8")
-    target.write_text(original_text.replace(f'"{mutant.original}"', f'"{mutant.mutated}"'), encoding="utf-8")
+    span = quoted_span(original_text, mutant.entry, mutant.location, mutant.original)
+    if span is None:
+        raise ValueError(f"{mutant.label}: the printed item is not found once in {mutant.file}")
+    target.write_text(_splice(original_text, *span, f'"{mutant.mutated}"'), encoding="utf-8")
     try:
         yield work
     finally:
