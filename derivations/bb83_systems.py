@@ -308,8 +308,19 @@ def e9(ctx):
     entry = ctx.entry("E9")
     lo, hi = int(entry.parameter("r_min")), int(entry.parameter("r_max"))
     m = int(entry.parameter("interval_end"))
-    if int(entry.parameter("interval_start")) != m - 1:
-        raise ValueError("E9 interval must be one knot interval")
+    start = int(entry.parameter("interval_start"))
+    if start != m - 1:
+        return erratum("the printed interval read as knot offsets from u_i",
+                       f"the printed interval [u_(i{start:+d}), u_(i{m:+d})] is not one knot interval, as a segment Q_i is",
+                       correction={"interval": rf"[u_{{i{m - 1:+d}}}, u_{{i{m:+d}}}]"},
+                       witness={"interval": rf"[u_{{i{start:+d}}}, u_{{i{m:+d}}}]\ \text{{spans {abs(m - start)} knot intervals}}"})
+    # The printed range is the set of basis functions nonzero on the interval: each must be.
+    zero = [r for r in range(lo, hi + 1) if basis_function_on(beta_spline_basis(), r, m) == 0]
+    if zero:
+        return erratum("each basis function of the printed range placed by E8 on the interval",
+                       f"the printed range r = {lo}..{hi} lists B_(i+r) that are zero on [u_(i-1), u_i]: r = {zero}",
+                       correction={"range": r"r = -2, \dots, 1"},
+                       witness={f"B_{{i{r:+d}}}": r"0\ \text{on the interval}" for r in zero})
     out = {}
     for name, segs in (("E7 basis", uniform_bspline_basis()), ("E17 basis", beta_spline_basis())):
         full = sum(vertex(j) * basis_function_on(segs, j, m) for j in range(-8, 9))
@@ -335,6 +346,11 @@ def e9(ctx):
 def e10(ctx):
     entry = ctx.entry("E10")
     lo, hi = int(entry.parameter("r_min")), int(entry.parameter("r_max"))
+    if missing := [r for r in range(lo, hi + 1) if r not in SEGMENTS]:
+        return erratum("the printed range read against the four segments of a basis function (E7, E17)",
+                       f"the printed range r = {lo}..{hi} names segments b_r a basis function does not have: r = {missing}",
+                       correction={"range": r"r = -2, \dots, 1"},
+                       witness={f"b_{{{r}}}": r"\text{no such segment}" for r in missing})
     out = {}
     for name, segs in (("E7 basis", uniform_bspline_basis()), ("E17 basis", beta_spline_basis())):
         full = sum(vertex(j) * basis_function_on(segs, j, 0) for j in range(-8, 9))

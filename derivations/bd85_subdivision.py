@@ -310,7 +310,7 @@ def _split_graph(entry, proc) -> tuple[sympy.Matrix, sympy.Matrix]:
     right = sympy.Matrix(4, 4, lambda r, s: sympy.Symbol(f"unset_R[{r},{s}]"))
     for i in range(first, last + 1):
         if not 0 <= i < 4:
-            raise ValueError(f"loop index {i} is outside the 4x4 control graph")
+            continue  # no such slice: :func:`_loop_faults` reports it
         for _ in range(calls):
             sl = [WG[j, i] for j in range(4)] if axis == 0 else [WG[i, j] for j in range(4)]
             lo, hi = subdivide(proc, sl)
@@ -336,8 +336,26 @@ def split_derived(direction: str) -> tuple[sympy.Matrix, sympy.Matrix]:
     return tuple(to_bernstein_2d(h, u, v, 3) for h in halves)
 
 
+def _loop_faults(entry) -> dict[str, str]:
+    """What the transcribed loop asks that a 4x4 control graph does not have."""
+    first, last = int(entry.parameter("loop_first")), int(entry.parameter("loop_last"))
+    axis = int(entry.parameter("slice_axis"))
+    faults = {}
+    if outside := [i for i in range(first, last + 1) if not 0 <= i < 4]:
+        faults["loop"] = f"slices {outside} of a graph with slices 0..3"
+    if axis not in (0, 1):
+        faults["slice axis"] = f"{axis}, where 0 (columns) and 1 (rows) are the axes"
+    return faults
+
+
 def _along(ctx, key: str, direction: str):
     entry = ctx.entry(key)
+    if faults := _loop_faults(entry):
+        return erratum("the transcribed loop read against a 4x4 control graph",
+                       f"{key}: the printed loop " + "; ".join(f"{k}: {v}" for k, v in faults.items()),
+                       correction={k: {"loop": "i = 0 .. 3", "slice axis": "0 (columns)" if direction == "u" else "1 (rows)"}[k]
+                                   for k in faults},
+                       witness=faults)
     proc = ctx.entry("Subdivide_Bezier").procedure("Subdivide_Bezier")
     left, right = _split_graph(entry, proc)
     want_l, want_r = split_derived(direction)

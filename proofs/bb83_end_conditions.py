@@ -355,7 +355,7 @@ def _phantom(ctx, key: str):
     zero_claimed = int(entry.parameter("zero_curvature")) == 1
     target = planar(entry.expr("target"))
     q = planar(e10_segment(1, V))
-    jet = [[sympy.diff(c, u, k).subs(u, 0) for c in q] for k in range(3)]
+    jet = [[sympy.diff(c, u, k).subs(u, 0) for c in q] for k in range(max(3, order + 1))]
     unknown = point("V[-1]")
     solution = {}
     for c in (0, 1):

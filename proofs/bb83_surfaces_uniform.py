@@ -107,6 +107,14 @@ def _cells(rows=range(-2, 2), cols=range(-2, 2)):
 def e19_e20(ctx):
     entry = ctx.entry("E19-E20")
     r_lo, r_hi, s_lo, s_hi = (int(entry.parameter(n)) for n in ("r_min", "r_max", "s_min", "s_max"))
+    # The printed ranges are the basis functions nonzero on the patch: each must be.
+    zero = [f"B_{{{name}{k:+d}}}" for name, lo, hi in (("i", r_lo, r_hi), ("j", s_lo, s_hi))
+            for k in range(lo, hi + 1) if piece(k, 0, u) == 0]
+    if zero:
+        return erratum("each basis function of the printed ranges placed by E8 on the patch",
+                       f"the printed ranges r = {r_lo}..{r_hi}, s = {s_lo}..{s_hi} list basis functions that are zero on the patch",
+                       correction={"ranges": r"r, s = -2, \dots, 1"},
+                       witness={z: r"0\ \text{on the patch}" for z in zero})
     window = range(-6, 7)
     full = sum(vv(a, b) * piece(a, 0, u) * piece(b, 0, v) for a in window for b in window)
     e19 = sum(vv(r, s) * piece(r, 0, u) * piece(s, 0, v) for r in range(r_lo, r_hi + 1) for s in range(s_lo, s_hi + 1))
