@@ -277,8 +277,8 @@ def compare_linear(printed: dict, derived: dict, variables, *, method: str, what
 def e28(ctx):
     entry = ctx.entry("E28")
     m = ctx.entry("E21").matrix("M")
-    left = m.T if int(entry.parameter("left_transposed")) else m
-    right = m.T if int(entry.parameter("right_transposed")) else m
+    left = m.T if entry.flag("left_transposed") else m
+    right = m.T if entry.flag("right_transposed") else m
     printed = left * VG * right
     return compare_matrix(printed, sandwich_derived(), "W",
                           "the printed sandwich with the printed E21 matrix against the tensor Bernstein coefficients "
@@ -396,7 +396,7 @@ def e29_e32(ctx):
     u_l, u_r = split_derived("u")
     v_l, v_r = split_derived("v")
     # name -> (printed factor, printed product, derived subgraph)
-    splits = {name: (factor, factor * (WG.T if int(entry.parameter(f"{name}_transposed")) else WG), want)
+    splits = {name: (factor, factor * (WG.T if entry.flag(f"{name}_transposed") else WG), want)
               for name, factor, want in (("LU", lmat, u_l), ("RU", rmat, u_r), ("LV", lmat, v_l), ("RV", rmat, v_r))}
     printed = {f"W^{name}[{r},{s}]": graph[r, s] for name, (_, graph, _) in splits.items() for r in range(4) for s in range(4)}
     derived = {f"W^{name}[{r},{s}]": want[r, s] for name, (_, _, want) in splits.items() for r in range(4) for s in range(4)}

@@ -232,7 +232,7 @@ def e11_e12_sufficiency(ctx):
     bad = {k: v for k, v in jumps.items() if v is None or any(x != 0 for x in v)}
     evidence = {"Q_i'(0)": sympy.Matrix(r1).T, "Q_i''(0)": sympy.Matrix(r2).T,
                 "cross product of the right derivatives": sympy.Matrix([sympy.factor(x) for x in cross(r1, r2)]).T}
-    if not bad and int(rule.parameter("beta1_any")):
+    if not bad and rule.flag("beta1_any"):
         # The printed quantifier, 'for any beta1': at beta1 = -1 the first derivative reverses.
         right_of = rule_from_equations([rule.equation("E14"), rule.equation("E15")])
         left, second = (1, 0, 0), (0, 1, 0)  # a unit Q_{i-1}'(1), and some Q_{i-1}''(1)

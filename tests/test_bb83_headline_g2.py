@@ -143,7 +143,7 @@ MUTATIONS = [
     ("BB83:5-E26-G2", "E13-E15", '"beta1*QL[1]', '"beta1^2*QL[1]', "refuted"),
     ("BB83:E11-E12-sufficiency", "E13-E15", '"beta1^2*QL[2]', '"beta1*QL[2]', "refuted"),
     # the paper restricting beta1 to beta1 > 0 instead of 'for any beta1'
-    ("BB83:E11-E12-sufficiency", "E13-E15", 'given.beta1_any = "1"', 'given.beta1_any = "0"', "holds"),
+    ("BB83:E11-E12-sufficiency", "E13-E15", 'flags.beta1_any = "1"', 'flags.beta1_any = "0"', "holds"),
     ("BB83:E11-E12-sufficiency", "E11-E12", '"nQ1^4"', '"nQ1^3"', "refuted"),
     ("BB83:P5-hermite", "P5-hermite", "30*d1u", "31*d1u", "erratum"),
     ("BB83:P5-hermite", "P5-hermite", "- (6*(p1 - p2)", "+ (6*(p1 - p2)", "erratum"),

@@ -81,10 +81,10 @@ MUTATIONS = [
     ("bd85.subdivision.toml", 'counts.adds = "9*d"', 'counts.adds = "8*d"', "BD85:Subdivide_Bezier-count"),
     ("bd85.subdivision.toml", 'counts.mults = "1 + 5*d"', 'counts.mults = "1 + 6*d"', "BD85:Map_Beta2_Curve_To_Bezier-count"),
     ("bd85.subdivision.toml", 'counts.mults = "1 + 5*d + 8*d*k"', 'counts.mults = "1 + 5*d + 9*d*k"', "BD85:curve-total-count"),
-    ("bd85.subdivision.toml", 'given.right_transposed = "1"', 'given.right_transposed = "0"', "BD85:E28"),
+    ("bd85.subdivision.toml", 'flags.right_transposed = "1"', 'flags.right_transposed = "0"', "BD85:E28"),
     ("bd85.subdivision.toml", '"W[1,1] := tau8*V[2,2] + T2112 + T11"', '"W[1,1] := tau8*V[2,1] + T2112 + T11"', "BD85:Map_Beta2_Surface_To_Bezier"),
     ("bd85.subdivision.toml", 'given.slice_axis = "0"', 'given.slice_axis = "1"', "BD85:Subdivide_Bezier_Along_u"),
-    ("bd85.subdivision.toml", 'given.LV_transposed = "1"\ngiven.RV_transposed = "1"', 'given.LV_transposed = "0"\ngiven.RV_transposed = "0"', "BD85:E29-E32"),
+    ("bd85.subdivision.toml", 'flags.LV_transposed = "1"\nflags.RV_transposed = "1"', 'flags.LV_transposed = "0"\nflags.RV_transposed = "0"', "BD85:E29-E32"),
     ("bd85.subdivision.toml", 'counts.sub_adds = "36*d*k"', 'counts.sub_adds = "32*d*k"', "BD85:subdivision-step-count"),
     ("bd85.subdivision.toml", '"Wa := 0.25*(W[0,0] + W[3,0] + W[0,3] + W[3,3])"', '"Wa := 0.5*(W[0,0] + W[3,0] + W[0,3] + W[3,3])"', "BD85:Polygon_Approximate_Bezier"),
 ]
@@ -126,6 +126,6 @@ def test_e31_e32_are_reported_as_transposes_with_the_products_that_are_the_subgr
     assert dict(outcome.correction)["W^RV"] == r"\bar{W}^{RV} = \bar{W} \bar{R}^{T}"
     # with E31 printed as L W instead, only E32 is a transpose; both are still corrected as wholes
     mutated = outcome_of(CLAIMS["BD85:E29-E32"], mutated_papers(
-        tmp_path, "bd85.subdivision.toml", 'given.LV_transposed = "1"', 'given.LV_transposed = "0"'))
+        tmp_path, "bd85.subdivision.toml", 'flags.LV_transposed = "1"', 'flags.LV_transposed = "0"'))
     assert "the printed products for W^RV are the transposes" in mutated.summary
     assert {"W^LV", "W^RV"} <= set(dict(mutated.correction))

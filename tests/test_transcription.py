@@ -45,6 +45,7 @@ def test_where_definitions_are_substituted_and_kept_for_display():
         ('[entry.E1]\nsection = "1"\nlabel = "E1"\nwhat = "w"\nmatrices.M = [["u"], ["u", "u"]]\n', "rows have different lengths"),
         ('[entry.E1]\nsection = "1"\nlabel = "E1"\nwhat = "w"\nprocedures.p = { body = ["x = 1"] }\n', "procedures.p.body[0]"),
         ('[entry.E1]\nsection = "1"\nlabel = "E1"\nwhat = "w"\nwhere.u = "1"\n', "shadows the declared symbol"),
+        ('[entry.E1]\nsection = "1"\nlabel = "E1"\nwhat = "w"\nflags.t = "2"\n', 'flags.t: a flag is "0" or "1", got \'2\''),
     ],
 )
 def test_malformed_entries_are_named(tmp_path, body, message):
@@ -81,6 +82,11 @@ def test_part_files_add_entries_and_duplicates_are_errors(tmp_path):
     write(tmp_path, HEAD + entry)
     with pytest.raises(TranscriptionError, match="already transcribed"):
         load_paper(tmp_path, "BB83")
+
+
+def test_flags_are_booleans(papers_copy):
+    entry = load_paper(papers_copy, "BD85").entry("E29-E32")
+    assert entry.flag("LV_transposed") is True and entry.flag("LU_transposed") is False
 
 
 def test_procedures_run_exactly():

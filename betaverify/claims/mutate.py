@@ -58,7 +58,7 @@ from .transcription import TranscriptionError, load_paper
 __all__ = ["Mutant", "MutantResult", "generate_mutants", "quoted_span", "run_mutants"]
 
 _TOKEN = re.compile(r"(?P<num>\d+\.\d*|\.\d+|\d+)|(?P<name>[A-Za-z_][A-Za-z_0-9]*)|(?P<op>\*\*|[-+*/^(),\[\]])|\s+")
-_FORMULA_TABLES = ("where", "exprs", "given", "counts", "equations")
+_FORMULA_TABLES = ("where", "exprs", "given", "flags", "counts", "equations")
 
 
 @dataclass(frozen=True)

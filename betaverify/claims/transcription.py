@@ -24,6 +24,7 @@ that add entries and symbols. Layout of a file::
     matrices = { C = [["2", "beta2 + 8"], ["-6", "0"]] }
     numbers = { lbot = "0.3075669231657496" }   # printed decimals, as strings
     given = { alcc = "5" }                # parameters of a printed statement
+    flags = { LU_transposed = "0" }       # printed yes/no choices, "0" or "1"
     counts = { adds = "4 + 6*(p+1)" }     # printed operation counts
     equations = { e1 = "b[1,1,1] = b[0,1,0]" }  # printed equations, lhs = rhs
     procedures = { compute_c = { inputs = ["beta2"], body = ["gamma := 1/(beta2 + 12)"] } }
@@ -69,6 +70,7 @@ _ENTRY_KEYS = {
     "matrices",
     "numbers",
     "given",
+    "flags",
     "counts",
     "equations",
     "procedures",
@@ -165,6 +167,7 @@ class Entry:
     procedures: Mapping[str, Procedure]
     display: Mapping[str, sympy.Expr] = field(repr=False)
     raw: Mapping[str, object] = field(repr=False)
+    flags: Mapping[str, bool] = field(default_factory=dict)
 
     def _get(self, table: str, name: str):
         items = getattr(self, table)
@@ -190,6 +193,10 @@ class Entry:
     def parameter(self, name: str) -> sympy.Expr:
         """The printed parameter ``given.<name>``."""
         return self._get("given", name)
+
+    def flag(self, name: str) -> bool:
+        """The printed yes/no choice ``flags.<name>``."""
+        return self._get("flags", name)
 
     def count(self, name: str) -> sympy.Expr:
         """The printed operation count ``counts.<name>``."""
@@ -350,6 +357,11 @@ def _parse_entry(
             raise TranscriptionError(f"{here}, numbers.{name}: {exc}, got {text!r}") from None
 
     given = {n: value_of(parse(f"given.{n}", t, display_scope)) for n, t in table("given").items()}
+    flags = {}
+    for name, text in table("flags").items():
+        if text not in ("0", "1"):
+            raise TranscriptionError(f'{here}, flags.{name}: a flag is "0" or "1", got {text!r}')
+        flags[name] = text == "1"
     counts = {n: value_of(parse(f"counts.{n}", t, display_scope)) for n, t in table("counts").items()}
 
     equations: dict[str, sympy.Expr] = {}
@@ -404,6 +416,7 @@ def _parse_entry(
         procedures=procedures,
         display=display,
         raw=dict(data),
+        flags=flags,
     )
 
 
