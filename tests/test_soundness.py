@@ -8,7 +8,7 @@ import pytest
 
 from betaverify.claims import Context, collect, run_claims
 from betaverify.claims.lock import lock_json
-from betaverify.claims.mutate import generate_mutants, run_mutants, sample
+from betaverify.claims.mutate import generate_mutants, run_mutants, sample, sample_per_entry
 
 from .conftest import ROOT
 
@@ -29,8 +29,10 @@ def test_a_fixed_sample_of_mutants_is_killed_or_explained(all_results):
     from betaverify.report.mutation import explanation_for, load_explanations
 
     explanations = load_explanations(ROOT)
-    mutants = sample(generate_mutants(ROOT / "papers"), 40)
-    assert len(mutants) == 40
+    # one mutant of each of 40 entries: spread over the transcription, and no run of
+    # expensive mutants of one entry (the full run is reports/mutation.md)
+    mutants = sample(sample_per_entry(generate_mutants(ROOT / "papers"), 1), 40)
+    assert len(mutants) == 40 and len({(m.paper, m.entry) for m in mutants}) == 40
     results = run_mutants(mutants, CLAIMS, ROOT / "papers", baseline=all_results)
     survivors = [f"{r.mutant.label}: {r.detail}" for r in results
                  if r.status == "survived" and not explanation_for(r, explanations)]
