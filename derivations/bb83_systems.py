@@ -302,6 +302,18 @@ def _rel_vertices():
     return {sympy.Symbol(f"V[{k}]"): vertex(k) for k in range(-3, 4)}
 
 
+def _range_latex(indices) -> str:
+    """``r = a, \\dots, b`` for the consecutive ``indices``."""
+    indices = sorted(indices)
+    return rf"r = {indices[0]}, \dots, {indices[-1]}"
+
+
+def _sum_latex(indices, term: str) -> str:
+    """``Q_i(u) = sum_{r=a}^{b} term`` for the consecutive ``indices``."""
+    indices = sorted(indices)
+    return rf"Q_i(u) = \sum_{{r={indices[0]}}}^{{{indices[-1]}}} {term}"
+
+
 @claim("BB83:E9", section="3", label="E8, E9", uses=["E9"],
        title="on the knot interval of Q_i only B_{i-2}..B_{i+1} are nonzero, so E8 reduces to E9 (uniform B-spline and Beta-spline)")
 def e9(ctx):
@@ -315,11 +327,11 @@ def e9(ctx):
                        correction={"interval": rf"[u_{{i{m - 1:+d}}}, u_{{i{m:+d}}}]"},
                        witness={"interval": rf"[u_{{i{start:+d}}}, u_{{i{m:+d}}}]\ \text{{spans {abs(m - start)} knot intervals}}"})
     # The printed range is the set of basis functions nonzero on the interval: each must be.
-    zero = [r for r in range(lo, hi + 1) if basis_function_on(beta_spline_basis(), r, m) == 0]
-    if zero:
+    nonzero = [r for r in range(-8, 9) if placed_segment(r, m) is not None]
+    if zero := [r for r in range(lo, hi + 1) if r not in nonzero]:
         return erratum("each basis function of the printed range placed by E8 on the interval",
                        f"the printed range r = {lo}..{hi} lists B_(i+r) that are zero on [u_(i-1), u_i]: r = {zero}",
-                       correction={"range": r"r = -2, \dots, 1"},
+                       correction={"range": _range_latex(nonzero)},
                        witness={f"B_{{i{r:+d}}}": r"0\ \text{on the interval}" for r in zero})
     out = {}
     for name, segs in (("E7 basis", uniform_bspline_basis()), ("E17 basis", beta_spline_basis())):
@@ -337,7 +349,7 @@ def e9(ctx):
     return erratum("E8 summed over 17 placed basis functions, compared exactly with the printed E9",
                    "the printed E9 leaves out a basis function that is nonzero on the interval, or misindexes one",
                    printed={"Q": sympy.latex(entry.expr("Q")), "range": f"{lo}..{hi}"},
-                   correction={"E9": r"Q_i(u) = \sum_{r=-2}^{1} V_{i+r} B_{i+r}(u)"},
+                   correction={"E9": _sum_latex(nonzero, "V_{i+r} B_{i+r}(u)")},
                    witness={name: _value_at(point, "E8 minus printed", diff)})
 
 
@@ -349,7 +361,7 @@ def e10(ctx):
     if missing := [r for r in range(lo, hi + 1) if r not in SEGMENTS]:
         return erratum("the printed range read against the four segments of a basis function (E7, E17)",
                        f"the printed range r = {lo}..{hi} names segments b_r a basis function does not have: r = {missing}",
-                       correction={"range": r"r = -2, \dots, 1"},
+                       correction={"range": _range_latex(SEGMENTS)},
                        witness={f"b_{{{r}}}": r"\text{no such segment}" for r in missing})
     out = {}
     for name, segs in (("E7 basis", uniform_bspline_basis()), ("E17 basis", beta_spline_basis())):
@@ -367,7 +379,7 @@ def e10(ctx):
     return erratum("E8 restricted to the interval, compared exactly with the printed E10",
                    "the printed E10 weights some segment with the wrong vertex",
                    printed={"Q": sympy.latex(entry.expr("Q"))},
-                   correction={"E10": r"Q_i(u) = \sum_{r=-2}^{1} V_{i+r} b_r(u)"},
+                   correction={"E10": _sum_latex(SEGMENTS, "V_{i+r} b_r(u)")},
                    witness={name: _value_at(point, "E8 minus printed", diff)})
 
 

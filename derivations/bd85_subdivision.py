@@ -309,7 +309,7 @@ def _split_graph(entry, proc) -> tuple[sympy.Matrix, sympy.Matrix]:
     left = sympy.Matrix(4, 4, lambda r, s: sympy.Symbol(f"unset_L[{r},{s}]"))
     right = sympy.Matrix(4, 4, lambda r, s: sympy.Symbol(f"unset_R[{r},{s}]"))
     for i in range(first, last + 1):
-        if not 0 <= i < 4:
+        if not 0 <= i < WG.shape[0]:
             continue  # no such slice: :func:`_loop_faults` reports it
         for _ in range(calls):
             sl = [WG[j, i] for j in range(4)] if axis == 0 else [WG[i, j] for j in range(4)]
@@ -337,12 +337,12 @@ def split_derived(direction: str) -> tuple[sympy.Matrix, sympy.Matrix]:
 
 
 def _loop_faults(entry) -> dict[str, str]:
-    """What the transcribed loop asks that a 4x4 control graph does not have."""
+    """What the transcribed loop asks that the control graph ``WG`` does not have."""
     first, last = int(entry.parameter("loop_first")), int(entry.parameter("loop_last"))
     axis = int(entry.parameter("slice_axis"))
     faults = {}
-    if outside := [i for i in range(first, last + 1) if not 0 <= i < 4]:
-        faults["loop"] = f"slices {outside} of a graph with slices 0..3"
+    if outside := [i for i in range(first, last + 1) if not 0 <= i < WG.shape[0]]:
+        faults["loop"] = f"slices {outside} of a graph with slices 0..{WG.shape[0] - 1}"
     if axis not in (0, 1):
         faults["slice axis"] = f"{axis}, where 0 (columns) and 1 (rows) are the axes"
     return faults
@@ -353,8 +353,8 @@ def _along(ctx, key: str, direction: str):
     if faults := _loop_faults(entry):
         return erratum("the transcribed loop read against a 4x4 control graph",
                        f"{key}: the printed loop " + "; ".join(f"{k}: {v}" for k, v in faults.items()),
-                       correction={k: {"loop": "i = 0 .. 3", "slice axis": "0 (columns)" if direction == "u" else "1 (rows)"}[k]
-                                   for k in faults},
+                       correction={k: {"loop": f"i = 0 .. {WG.shape[0] - 1}",
+                                       "slice axis": "0 (columns)" if direction == "u" else "1 (rows)"}[k] for k in faults},
                        witness=faults)
     proc = ctx.entry("Subdivide_Bezier").procedure("Subdivide_Bezier")
     left, right = _split_graph(entry, proc)

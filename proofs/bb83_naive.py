@@ -195,9 +195,14 @@ def sum_not_one(ctx):
     derived = outer_joints()
     shift = common_shift(printed, derived)
     if shift is None:
-        joint = next(p for p in printed if len(segments_touched(p)) != 1)
+        method = "derived dependencies of Q_i's segments (E9's placement)"
+        joint = next((p for p in printed if len(segments_touched(p)) != 1), None)
+        if joint is None:  # each alters one segment, but not the two outer joints
+            return refuted(method, "the printed joints are not the two outer joints of the segment, one on each side",
+                           witness={"printed joints": ", ".join(f"${_knot(p)}$" for p in printed),
+                                    "outer joints": ", ".join(f"${_knot(d)}$" for d in derived)})
         return refuted(
-            "derived dependencies of Q_i's segments (E9's placement)",
+            method,
             f"altering the alphas at ${_knot(joint)}$ changes {len(segments_touched(joint))} segments, not exactly one",
             witness={"joint": f"${_knot(joint)}$", "segments depending on it": ", ".join(segments_touched(joint)) or "none"},
         )

@@ -107,15 +107,17 @@ def _cells(rows=range(-2, 2), cols=range(-2, 2)):
 def e19_e20(ctx):
     entry = ctx.entry("E19-E20")
     r_lo, r_hi, s_lo, s_hi = (int(entry.parameter(n)) for n in ("r_min", "r_max", "s_min", "s_max"))
+    window = range(-6, 7)
     # The printed ranges are the basis functions nonzero on the patch: each must be.
+    nonzero = [k for k in window if placed_segment(k, 0) is not None]
+    ranges = rf"r, s = {nonzero[0]}, \dots, {nonzero[-1]}"
     zero = [f"B_{{{name}{k:+d}}}" for name, lo, hi in (("i", r_lo, r_hi), ("j", s_lo, s_hi))
-            for k in range(lo, hi + 1) if piece(k, 0, u) == 0]
+            for k in range(lo, hi + 1) if k not in nonzero]
     if zero:
         return erratum("each basis function of the printed ranges placed by E8 on the patch",
                        f"the printed ranges r = {r_lo}..{r_hi}, s = {s_lo}..{s_hi} list basis functions that are zero on the patch",
-                       correction={"ranges": r"r, s = -2, \dots, 1"},
+                       correction={"ranges": ranges},
                        witness={z: r"0\ \text{on the patch}" for z in zero})
-    window = range(-6, 7)
     full = sum(vv(a, b) * piece(a, 0, u) * piece(b, 0, v) for a in window for b in window)
     e19 = sum(vv(r, s) * piece(r, 0, u) * piece(s, 0, v) for r in range(r_lo, r_hi + 1) for s in range(s_lo, s_hi + 1))
     e20 = sum(vv(r, s) * seg(r, u) * seg(s, v) for r in range(r_lo, r_hi + 1) for s in range(s_lo, s_hi + 1))
@@ -123,13 +125,15 @@ def e19_e20(ctx):
     bad20 = cell_differences(e20, full, [(a, b) for a in window for b in window])
     if not bad and not bad20:
         return holds("E18 summed over a 13 x 13 window of separable basis functions placed by E8; vertex coefficients compared exactly",
-                     f"on patch (i, j) E18 equals the sums over r = {r_lo}..{r_hi}, s = {s_lo}..{s_hi} of E19 and E20 (16 vertices)",
-                     derived={"nonzero cells": "r, s = -2..1", "B_{i+r}(u) B_{j+s}(v) on the patch": "b_r(u) b_s(v)"})
+                     f"on patch (i, j) E18 equals the sums over r = {r_lo}..{r_hi}, s = {s_lo}..{s_hi} of E19 and E20 "
+                     f"({len(nonzero) ** 2} vertices)",
+                     derived={"nonzero cells": f"r, s = {nonzero[0]}..{nonzero[-1]}",
+                              "B_{i+r}(u) B_{j+s}(v) on the patch": "b_r(u) b_s(v)"})
     cell = (bad or bad20)[0]
     coeff = sympy.diff(full, vv(*cell))
     return erratum("E18 over a window of placed separable basis functions; coefficients compared",
                    "the printed index ranges miss a basis function that is nonzero on the patch",
-                   correction={"ranges": r"r, s = -2, \dots, 1"},
+                   correction={"ranges": ranges},
                    witness={f"V_(i{cell[0]:+d}, j{cell[1]:+d})": _coefficient_witness(0, coeff, other_name="E18")})
 
 

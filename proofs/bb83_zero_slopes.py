@@ -4,7 +4,7 @@ joints preserve G1.
 At a joint with values ``(alpha1, alpha2)`` the left segment ``Q_{i-1}`` ends (u = 1) and
 the right one ``Q_i`` starts (u = 0). Each is ``sum_r V b_r(beta1(u), beta2(u), u)`` with
 ``b_r`` the E16 solution, so its 2-jet at the joint follows from the interpolants' 2-jets
-by the chain rule (:func:`~betaverify.symbolic.geometry.composite_jet`). The printed
+by the chain rule (:func:`~betaverify.symbolic.geometry.joint_coefficient_jets`). The printed
 condition sets the interpolants' derivatives of the printed order to zero on both sides;
 every other derivative stays a free symbol, one per side (``p, p''`` the derivatives of
 ``(beta1, beta2)`` on the left, ``r, r''`` on the right, as in BEYOND:G1-joint). The joint
@@ -19,16 +19,14 @@ from __future__ import annotations
 import sympy
 
 from betaverify.claims import claim, holds, refuted
-from betaverify.symbolic import beta_spline_basis, format_point, generic_witness
-from betaverify.symbolic.geometry import composite_jet, g2_rule
+from betaverify.symbolic import format_point, generic_witness
+from betaverify.symbolic.geometry import dot, g2_rule, joint_coefficient_jets
 
 ALPHA1, ALPHA2 = sympy.symbols("alpha1 alpha2", positive=True)
 VERTICES = sympy.symbols("V0:5")  # V_{i-3}..V_{i+1}, one coordinate
 #: The interpolants' derivatives of orders 1, 2 at the joint, for beta1 and beta2 on each side.
 DERIVATIVES = {"left": (sympy.symbols("p1 p2"), sympy.symbols("q1 q2")),
                "right": (sympy.symbols("r1 r2"), sympy.symbols("s1 s2"))}
-#: (side, u at the joint, the vertices its segment weights): the left one weights V_{i-3}..V_i.
-SIDES = (("left", sympy.Integer(1), VERTICES[:4]), ("right", sympy.Integer(0), VERTICES[1:]))
 EQUATION_NAMES = ("E13", "E14", "E15")
 
 #: ``{side: (beta1 jet, beta2 jet)}`` at the joint, each ``(value, first, second)``.
@@ -39,20 +37,14 @@ def beta_jets(vanishing_order: int, alphas=(ALPHA1, ALPHA2)) -> BetaJets:
     """The interpolants' jets at the joint: values ``alphas``, derivatives of
     ``vanishing_order`` zero, the others free."""
     return {side: tuple((alpha, *(sympy.Integer(0) if k == vanishing_order else d for k, d in zip((1, 2), ds)))
-                        for alpha, ds in zip(alphas, DERIVATIVES[side]))
-            for side, _, _ in SIDES}
+                        for alpha, ds in zip(alphas, derivatives))
+            for side, derivatives in DERIVATIVES.items()}
 
 
-def joint_residuals(jets: BetaJets, alphas=(ALPHA1, ALPHA2)) -> tuple[sympy.Expr, sympy.Expr, sympy.Expr]:
+def residuals(jets: BetaJets, alphas=(ALPHA1, ALPHA2)) -> tuple[sympy.Expr, sympy.Expr, sympy.Expr]:
     """E13-E15 residuals at the joint (right minus required from the left), uncancelled."""
-    basis = beta_spline_basis()
-    curve = {}
-    for side, at, vertices in SIDES:
-        total = [sympy.Integer(0)] * 3
-        for vertex, r in zip(vertices, (-2, -1, 0, 1)):
-            total = [t + vertex * s for t, s in zip(total, composite_jet(basis[r], *jets[side], at))]
-        curve[side] = tuple(total)
-    return g2_rule(*alphas, curve["left"], curve["right"])
+    left, right = joint_coefficient_jets(jets["left"], jets["right"])
+    return g2_rule(*alphas, [dot(c, VERTICES) for c in left], [dot(c, VERTICES) for c in right])
 
 
 def _nonzero_at(residual: sympy.Expr) -> str | None:
@@ -73,7 +65,7 @@ def zero_slopes_g1(ctx):
     method = ("2-jets of both segments at the joint from the E16 solution by the chain rule, the interpolants' "
               f"derivatives of order {order} zero and the others free symbols; E13-E15 residuals cancelled "
               "as rational functions of the vertices, alphas and free derivatives")
-    found = joint_residuals(beta_jets(order))
+    found = residuals(beta_jets(order))
     for k in range(up_to + 1):
         if sympy.cancel(sympy.together(found[k])) != 0:
             return refuted(method, f"with the derivatives of order {order} zero at the joint, {EQUATION_NAMES[k]} does not hold",
@@ -83,13 +75,9 @@ def zero_slopes_g1(ctx):
         evidence[f"{EQUATION_NAMES[up_to + 1]} is not implied"] = f"${shown}$"
     # The condition is needed: one nonzero derivative of that order (beta1's, on the right) breaks the last equation.
     alphas = (sympy.Integer(2), sympy.Integer(1))
-    broken = beta_jets(order, alphas)
-    broken = {side: tuple(tuple(sympy.Integer(0) if isinstance(x, sympy.Symbol) else x for x in j) for j in js)
-              for side, js in broken.items()}
-    beta1_right = list(broken["right"][0])
-    beta1_right[order] = sympy.Integer(1)
-    broken["right"] = (tuple(beta1_right), broken["right"][1])
-    if shown := _nonzero_at(joint_residuals(broken, alphas)[up_to]):
+    still = tuple((alpha, sympy.Integer(0), sympy.Integer(0)) for alpha in alphas)
+    sloped = tuple(sympy.Integer(1) if k == order else x for k, x in enumerate(still[0]))
+    if shown := _nonzero_at(residuals({"left": still, "right": (sloped, still[1])}, alphas)[up_to]):
         evidence[f"{EQUATION_NAMES[up_to]} with beta1's order-{order} derivative 1 on the right, alphas (2, 1)"] = f"${shown}$"
     return holds(
         method,

@@ -54,7 +54,7 @@ import sympy
 from betaverify.claims import claim, holds, refuted
 from betaverify.symbolic import beta_spline_basis, beta_spline_denominator
 from betaverify.symbolic.continuous import hermite_interpolant
-from betaverify.symbolic.geometry import composite_jet, jet
+from betaverify.symbolic.geometry import jet, joint_coefficient_jets, left_coefficients, right_coefficients
 
 __all__ = ["SUMMARY", "stated_E", "stated_w"]
 
@@ -139,24 +139,10 @@ def stated_g2_joint():
 # derivation side
 
 
-def _left_vector(values):
-    """Coefficients over V_{i-3}..V_{i+1} of the left segment (weights V_{i-3}..V_i)."""
-    return [values[-2], values[-1], values[0], values[1], sympy.Integer(0)]
-
-
-def _right_vector(values):
-    return [sympy.Integer(0), values[-2], values[-1], values[0], values[1]]
-
-
 @lru_cache(maxsize=None)
 def _symbolic_jets():
     """Left/right 2-jets (as coefficient vectors) with symbolic joint data, by the chain rule."""
-    basis = beta_spline_basis()
-    left = {r: composite_jet(b, (a1, p1, p2), (a2, q1, q2), 1) for r, b in basis.items()}
-    right = {r: composite_jet(b, (a1, r1, r2), (a2, s1, s2), 0) for r, b in basis.items()}
-    lv = [_left_vector({r: left[r][k] for r in left}) for k in range(3)]
-    rv = [_right_vector({r: right[r][k] for r in right}) for k in range(3)]
-    return lv, rv
+    return joint_coefficient_jets(((a1, p1, p2), (a2, q1, q2)), ((a1, r1, r2), (a2, s1, s2)))
 
 
 @lru_cache(maxsize=None)
@@ -164,11 +150,11 @@ def _frame():
     """``F_u`` (uniform tangent at u = 1) and ``G_j`` (beta-derivatives of the joint position)."""
     basis = beta_spline_basis()
     at = {beta1: a1, beta2: a2}
-    pos = _left_vector(basis)
+    pos = left_coefficients(basis)
     fu = [sympy.cancel(sympy.diff(e, u).subs(u, 1).subs(at)) for e in pos]
     g1 = [sympy.cancel(sympy.diff(e, beta1).subs(u, 1).subs(at)) for e in pos]
     g2 = [sympy.cancel(sympy.diff(e, beta2).subs(u, 1).subs(at)) for e in pos]
-    pos_r = _right_vector(basis)
+    pos_r = right_coefficients(basis)
     g1r = [sympy.cancel(sympy.diff(e, beta1).subs(u, 0).subs(at)) for e in pos_r]
     g2r = [sympy.cancel(sympy.diff(e, beta2).subs(u, 0).subs(at)) for e in pos_r]
     return fu, g1, g2, g1r, g2r
@@ -212,8 +198,7 @@ def _nonzero_point(expr, avoid=()):
 
 def _delta():
     """delta at the joint: the derived denominator of the basis in ``(a1, a2)``."""
-    b1, b2 = sympy.symbols("beta1 beta2")
-    return beta_spline_denominator().subs({b1: a1, b2: a2}, simultaneous=True)
+    return beta_spline_denominator().subs({beta1: a1, beta2: a2}, simultaneous=True)
 
 
 def _refute_identity(what, residual, method):
@@ -415,16 +400,12 @@ def scheme_segment(k: int, alpha1, alpha2):
 @claim("BEYOND:G2-scheme", section="5", label="G2 scheme with nonzero derivatives", uses=[],
        title="quintic Hermite interpolants with Catmull-Rom slopes (right data scaled) preserve G2 for all alphas and vertices")
 def g2_scheme(ctx):
-    basis = beta_spline_basis()
     # joints -2..2 -> indices 0..4; left segment from joint -1 (index 1), right from joint 0 (index 2)
     left = scheme_segment(1, A1, A2)
     right = scheme_segment(2, A1, A2)
-    jl = [jet(b, 1) for b in left]
-    jr = [jet(b, 0) for b in right]
-    ql = {r: composite_jet(b, jl[0], jl[1], 1) for r, b in basis.items()}
-    qr = {r: composite_jet(b, jr[0], jr[1], 0) for r, b in basis.items()}
-    lv = [_dot(_left_vector({r: ql[r][k] for r in ql})) for k in range(3)]
-    rv = [_dot(_right_vector({r: qr[r][k] for r in qr})) for k in range(3)]
+    jl, jr = tuple(jet(b, 1) for b in left), tuple(jet(b, 0) for b in right)
+    left_jets, right_jets = joint_coefficient_jets(jl, jr)
+    lv, rv = [_dot(x) for x in left_jets], [_dot(x) for x in right_jets]
     b1, b2 = A1[2], A2[2]
     raw = {"E13": rv[0] - lv[0], "E14": rv[1] - b1 * lv[1], "E15": rv[2] - b1**2 * lv[2] - b2 * lv[1]}
     method = ("scheme built by exact Hermite solves; its jets composed with E17 by the chain rule; E13-E15 "

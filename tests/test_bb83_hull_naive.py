@@ -158,6 +158,14 @@ def test_dependency_lists_and_altered_joints_under_e9_hold(tmp_path):
     assert verdict("BB83:6-sum-not-one", papers).verdict.value == "holds"
 
 
+def test_altered_joints_on_one_side_are_refuted_not_a_crash(tmp_path):
+    # u_{i-3} twice: each alters one segment, but they are not the two outer joints
+    papers = mutated(tmp_path, "bb83.s6.toml", 'given.altered_left = "-1"', 'given.altered_left = "-3"')
+    replace_once(papers / "bb83.s6.toml", 'given.altered_right = "4"', 'given.altered_right = "-3"')
+    out = verdict("BB83:6-sum-not-one", papers)
+    assert out.verdict.value == "refuted" and "outer joints" in dict(out.witness)
+
+
 def test_translation_witness_is_exact(checked):
     evidence = dict(checked("BB83:6-translation").evidence)
     assert evidence["Q(V + t)"] != evidence["Q(V) + t"]

@@ -24,7 +24,9 @@ def test_verdict_on_the_transcription(claim_id, checked):
 def test_the_evidence_shows_e15_fails_and_the_condition_is_needed(checked):
     evidence = dict(checked("BB83:5-zero-slopes-G1").evidence)
     assert set(evidence) == {"E15 is not implied", "E14 with beta1's order-1 derivative 1 on the right, alphas (2, 1)"}
-    assert all(r"\text{residual} = " in text and not text.endswith("= 0") for text in evidence.values())
+    for text in evidence.values():  # "$<point>:\ \text{residual} = <value>$", the value exact and nonzero
+        value = text.rpartition(r"\text{residual} = ")[2].rstrip("$").strip()
+        assert value and value != "0", text
 
 
 @pytest.mark.parametrize("old, new, refuted_equation", [

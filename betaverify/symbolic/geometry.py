@@ -45,7 +45,9 @@ __all__ = [
     "Rule",
     "curve_jet",
     "interpolant_from",
+    "joint_coefficient_jets",
     "joint_residuals",
+    "left_coefficients",
     "nonzero_witness",
     "composite_jet",
     "cross",
@@ -54,6 +56,7 @@ __all__ = [
     "jet",
     "jump_residuals",
     "g2_rule",
+    "right_coefficients",
     "same_direction",
 ]
 
@@ -217,6 +220,36 @@ def curve_jet(args: Sequence[sympy.Expr], at: sympy.Expr, interpolant: Interpola
         seg = composite_jet(basis[r], b1_jet, b2_jet, at)
         total = [t + vertex * s for t, s in zip(total, seg)]
     return tuple(sympy.cancel(sympy.together(t)) for t in total), b1_jet, b2_jet  # type: ignore[return-value]
+
+
+def left_coefficients(values: Mapping[int, sympy.Expr]) -> list[sympy.Expr]:
+    """Coefficients over ``V_{i-3}..V_{i+1}`` of the segment before the joint, ``Q_{i-1}``,
+    which weights ``V_{i-3}..V_i`` by ``values[-2..1]`` (E10)."""
+    return [values[-2], values[-1], values[0], values[1], sympy.Integer(0)]
+
+
+def right_coefficients(values: Mapping[int, sympy.Expr]) -> list[sympy.Expr]:
+    """Coefficients over ``V_{i-3}..V_{i+1}`` of the segment after the joint, ``Q_i``,
+    which weights ``V_{i-2}..V_{i+1}`` by ``values[-2..1]`` (E10)."""
+    return [sympy.Integer(0), values[-2], values[-1], values[0], values[1]]
+
+
+def joint_coefficient_jets(
+    left: tuple[Jet, Jet], right: tuple[Jet, Jet]
+) -> tuple[list[list[sympy.Expr]], list[list[sympy.Expr]]]:
+    """The curve's 2-jets on the two sides of a joint, as coefficient vectors over
+    ``V_{i-3}..V_{i+1}``: ``Q_{i-1}`` at ``u = 1`` and ``Q_i`` at ``u = 0``, each
+    ``sum_r V b_r(beta1(u), beta2(u), u)`` with E17's segments composed with the interpolants'
+    2-jets ``left``, ``right`` (``(beta1 jet, beta2 jet)`` at the joint) by the chain rule.
+
+    Returns:
+        ``(left, right)``, each ``[value, first, second]`` coefficient vectors.
+    """
+    basis = beta_spline_basis()
+    ql = {r: composite_jet(b, *left, 1) for r, b in basis.items()}
+    qr = {r: composite_jet(b, *right, 0) for r, b in basis.items()}
+    return ([left_coefficients({r: ql[r][k] for r in ql}) for k in range(3)],
+            [right_coefficients({r: qr[r][k] for r in qr}) for k in range(3)])
 
 
 def joint_residuals(
