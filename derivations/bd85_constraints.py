@@ -106,9 +106,12 @@ def e8_e10(ctx):
 
 
 def _rank(rows: list[sympy.Expr]) -> int:
+    """Rank over Q(beta2) of ``rows`` as affine equations in the unknown coefficients: the
+    augmented matrix, so an equation lies in the span of others only with its constant
+    (``1 = b`` is not implied by ``0 = b``)."""
     unknowns = list(SYSTEM.unknowns.values())
-    a, _ = sympy.linear_eq_to_matrix(rows, unknowns)
-    return DomainMatrix.from_Matrix(a).convert_to(QQ_B2).rank()
+    a, b = sympy.linear_eq_to_matrix(rows, unknowns)
+    return DomainMatrix.from_Matrix(a.row_join(b)).convert_to(QQ_B2).rank()
 
 
 @claim("BD85:unity-redundant", section="Derivation of the Beta2-spline basis functions", label="unity",

@@ -59,6 +59,8 @@ MUTATIONS = [
     # (file, old, new, claim)
     ("bd85.derivation.toml", 'k2 = "b[-1,2,0] = b[0,2,1] + beta2*b[0,1,1]"', 'k2 = "b[-1,2,0] = b[0,2,1] + 2*beta2*b[0,1,1]"', "BD85:E8-E10"),
     ("bd85.derivation.toml", 'p2 = "b[-1,0,0] = b[0,0,1]"', 'p2 = "b[-1,0,0] = b[0,0,0]"', "BD85:E8-E10"),
+    # mutation survivor: a constant on the printed side is not "equivalent modulo lower orders"
+    ("bd85.derivation.toml", 'p0 = "0 = b[-2,0,1]"', 'p0 = "1 = b[-2,0,1]"', "BD85:E8-E10"),
     ("bd85.derivation.toml", 'given.dependent = "3"', 'given.dependent = "2"', "BD85:unity-redundant"),
     ("bd85.derivation.toml", 'remaining = "c[-2,0] + c[-1,0] + c[0,0] + c[1,0] = 1"', 'remaining = "c[-2,1] + c[-1,1] + c[0,1] + c[1,1] = 1"', "BD85:unity-redundant"),
     ("bd85.derivation.toml", 's2 = "b[-1] = brev[0]"', 's2 = "b[-1] = brev[1]"', "BD85:symmetry"),
