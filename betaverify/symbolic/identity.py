@@ -9,6 +9,7 @@ from each variable's domain) where both are defined and their values differ.
 from __future__ import annotations
 
 import itertools
+from fractions import Fraction
 from collections.abc import Iterable, Mapping, Sequence
 
 import sympy
@@ -68,6 +69,51 @@ def _value(expr: sympy.Expr, point: Mapping[sympy.Symbol, sympy.Rational]):
     return sympy.nsimplify(value) if value.is_Float else value
 
 
+class _Unsupported(Exception):
+    """A node :func:`_fraction_source` does not translate (a Float, a function, a radical)."""
+
+
+def _fraction_source(expr: sympy.Expr, constants: list[Fraction], names: Mapping[sympy.Symbol, str]) -> str:
+    """Python source computing ``expr`` in :class:`~fractions.Fraction` arithmetic from
+    variables ``names``; rational constants are appended to ``constants`` (``_k[i]``)."""
+    if expr.is_Symbol:
+        return names[expr]
+    if expr.is_Rational:
+        constants.append(Fraction(int(expr.p), int(expr.q)))
+        return f"_k[{len(constants) - 1}]"
+    if expr.is_Add or expr.is_Mul:
+        op = " + " if expr.is_Add else " * "
+        return "(" + op.join(_fraction_source(a, constants, names) for a in expr.args) + ")"
+    if expr.is_Pow and expr.exp.is_Integer:
+        return f"({_fraction_source(expr.base, constants, names)} ** {int(expr.exp)})"
+    raise _Unsupported(type(expr).__name__)
+
+
+def _fast_value(expr: sympy.Expr, symbols: Sequence[sympy.Symbol]):
+    """:func:`_value` on points over ``symbols``, by compiled exact Fraction arithmetic.
+
+    Returns a function of the point's values (Fractions, in the order of ``symbols``) giving
+    the value as a Fraction; it raises ZeroDivisionError where some denominator of the
+    expression tree vanishes, and the caller then asks :func:`_value`, which decides such
+    points as before (1/(x + 1/0) is 0 to SymPy). Where no denominator vanishes both compute
+    the same rational from the same tree. ``None`` when the expression has symbols outside
+    ``symbols`` or nodes other than rationals, symbols, sums, products and integer powers:
+    :func:`_value` then evaluates it throughout.
+    """
+    expr = sympy.sympify(expr)
+    if not expr.free_symbols <= set(symbols):
+        return None
+    names = {s: f"_x{k}" for k, s in enumerate(symbols)}
+    constants: list[Fraction] = []
+    try:
+        body = _fraction_source(expr, constants, names)
+        # the parser limits nesting depth (SyntaxError, RecursionError): such trees go to _value
+        code = compile(f"lambda {', '.join(names.values()) or '*_'}: {body}", "<find_witness>", "eval")
+    except (_Unsupported, RecursionError, SyntaxError, MemoryError):
+        return None
+    return eval(code, {"_k": constants})  # source built above from SymPy nodes only, no caller text
+
+
 def find_witness(
     printed: sympy.Expr,
     derived: sympy.Expr,
@@ -98,14 +144,35 @@ def find_witness(
     # by the points after it, where every symbol moves through its candidates at once.
     product = itertools.islice(itertools.product(*choices), limit)
     diagonal = (tuple(c[(k + shift) % len(c)] for k, c in enumerate(choices)) for shift in range(max(map(len, choices), default=0)))
+    fractions = {x: Fraction(int(x.p), int(x.q)) for c in choices for x in c}
+    avoid_values, printed_value, derived_value = (
+        [_evaluation(a, symbols) for a in avoid], _evaluation(printed, symbols), _evaluation(derived, symbols))
     for values in itertools.chain(product, diagonal):
         point = dict(zip(symbols, values))
-        if any(_value(a, point) in (None, 0) for a in avoid):
+        exact = [fractions[x] for x in values]
+        if any(value(point, exact) in (None, 0) for value in avoid_values):
             continue
-        p, d = _value(printed, point), _value(derived, point)
+        p, d = printed_value(point, exact), derived_value(point, exact)
         if p is not None and d is not None and p != d:
             return point
     return None
+
+
+def _evaluation(expr: sympy.Expr, symbols: Sequence[sympy.Symbol]):
+    """``value(point, exact)``: :func:`_value` of ``expr`` at ``point`` (``exact``: its
+    values as Fractions in the order of ``symbols``), by :func:`_fast_value` where it applies."""
+    fast = _fast_value(expr, symbols)
+
+    def value(point, exact):
+        if fast is not None:
+            try:
+                return fast(*exact)
+            except ZeroDivisionError:
+                pass
+        result = _value(expr, point)
+        return Fraction(int(result.p), int(result.q)) if result is not None and result.is_Rational else result
+
+    return value
 
 
 def format_point(point: Mapping[sympy.Symbol, sympy.Expr]) -> str:
