@@ -131,6 +131,18 @@ def cost_50(ctx):
     consistent = is_zero(basis_md[2] - basis_md[3]) and is_zero(basis_as[2] - basis_as[3])
     one_md, one_as = basis_md[2].subs(r, 1), basis_as[2].subs(r, 1)
     single_ok = one_md == bb.count("basis_multdiv") and one_as == bb.count("basis_addsub")
+    tabulation = {"general basis tabulation (from BB83 2D and 3D figures)": (
+        f"${sympy.latex(basis_md[2])}$ mult/div, ${sympy.latex(basis_as[2])}$ add/sub"
+        f"{'' if consistent else ' (2D and 3D figures disagree)'}"),
+        "at r = 1 equals BB83's single basis evaluation 28 / 21": "yes" if single_ok else "no"}
+    # a cost must be positive at every r = p + 1 the ratios use, and the two figures one cost
+    nonpositive = [pv for pv in range(0, 6) if not (basis_md[2].subs(r, pv + 1) > 0 and basis_as[2].subs(r, pv + 1) > 0)]
+    if not (consistent and single_ok) or nonpositive:
+        return undecided("BB83's figures are not consistent with one another (2D vs 3D segment costs, the single "
+                         "basis evaluation 28/21 vs the tabulation at r = 1, or a basis cost that is not positive), "
+                         "so the general cost is not determined",
+                         evidence={**tabulation, **({"r = p + 1 with a non-positive basis cost": ", ".join(str(pv + 1) for pv in nonpositive)}
+                                                    if nonpositive else {})})
     our_md = sympy.expand(ours.count("mults") + ours.count("divs"))
     our_as = ours.count("adds")
     rows, inside = {}, True
@@ -144,20 +156,13 @@ def cost_50(ctx):
     limit_md = sympy.limit(our_md / basis_md[2].subs(r, p + 1), p, sympy.oo)
     limit_as = sympy.limit(our_as / basis_as[2].subs(r, p + 1), p, sympy.oo)
     rows["p -> oo"] = f"mult/div {limit_md}, add/sub {limit_as}"
-    rows["general basis tabulation (from BB83 2D and 3D figures)"] = (
-        f"${sympy.latex(basis_md[2])}$ mult/div, ${sympy.latex(basis_as[2])}$ add/sub"
-        f"{'' if consistent else ' (2D and 3D figures disagree)'}")
-    rows["at r = 1 equals BB83's single basis evaluation 28 / 21"] = "yes" if single_ok else "no"
+    rows.update(tabulation)
     shown = {pv: f"[{low}, {high}{']' if closed else ')'}" for pv, (low, high, closed) in bands.items()}
     method = (f"ratios of BD85's printed counts to BB83 §5.6's general Beta-spline basis costs at r = p + 1 points; "
               f"'roughly {printed} percent' read at its printed precision: at p = 0 both ratios round to {printed}% "
               f"(in {shown[0]}%), at p = 1 both within one unit of it (in {shown[1]}%)")
-    if inside and consistent and single_ok:
+    if inside:
         return holds(method, f"cost: the ratios lie in {shown[0]}% at p = 0 and {shown[1]}% at p = 1 (p = 0: {rows['p = 0']})",
                      evidence=rows)
-    if not (consistent and single_ok):
-        return undecided("BB83's figures are not consistent with one another (2D vs 3D segment costs, or the single "
-                         "basis evaluation 28/21 vs the tabulation at r = 1), so the general cost is not determined",
-                         evidence=rows)
     return refuted(method, "cost: some small-p ratio lies outside the band",
                    witness={k: v for k, v in rows.items() if k.startswith("p = ")}, evidence=rows)

@@ -428,6 +428,19 @@ def _sum_family(condition, raised, a1, b2, h):
     return joints
 
 
+def _joint_parameter(parameter: sympy.Expr) -> str:
+    """``alpha2[0]`` as ``alpha2 at u_i`` (``alpha1[-1]``: ``alpha1 at u_(i-1)``), in plain text."""
+    for k, symbols in ((k, (A1[k], A2[k])) for k in JOINTS):
+        if parameter in symbols:
+            return f"{str(parameter).split('[')[0]} at {'u_i' if k == 0 else f'u_(i{k:+d})'}"
+    return str(parameter)
+
+
+def _admissible(joints) -> bool:
+    """Every joint in BB83's domain: ``alpha1 > 0``, ``alpha2 >= 0``."""
+    return all(a1 > 0 and a2 >= 0 for a1, a2 in joints.values())
+
+
 @claim("BB83:6-sum-below-one", section="6", label="§6 (sum at u_i)", uses=["6-sum-below-one"],
        title="in that situation, raising alpha2 at u_i makes the basis functions at u_i sum to less than one")
 def sum_below_one(ctx):
@@ -439,15 +452,16 @@ def sum_below_one(ctx):
     for a1, b2, h in grid:
         a1, b2, h = sympy.Integer(a1), sympy.Integer(b2), sympy.Integer(h)
         base = _sum_family(condition, raised, a1, b2, sympy.Integer(0))
-        if sum_at_knot(base) != 1:
-            continue
         joints = _sum_family(condition, raised, a1, b2, h)
+        # a printed condition or raised parameter may put a zero into an alpha1 (outside BB83's domain)
+        if not (_admissible(base) and _admissible(joints)) or sum_at_knot(base) != 1:
+            continue
         total = sum_at_knot(joints)
         if total >= bound:
             return refuted(
                 "sums of the basis functions at u_i solved exactly over QQ from E34 + E36",
                 "under the printed condition (which does not make B_i independent of alpha2_i: BB83:6-independent-of-alpha2) "
-                "raising alpha2_i from a configuration with sum 1 can make the sum at u_i exceed 1",
+                f"raising {_joint_parameter(raised)} from a configuration with sum 1 can leave the sum at u_i at or above {bound}",
                 witness={
                     "joints u_{i-2}..u_{i+2} (alpha1, alpha2)": ", ".join(f"({x}, {y})" for _, (x, y) in sorted(joints.items())),
                     "sum before raising": "1",

@@ -317,6 +317,21 @@ def continuity_order(interpolant: sympy.Expr, data: dict) -> dict[str, object]:
     return {"order": order, "left": lj, "right": rj, "K": (kl, kr)}
 
 
+#: Degrees of the two-point interpolants :func:`scheme_interpolant` builds (end derivatives of orders 0..k).
+HERMITE_DEGREES = (1, 3, 5)
+
+
+def degree_scheme_fails(degree: int, name: str, choice: str, d1: sympy.Expr = 0, d2: sympy.Expr = 0):
+    """:func:`scheme_fails` for the interpolant of the printed ``degree`` (:func:`scheme_interpolant`
+    with ``d1``, ``d2``); open for a degree that no two-point interpolant with the same derivative
+    orders at both ends has, since the scheme it names is then not determined."""
+    if degree not in HERMITE_DEGREES:
+        return undecided(f"{name}: the printed degree {degree} is not that of a two-point interpolant matching "
+                         f"derivatives of orders 0..k at both ends (degree 2k + 1: {', '.join(map(str, HERMITE_DEGREES))}), "
+                         "so the scheme it names is not determined")
+    return scheme_fails(scheme_interpolant(degree, d1, d2), name, choice)
+
+
 def scheme_fails(interpolant: sympy.Expr, name: str, choice: str):
     """holds with an exact witness if some candidate data break G2; else decide by the symbolic E13-E15 residuals."""
     method = (f"{name} betas (derived from end conditions: {choice}) in the derived E17 basis; jets at the joint "
@@ -353,16 +368,15 @@ def scheme_fails(interpolant: sympy.Expr, name: str, choice: str):
        title="linear interpolation of the betas does not preserve G2 (exact witness)")
 def linear_fails(ctx):
     entry = ctx.entry("5-other-schemes")
-    return scheme_fails(scheme_interpolant(int(entry.parameter("linear_degree"))), "linear interpolation",
-                        "end values only")
+    return degree_scheme_fails(int(entry.parameter("linear_degree")), "linear interpolation", "end values only")
 
 
 @claim("BB83:5-cubic-hermite-fails", section="5", label="§5 (cubic Hermite)", uses=["5-other-schemes"],
        title="cubic Hermite interpolation of the betas (zero end slopes) does not preserve G2 (exact witness)")
 def cubic_fails(ctx):
     entry = ctx.entry("5-other-schemes")
-    return scheme_fails(scheme_interpolant(int(entry.parameter("cubic_degree")), 0), "cubic Hermite",
-                        "end values, zero first derivatives at both ends (our choice)")
+    return degree_scheme_fails(int(entry.parameter("cubic_degree")), "cubic Hermite",
+                               "end values, zero first derivatives at both ends (our choice)")
 
 
 @claim("BB83:5-quintic-constant-derivative-fails", section="5", label="§5 (quintic, constant derivatives)",
@@ -371,6 +385,5 @@ def cubic_fails(ctx):
 def quintic_fails(ctx):
     entry, run = ctx.entry("5-other-schemes"), ctx.entry("P5-run1")
     d1, d2 = run.parameter("d1u"), run.parameter("d2u")
-    return scheme_fails(scheme_interpolant(int(entry.parameter("quintic_degree")), d1, d2),
-                        "quintic Hermite with constant end derivatives", f"end values, first derivative {d1} and "
-                        f"second derivative {d2} at both ends (P5's values)")
+    return degree_scheme_fails(int(entry.parameter("quintic_degree")), "quintic Hermite with constant end derivatives",
+                               f"end values, first derivative {d1} and second derivative {d2} at both ends (P5's values)", d1, d2)

@@ -418,8 +418,14 @@ def shared_edge_value(ctx):
     i, jt, jb = (int(entry.parameter(k)) for k in ("i", "j_top", "j_bot"))
     top = sympy.expand(derived_e28(i, jt).subs(v, 0))
     bot = sympy.expand(derived_e28(i, jb).subs(v, 1))
-    if not is_zero(top - bot):  # cannot happen for the derived E28; guards the derivation itself
-        raise AssertionError("derived E28 differs on the two sides of the shared edge")
+    if not is_zero(top - bot):  # the printed patches do not meet along a border v = const
+        point = _random_data(random.Random(SEED), (top - bot).free_symbols)
+        return refuted("derived E28 of the two printed patches restricted to Q_{i,j_top}'s v = 0 and Q_{i,j_bot}'s "
+                       "v = 1; exact polynomial identity",
+                       f"Q_{{{i},{jt}}} and Q_{{{i},{jb}}} share no border along u (it is Q_{{{i},{jt}}} with Q_{{{i},{jt - 1}}}): "
+                       "their betas differ on the printed edge",
+                       witness={"point": f"${format_point(point)}$",
+                                "difference": f"${sympy.latex(sympy.expand((top - bot).subs(point)))}$"})
     outcome = compare_forms(
         {"edge": entry.expr("edge")},
         {"edge": top},

@@ -155,6 +155,11 @@ def test_the_corrected_common_border_value_holds(papers_copy):
     assert verdict("BB83:5.7-shared-edge-value", papers_copy) == "holds"
 
 
+def test_printed_patches_that_share_no_border_are_refuted(papers_copy):
+    edit_entry(papers_copy, S57, "\"5.7-shared-edge-value\"", 'given.j_bot = "2"', 'given.j_bot = "3"')
+    assert verdict("BB83:5.7-shared-edge-value", papers_copy) == "refuted"
+
+
 def test_the_squared_denominator_of_the_typical_term_holds(papers_copy):
     edit_entry(papers_copy, S57, "\"5.7-typical-term\"", '"beta2 + 2*beta1^3 + 4*beta1^2 + 4*beta1 + 2"',
                '"(beta2 + 2*beta1^3 + 4*beta1^2 + 4*beta1 + 2)^2"')

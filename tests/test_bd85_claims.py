@@ -74,6 +74,8 @@ MUTATIONS = [
     ("bd85.procedures.toml", 'counts.basis_multdiv = "28"', 'counts.basis_multdiv = "14"', "BD85:cost-50-percent"),
     # issue #8 survivor: "roughly 51 percent" asks for 50.5-51.5% at p = 0, where add/sub is 10/21 = 47.6%
     ("bd85.procedures.toml", 'given.percent = "50"', 'given.percent = "51"', "BD85:cost-50-percent"),
+    # mutation-run check failure: a figure giving a zero basis cost at r = 2 divided by zero; now open
+    ("bd85.procedures.toml", 'counts.seg2d_multdiv = "16 + 20*r"', 'counts.seg2d_multdiv = "16"', "BD85:cost-50-percent"),
     ("bd85.subdivision.toml", '["3", "-6", "3", "0"]', '["3", "-6", "2", "0"]', "BD85:E18"),
     ("bd85.subdivision.toml", '["0", "tau2", "2*tau1", "0"]', '["0", "tau2", "tau1", "0"]', "BD85:E21"),
     ("bd85.subdivision.toml", '["1/4", "1/2", "1/4", "0"]', '["1/4", "1/4", "1/2", "0"]', "BD85:E22"),
