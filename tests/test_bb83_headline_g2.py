@@ -135,7 +135,7 @@ MUTATIONS = [
     ("BB83:5.4-hermite-derivative", "\"5.4-hermite\"", "30*(alpha_i", "31*(alpha_i", "erratum"),
     ("BB83:5.4-hermite-derivative", "\"5.4-hermite\"", "u^2*(1 - u)^2", "u^2*(1 + u)^2", "erratum"),
     ("BB83:5.4-hermite-midpoint", "\"5.4-hermite\"", "(alpha_i + alpha_ip1)/2", "(alpha_im1 + alpha_i)/2", "holds"),
-    ("BB83:P4", "P4", "10*(p2 - p1)*u^3", "11*(p2 - p1)*u^3", "refuted"),
+    # ("BB83:P4", "P4", "10*(p2 - p1)*u^3", "11*(p2 - p1)*u^3"): test_refutation_of_p4_carries_an_exact_witness
     ("BB83:P4", "P4", '"V3", "alml", "alcc"', '"V3", "alml", "alpl"', "refuted"),
     ("BB83:P4", "P4", "+ a2cc*CL[1]", "- a2cc*CL[1]", "refuted"),
     ("BB83:P4", "E13-E15", "+ beta2*QL[1]", "- beta2*QL[1]", "refuted"),
@@ -160,6 +160,8 @@ MUTATIONS = [
     ("BB83:P5-control-tangents", "P5-run0", '"4.424144032022784"', '"4.424144032022785"', "erratum"),
     ("BB83:P5-control-tangents", "P5-run0", 'rd1 = "-0.3807498052542948"', 'rd1 = "0.3807498052542948"', "erratum"),
     ("BB83:5-cubic-hermite-fails", "5-other-schemes", 'cubic_degree = "3"', 'cubic_degree = "5"', "refuted"),
+    # an even degree names no two-point Hermite scheme: open, not a crash (a mutation-run check failure)
+    ("BB83:5-cubic-hermite-fails", "5-other-schemes", 'cubic_degree = "3"', 'cubic_degree = "4"', "open"),
 ]
 
 
@@ -187,6 +189,7 @@ def test_corrected_midpoint_is_digit_sensitive(claims, tmp_path):
 def test_refutation_of_p4_carries_an_exact_witness(claims, tmp_path):
     papers = mutated(tmp_path, "P4", "10*(p2 - p1)*u^3", "11*(p2 - p1)*u^3")
     outcome = verdict(claims, "BB83:P4", papers)
+    assert outcome.verdict.value == "refuted" != EXPECTED["BB83:P4"]
     assert outcome.witness and all("residual" in text for _, text in outcome.witness)
 
 

@@ -403,10 +403,11 @@ def _orderings(ns, count=203, seed=11):
             "shifted": shifted, "sparse": sparse, "twice": twice, "random": rng.uniform(0, ns, count)}
 
 
-@pytest.mark.parametrize("kind", ["uniform", "continuous", "naive"])
 # 200: whole blocks of 4; 203 = 7 * 29: whole blocks of 7 instead; 211 (prime): blocks of 4
-# and 3 points after them
-@pytest.mark.parametrize("count", [200, 203, 211])
+# and 3 points after them. The block layout does not depend on the kind of curve: each kind
+# takes the layout with every part (211), the continuous curve all three.
+@pytest.mark.parametrize("kind,count", [("uniform", 211), ("naive", 211), ("continuous", 211),
+                                        ("continuous", 200), ("continuous", 203)])
 def test_run_path_matches_pointwise_evaluation(kind, count):
     from betaverify.numeric.curves import _eval_t
 
@@ -529,26 +530,30 @@ def test_segment_table_is_built_once_per_curve_and_dropped_with_it():
     assert not any(k[0] == key for k in _util._ONCE)
 
 
-@pytest.mark.parametrize("order", [0, 1, 2])
-def test_reverse_and_forward_mode_through_derivatives_agree_with_finite_differences(order):
-    """d/d alpha1 of sum |Q^(order)(t)|^2 by jax.grad and jax.jacfwd, against central
-    differences: the custom quotient rule of the continuous curve must transpose."""
+def test_reverse_and_forward_mode_through_derivatives_agree_with_finite_differences():
+    """d/d alpha1 of E_k = sum |Q^(k)(t)|^2 for k = 0, 1, 2 by jax.jacrev and jax.jacfwd, against
+    central differences, order by order: the custom quotient rule of the continuous curve must
+    transpose. (The three energies are one function, so the three orders compile once.)"""
     v = np.random.default_rng(5).normal(size=(N_VERT, 2))
     a1 = np.linspace(0.8, 1.9, N_VERT - 2)
     a2 = np.linspace(0.0, 2.0, N_VERT - 2)
     t = np.sort(np.random.default_rng(6).uniform(0, N_VERT - 3, 40))
 
     @jax.jit  # one compilation for the 2 (N_VERT - 2) differences, not a dispatch of every step
-    def energy(alpha1):
-        return jax.numpy.sum(bn.ContinuousBetaSpline(v, alpha1, a2).derivatives(t, order)[order] ** 2)
+    def energies(alpha1):
+        return jax.numpy.stack([jax.numpy.sum(q**2) for q in bn.ContinuousBetaSpline(v, alpha1, a2).derivatives(t, 2)])
 
     with jax.enable_x64(True):
-        reverse = np.asarray(jax.grad(energy)(jax.numpy.asarray(a1)))
-        forward = np.asarray(jax.jacfwd(energy)(jax.numpy.asarray(a1)))
+        reverse = np.asarray(jax.jacrev(energies)(jax.numpy.asarray(a1)))
+        forward = np.asarray(jax.jacfwd(energies)(jax.numpy.asarray(a1)))
         h = 1e-6
-        central = np.array([(float(energy(a1 + h * e)) - float(energy(a1 - h * e))) / (2 * h) for e in np.eye(a1.size)])
-    rel_close(reverse, forward, 1e-12)
-    np.testing.assert_allclose(reverse, central, rtol=1e-6, atol=1e-6 * np.abs(central).max())
+        central = np.stack([(np.asarray(energies(a1 + h * e)) - np.asarray(energies(a1 - h * e))) / (2 * h)
+                            for e in np.eye(a1.size)], axis=1)
+    assert reverse.shape == (3, a1.size)
+    for order in range(3):
+        rel_close(reverse[order], forward[order], 1e-12)
+        np.testing.assert_allclose(reverse[order], central[order], rtol=1e-6, atol=1e-6 * np.abs(central[order]).max(),
+                                   err_msg=f"order {order}")
 
 
 def test_sorted_path_takes_another_divisor_as_block_when_points_are_no_whole_number_of_blocks():
