@@ -169,3 +169,28 @@ def test_find_witness_moves_every_symbol_when_the_first_ones_hide_the_difference
     assert point[a] not in (0, 1)
     assert find_witness(a * f, sympy.Integer(0), {}, limit=5)[a] != 0
     assert find_witness(a + b, b + a, {}) is None
+
+
+def test_compiled_witness_values_are_the_subs_values_including_where_a_denominator_vanishes():
+    """find_witness's compiled Fraction evaluation gives _value's result at every point: the
+    same rational where every denominator of the tree is nonzero, and SymPy's decision where
+    one vanishes (1/(x + 1/(y - 1)) is 0 at y = 1 to SymPy, (x^2 - 1)/(x - 1) undefined at 1);
+    Floats and radicals are left to SymPy."""
+    from fractions import Fraction
+
+    from betaverify.symbolic.identity import _evaluation, _fast_value, _value
+
+    x, y = sympy.symbols("x y")
+    exprs = [1 / (x + 1 / (y - 1)), (x**2 - 1) / (x - 1), x**-2 + y / 3, (x + y) ** 3 - x * y, sympy.sqrt(x**2 + 1),
+             sympy.Float("0.25") * x + y]
+    assert _fast_value(sympy.sqrt(x**2 + 1), [x, y]) is None and _fast_value(sympy.Float("0.25") * x, [x, y]) is None
+    assert _fast_value(x + y, [x]) is None  # a symbol the point does not give: undefined, as for _value
+    grid = [sympy.Rational(v) for v in ("0", "1", "-1", "2", "1/2")]
+    for expr in exprs:
+        value = _evaluation(expr, [x, y])
+        for a in grid:
+            for b in grid:
+                want = _value(expr, {x: a, y: b})
+                got = value({x: a, y: b}, [Fraction(int(a.p), int(a.q)), Fraction(int(b.p), int(b.q))])
+                assert (got is None) == (want is None) and (want is None or got == want), (expr, a, b, got, want)
+    assert _evaluation(1 / (x + 1 / (y - 1)), [x, y])({x: 1, y: 1}, [Fraction(1), Fraction(1)]) == 0
