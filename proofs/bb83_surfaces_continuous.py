@@ -255,7 +255,7 @@ def _univariate_jet(b1: sympy.Poly, b2: sympy.Poly, vertex_data, y_value, x, at,
         return out
 
     def segment(r, param):
-        return compose(numerators[r].subs({beta1: _B1, beta2: _B2, u: param}, simultaneous=True))
+        return compose(numerators[r].xreplace({beta1: _B1, beta2: _B2, u: param}))
 
     p = sympy.Poly(0, x, domain="QQ")
     for r in SEGMENTS:
@@ -299,8 +299,9 @@ def brute_force(printed_beta, i: int, j: int, direction: str, orders, points: in
         point = _random_data(rng, symbols)
         jets = []
         for (pi, pj, pat), (b1, b2) in (((li, lj, lat), lo_b), ((hi_, hj, hat), hi_b)):
-            p1 = sympy.Poly(b1.subs(point), x, domain="QQ")
-            p2 = sympy.Poly(b2.subs(point), x, domain="QQ")
+            # xreplace: one traversal for the whole point (subs walks the tree once per symbol)
+            p1 = sympy.Poly(b1.xreplace(point), x, domain="QQ")
+            p2 = sympy.Poly(b2.xreplace(point), x, domain="QQ")
             jets.append((_univariate_jet(p1, p2, point, point[y], x, pat, pi, pj, direction), (p1.eval(pat), p2.eval(pat))))
         (lo, lo_beta), (hi, _) = jets
         res = _residuals(lo, hi, *lo_beta)
