@@ -139,25 +139,6 @@ def test_uniform_surface_with_beta_1_0_is_tensor_bspline():
     np.testing.assert_allclose(np.asarray(surf(tu, tv)), ref, atol=1e-13)
 
 
-def test_normals_and_curvatures_are_consistent():
-    rng = np.random.default_rng(1)
-    mesh = np.stack(np.meshgrid(np.arange(6.0), np.arange(6.0), indexing="ij"), axis=-1)
-    mesh = np.concatenate([mesh, 0.3 * rng.normal(size=(6, 6, 1))], axis=-1)
-    surf = bn.ContinuousBetaSplineSurface(mesh, rng.uniform(0.5, 2, (4, 4)), rng.uniform(0, 3, (4, 4)))
-    tu, tv = rng.uniform(0, 3, 10), rng.uniform(0, 3, 10)
-    n = np.asarray(surf.normal(tu, tv))
-    qu, qv = np.asarray(surf.partial(tu, tv, 1, 0)), np.asarray(surf.partial(tu, tv, 0, 1))
-    np.testing.assert_allclose(np.linalg.norm(n, axis=-1), 1.0, atol=1e-14)
-    assert np.abs(np.sum(n * qu, -1)).max() < 1e-13 and np.abs(np.sum(n * qv, -1)).max() < 1e-13
-    k, h = np.asarray(surf.gaussian_curvature(tu, tv)), np.asarray(surf.mean_curvature(tu, tv))
-    # principal curvatures are real: H^2 >= K
-    assert (h * h - k >= -1e-12).all()
-    # a flat mesh has zero curvature
-    flat = bn.UniformBetaSplineSurface(np.concatenate([mesh[..., :2], np.zeros((6, 6, 1))], -1), 1.3, 2.0)
-    assert np.abs(np.asarray(flat.gaussian_curvature(tu, tv))).max() < 1e-13
-    assert np.abs(np.asarray(flat.mean_curvature(tu, tv))).max() < 1e-13
-
-
 def test_sphere_like_cap_has_positive_gaussian_curvature():
     g = np.linspace(-1.0, 1.0, 6)
     x, y = np.meshgrid(g, g, indexing="ij")
@@ -193,7 +174,8 @@ def test_surface_seams_break_with_nonzero_interpolant_derivatives():
 
 def test_geometry_is_the_same_traced_and_broadcasts_its_parameters():
     """The public methods (one jit on the surface flattened once) against the same methods
-    traced inside the caller's jit, where the surface is a traced pytree; tu, tv broadcast."""
+    traced inside the caller's jit, where the surface is a traced pytree; tu, tv broadcast;
+    normals and curvatures consistent with the partials and each other."""
     import jax
 
     rng = np.random.default_rng(4)
@@ -211,6 +193,16 @@ def test_geometry_is_the_same_traced_and_broadcasts_its_parameters():
     forms = surf.fundamental_forms(tu, tv)
     e, f, g, l, m, n = (np.asarray(x) for x in forms)
     np.testing.assert_allclose((l * n - m * m) / (e * g - f * f), np.asarray(direct[2]), rtol=1e-13)
+    # The same results are consistent: unit normals orthogonal to both partials, real
+    # principal curvatures (H^2 >= K); and a flat mesh has zero curvature.
+    normal, k, h = (np.asarray(direct[i]) for i in (1, 2, 3))
+    qu, qv = np.asarray(surf.partial(tu, tv, 1, 0)), np.asarray(surf.partial(tu, tv, 0, 1))
+    np.testing.assert_allclose(np.linalg.norm(normal, axis=-1), 1.0, atol=1e-14)
+    assert np.abs(np.sum(normal * qu, -1)).max() < 1e-13 and np.abs(np.sum(normal * qv, -1)).max() < 1e-13
+    assert (h * h - k >= -1e-12).all() and np.ptp(k) > 1e-3  # curved: the checks are not of zeros
+    flat = bn.UniformBetaSplineSurface(np.concatenate([mesh[..., :2], np.zeros((6, 6, 1))], -1), 1.3, 2.0)
+    assert np.abs(np.asarray(flat.gaussian_curvature(tu, tv))).max() < 1e-13
+    assert np.abs(np.asarray(flat.mean_curvature(tu, tv))).max() < 1e-13
     with pytest.raises(ValueError, match="need d = 3"):
         bn.UniformBetaSplineSurface(mesh[..., :2], 1.0, 0.0).normal(tu, tv)
     with pytest.raises(ValueError, match="tu"):
