@@ -237,14 +237,12 @@ def main(argv=None) -> int:
         help="only time one loop of that evaluation in this process (see fresh_process_loops)",
     )
     parser.add_argument("--retain", action="store_true", help="with --loop: call retain_freed_memory() first")
-    parser.add_argument("--calls", type=_positive_int, default=None,
-                        help=f"with --loop: calls per loop (default {LOOP_CALLS})")
     args = parser.parse_args(argv)
 
     if args.loop is not None:
         return loop_main(args)
-    if args.retain or args.calls is not None:
-        parser.error("--retain and --calls go with --loop")
+    if args.retain:
+        parser.error("--retain goes with --loop")
     rng = np.random.default_rng(0)
     vertices, alpha1, alpha2 = curve_data(rng)
     n = len(vertices)
@@ -425,18 +423,8 @@ def _loop_spec(text: str) -> tuple[int, int, str]:
     return n, order, kind
 
 
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"need a positive whole number; got {text!r}")
-    return value
-
-
-def time_one_loop(n: int, order: int, kind: str, calls: int = LOOP_CALLS) -> dict:
-    """One evaluation of the benchmark curve called ``calls`` times in a row with
+def time_one_loop(n: int, order: int, kind: str) -> dict:
+    """One evaluation of the benchmark curve called :data:`LOOP_CALLS` times in a row with
     fresh outputs, each result dropped before the next call (as in the main table), then as
     many times with ``out=`` its previous result: points per second of the best call, and
     bytes per call (median) of the pages the operating system gave the process anew (minor
@@ -452,7 +440,7 @@ def time_one_loop(n: int, order: int, kind: str, calls: int = LOOP_CALLS) -> dic
     def loop(reuse: bool) -> tuple[float, float]:
         result = jax.block_until_ready(call(None))
         times, faults = [], []
-        for _ in range(calls):
+        for _ in range(LOOP_CALLS):
             before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
             t0 = time.perf_counter()
             if reuse:
@@ -473,7 +461,7 @@ def loop_main(args) -> int:
     if args.retain and not bn.retain_freed_memory():
         print("retain_freed_memory() did not take effect (no glibc?)", file=sys.stderr)
         return 1
-    row = dict(time_one_loop(*args.loop, calls=args.calls or LOOP_CALLS), retain=args.retain)
+    row = dict(time_one_loop(*args.loop), retain=args.retain)
     print(json.dumps(row))
     if args.json:
         args.json.write_text(json.dumps([row]))

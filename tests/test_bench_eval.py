@@ -137,21 +137,19 @@ def test_a_slower_loop_in_a_new_process_lowers_the_verdict(bench):
 
 def test_one_loop_runs_in_this_process(bench, tmp_path):
     path = tmp_path / "loop.json"
-    assert bench.main(["--loop", "300,1,sorted", "--calls", "3", "--json", str(path)]) == 0
+    assert bench.main(["--loop", "300,1,sorted", "--json", str(path)]) == 0
     (row,) = json.loads(path.read_text())
     assert (row["N"], row["order"], row["kind"], row["retain"]) == (300, 1, "sorted", False)
     assert all(np.isfinite(row[k]) and row[k] > 0 for k in ("jax", "jax out="))
     assert row["faulted"] >= 0 and row["faulted out="] >= 0
 
 
-@pytest.mark.parametrize("argv,named", [(["--loop", "1e6,2,sorted"], "--loop"), (["--loop", "1e6,1,shuffled"], "--loop"),
-                                        (["--loop", "1e6"], "--loop"), (["--retain"], "--loop"), (["--calls", "3"], "--loop"),
-                                        (["--loop", "300,1,sorted", "--calls", "0"], "--calls")])
-def test_bad_loop_arguments_are_refused(bench, argv, named, capsys):
+@pytest.mark.parametrize("argv", [["--loop", "1e6,2,sorted"], ["--loop", "1e6,1,shuffled"], ["--loop", "1e6"], ["--retain"]])
+def test_bad_loop_arguments_are_refused(bench, argv, capsys):
     with pytest.raises(SystemExit) as exit_info:
         bench.main(argv)
     assert exit_info.value.code == 2
-    assert named in capsys.readouterr().err
+    assert "--loop" in capsys.readouterr().err
 
 
 def test_cpu_description_names_the_model_and_its_vector_extensions(bench, tmp_path):

@@ -13,14 +13,12 @@ pytestmark = pytest.mark.skipif(platform.libc_ver()[0] != "glibc", reason="glibc
 #: threshold (32 MB), so that under the defaults every call maps it afresh.
 POINTS = 2_500_000
 OUTPUT_BYTES = POINTS * 2 * 8
-#: Calls per loop: the tests read the median of the bytes faulted in per call.
-CALLS = 5
 
 
 def _loop(bench, retain: bool = False, tunables: str | None = None) -> dict:
     """The benchmark's loop of fresh evaluations of the curve at random points, values only,
     in a new process (``tunables``: its ``GLIBC_TUNABLES``, ``None`` unset)."""
-    args = ["--loop", f"{POINTS},0,random", "--calls", str(CALLS)] + (["--retain"] if retain else [])
+    args = ["--loop", f"{POINTS},0,random"] + (["--retain"] if retain else [])
     (row,) = bench.in_new_process(args, tunables)
     return row
 
