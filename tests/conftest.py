@@ -112,13 +112,25 @@ def outcome_of(claim, papers: Path = ROOT / "papers"):
     return result.outcome
 
 
+#: Test files whose tests share compiled JAX programs (same shapes, same static arguments)
+#: and in-process caches: each runs in one worker as an xdist group, so a program is traced
+#: and compiled once per run, not once in each worker that gets one of the file's tests.
+SHARED_COMPILATION_FILES = ("test_numeric_curves.py", "test_numeric_surfaces.py", "test_fit.py")
+#: Drawn in the worker that checked every claim: figures reuse their claims' derivations
+#: (experiments/figures_beyond.py imports the claim modules :func:`collect` imported).
+WITH_THE_CLAIMS_FILES = ("test_figure_comparison.py",)
+
+
 def pytest_collection_modifyitems(items):
     """Tests that use :func:`all_results`, directly or through :func:`checked`, form one
     xdist group (``--dist loadgroup`` in pyproject.toml), so one worker checks every claim,
-    not each worker that gets one."""
+    not each worker that gets one, and with them the figure tests (:data:`WITH_THE_CLAIMS_FILES`);
+    so do the tests of each of :data:`SHARED_COMPILATION_FILES`."""
     for item in items:
-        if "all_results" in getattr(item, "fixturenames", ()):
+        if "all_results" in getattr(item, "fixturenames", ()) or item.path.name in WITH_THE_CLAIMS_FILES:
             item.add_marker(pytest.mark.xdist_group("all_results"))
+        elif item.path.name in SHARED_COMPILATION_FILES:
+            item.add_marker(pytest.mark.xdist_group(item.path.name))
 
 
 @pytest.fixture(scope="session")
