@@ -15,7 +15,6 @@ also registered with :func:`betaverify.report.figures.figure`.
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import matplotlib
@@ -29,13 +28,12 @@ import numpy as np  # noqa: E402
 import sympy  # noqa: E402
 from jaxtyping import Array, Float  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[1]
-if str(ROOT / "proofs") not in sys.path:
-    sys.path.insert(0, str(ROOT / "proofs"))
+from betaverify.claims.registry import claim_module  # noqa: E402
 
-import beyond_g2_interpolants as g2  # noqa: E402
-import beyond_hull_region as hull  # noqa: E402
-import beyond_naive_bound as naive  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
+# The claims' own module objects, so the figures reuse what the claims derived (and cached).
+g2, hull, naive = (claim_module(ROOT / "proofs" / f"{name}.py", ROOT)
+                   for name in ("beyond_g2_interpolants", "beyond_hull_region", "beyond_naive_bound"))
 
 from betaverify.numeric import ContinuousBetaSpline, joint_continuity, uniform_basis  # noqa: E402
 from betaverify.numeric._util import x64  # noqa: E402

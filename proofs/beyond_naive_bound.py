@@ -393,8 +393,10 @@ def lower_bound(family, h):
     return best[0], witness
 
 
+@lru_cache(maxsize=None)
 def enclosure(family, h):
-    """Exact ``(L, U, witness)`` with ``L <= sup |1 - S| <= U`` over the family's box of half-width ``h``."""
+    """Exact ``(L, U, witness)`` with ``L <= sup |1 - S| <= U`` over the family's box of half-width ``h``
+    (cached: the claim and its figure take the same boxes; the witness is not to be changed)."""
     low, witness = lower_bound(family, h)
     return low, upper_bound(family, h), witness
 

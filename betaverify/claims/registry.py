@@ -18,7 +18,7 @@ from pathlib import Path
 
 from .model import Claim
 
-__all__ = ["CLAIM_FOLDERS", "RegistryError", "collect", "find_project_root", "natural_key"]
+__all__ = ["CLAIM_FOLDERS", "RegistryError", "claim_module", "collect", "find_project_root", "natural_key"]
 
 CLAIM_FOLDERS = ("derivations", "proofs")
 
@@ -69,6 +69,16 @@ def _import(path: Path, root: Path):
         del sys.modules[name]
         raise RegistryError(f"{path}: failed to import ({type(exc).__name__}: {exc})") from exc
     return module
+
+
+def claim_module(path: Path, root: Path):
+    """The claim module at ``path`` as :func:`collect` imports it (the same module object, so
+    code that reuses a claim's derivations, such as a figure, shares its caches).
+
+    Raises:
+        RegistryError: if the module cannot be imported.
+    """
+    return _import(Path(path), Path(root))
 
 
 def _claims_in(module) -> Iterable[Claim]:
