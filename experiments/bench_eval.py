@@ -237,12 +237,14 @@ def main(argv=None) -> int:
         help="only time one loop of that evaluation in this process (see fresh_process_loops)",
     )
     parser.add_argument("--retain", action="store_true", help="with --loop: call retain_freed_memory() first")
+    parser.add_argument("--fresh-only", action="store_true",
+                        help="with --loop: only the calls with fresh outputs, not the second loop with out=")
     args = parser.parse_args(argv)
 
     if args.loop is not None:
         return loop_main(args)
-    if args.retain:
-        parser.error("--retain goes with --loop")
+    if args.retain or args.fresh_only:
+        parser.error("--retain and --fresh-only go with --loop")
     rng = np.random.default_rng(0)
     vertices, alpha1, alpha2 = curve_data(rng)
     n = len(vertices)
@@ -423,12 +425,12 @@ def _loop_spec(text: str) -> tuple[int, int, str]:
     return n, order, kind
 
 
-def time_one_loop(n: int, order: int, kind: str) -> dict:
+def time_one_loop(n: int, order: int, kind: str, with_out: bool = True) -> dict:
     """One evaluation of the benchmark curve called :data:`LOOP_CALLS` times in a row with
-    fresh outputs, each result dropped before the next call (as in the main table), then as
-    many times with ``out=`` its previous result: points per second of the best call, and
-    bytes per call (median) of the pages the operating system gave the process anew (minor
-    page faults)."""
+    fresh outputs, each result dropped before the next call (as in the main table), then
+    (``with_out``) as many times with ``out=`` its previous result: points per second of the
+    best call, and bytes per call (median) of the pages the operating system gave the
+    process anew (minor page faults); ``None`` for the ``out=`` loop not run."""
     import resource
 
     rng = np.random.default_rng(0)
@@ -451,7 +453,7 @@ def time_one_loop(n: int, order: int, kind: str) -> dict:
             faults.append(resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before)
         return n / min(times), float(np.median(faults)) * resource.getpagesize()
 
-    (jax_pps, jax_faulted), (out_pps, out_faulted) = loop(False), loop(True)
+    (jax_pps, jax_faulted), (out_pps, out_faulted) = loop(False), loop(True) if with_out else (None, None)
     return {"N": n, "order": order, "kind": kind, "jax": jax_pps, "faulted": jax_faulted, "jax out=": out_pps, "faulted out=": out_faulted}
 
 
@@ -461,7 +463,7 @@ def loop_main(args) -> int:
     if args.retain and not bn.retain_freed_memory():
         print("retain_freed_memory() did not take effect (no glibc?)", file=sys.stderr)
         return 1
-    row = dict(time_one_loop(*args.loop), retain=args.retain)
+    row = dict(time_one_loop(*args.loop, with_out=not args.fresh_only), retain=args.retain)
     print(json.dumps(row))
     if args.json:
         args.json.write_text(json.dumps([row]))

@@ -142,9 +142,13 @@ def test_one_loop_runs_in_this_process(bench, tmp_path):
     assert (row["N"], row["order"], row["kind"], row["retain"]) == (300, 1, "sorted", False)
     assert all(np.isfinite(row[k]) and row[k] > 0 for k in ("jax", "jax out="))
     assert row["faulted"] >= 0 and row["faulted out="] >= 0
+    assert bench.main(["--loop", "300,1,sorted", "--fresh-only", "--json", str(path)]) == 0
+    (row,) = json.loads(path.read_text())
+    assert row["jax"] > 0 and row["jax out="] is None and row["faulted out="] is None
 
 
-@pytest.mark.parametrize("argv", [["--loop", "1e6,2,sorted"], ["--loop", "1e6,1,shuffled"], ["--loop", "1e6"], ["--retain"]])
+@pytest.mark.parametrize("argv", [["--loop", "1e6,2,sorted"], ["--loop", "1e6,1,shuffled"], ["--loop", "1e6"], ["--retain"],
+                                  ["--fresh-only"]])
 def test_bad_loop_arguments_are_refused(bench, argv, capsys):
     with pytest.raises(SystemExit) as exit_info:
         bench.main(argv)

@@ -18,7 +18,7 @@ OUTPUT_BYTES = POINTS * 2 * 8
 def _loop(bench, retain: bool = False, tunables: str | None = None) -> dict:
     """The benchmark's loop of fresh evaluations of the curve at random points, values only,
     in a new process (``tunables``: its ``GLIBC_TUNABLES``, ``None`` unset)."""
-    args = ["--loop", f"{POINTS},0,random"] + (["--retain"] if retain else [])
+    args = ["--loop", f"{POINTS},0,random", "--fresh-only"] + (["--retain"] if retain else [])
     (row,) = bench.in_new_process(args, tunables)
     return row
 
