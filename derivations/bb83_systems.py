@@ -302,6 +302,11 @@ def _rel_vertices():
     return {sympy.Symbol(f"V[{k}]"): vertex(k) for k in range(-3, 4)}
 
 
+#: The basis functions B_{i+j} that E8's sum is taken over around one knot interval: far
+#: wider than the four that are nonzero there, so a misplaced one is seen.
+PLACED = range(-8, 9)
+
+
 def _range_latex(indices) -> str:
     """``r = a, \\dots, b`` for the consecutive ``indices``."""
     indices = sorted(indices)
@@ -327,7 +332,7 @@ def e9(ctx):
                        correction={"interval": rf"[u_{{i{m - 1:+d}}}, u_{{i{m:+d}}}]"},
                        witness={"interval": rf"[u_{{i{start:+d}}}, u_{{i{m:+d}}}]\ \text{{spans {abs(m - start)} knot intervals}}"})
     # The printed range is the set of basis functions nonzero on the interval: each must be.
-    nonzero = [r for r in range(-8, 9) if placed_segment(r, m) is not None]
+    nonzero = [r for r in PLACED if placed_segment(r, m) is not None]
     if zero := [r for r in range(lo, hi + 1) if r not in nonzero]:
         return erratum("each basis function of the printed range placed by E8 on the interval",
                        f"the printed range r = {lo}..{hi} lists B_(i+r) that are zero on [u_(i-1), u_i]: r = {zero}",
@@ -335,7 +340,7 @@ def e9(ctx):
                        witness={f"B_{{i{r:+d}}}": r"0\ \text{on the interval}" for r in zero})
     out = {}
     for name, segs in (("E7 basis", uniform_bspline_basis()), ("E17 basis", beta_spline_basis())):
-        full = sum(vertex(j) * basis_function_on(segs, j, m) for j in range(-8, 9))
+        full = sum(vertex(j) * basis_function_on(segs, j, m) for j in PLACED)
         printed_sum = sum(vertex(r) * basis_function_on(segs, r, m) for r in range(lo, hi + 1))
         printed_q = entry.expr("Q").subs({sympy.Symbol(f"Bf[{k}]"): basis_function_on(segs, k, m) for k in range(-2, 2)}).subs(_rel_vertices())
         out[name] = (sympy.cancel(full - printed_sum), sympy.cancel(full - printed_q))
@@ -346,7 +351,7 @@ def e9(ctx):
     name = next(n for n, (a, b) in out.items() if a != 0 or b != 0)
     diff = out[name][0] if out[name][0] != 0 else out[name][1]
     point = find_witness(diff, sympy.Integer(0), {"u": "real"})
-    return erratum("E8 summed over 17 placed basis functions, compared exactly with the printed E9",
+    return erratum(f"E8 summed over {len(PLACED)} placed basis functions, compared exactly with the printed E9",
                    "the printed E9 leaves out a basis function that is nonzero on the interval, or misindexes one",
                    printed={"Q": sympy.latex(entry.expr("Q")), "range": f"{lo}..{hi}"},
                    correction={"E9": _sum_latex(nonzero, "V_{i+r} B_{i+r}(u)")},
@@ -365,7 +370,7 @@ def e10(ctx):
                        witness={f"b_{{{r}}}": r"\text{no such segment}" for r in missing})
     out = {}
     for name, segs in (("E7 basis", uniform_bspline_basis()), ("E17 basis", beta_spline_basis())):
-        full = sum(vertex(j) * basis_function_on(segs, j, 0) for j in range(-8, 9))
+        full = sum(vertex(j) * basis_function_on(segs, j, 0) for j in PLACED)
         printed = entry.expr("Q").subs(_seg_values(entry, segs)).subs(_rel_vertices())
         printed_range = sum(vertex(r) * segs[r] for r in range(lo, hi + 1) if r in segs)
         out[name] = (sympy.cancel(full - printed), sympy.cancel(full - printed_range))

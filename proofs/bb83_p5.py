@@ -284,6 +284,10 @@ CANDIDATES = [
 ]
 
 
+#: Degrees of the two-point interpolants :func:`scheme_interpolant` builds (end derivatives of orders 0..k).
+HERMITE_DEGREES = (1, 3, 5)
+
+
 def scheme_interpolant(degree: int, d1: sympy.Expr = 0, d2: sympy.Expr = 0) -> sympy.Expr:
     """Interpolant in ``p1, p2, u`` of the given degree: end values, then first-derivative
     conditions ``d1`` at both ends (degree >= 3), then second ``d2`` (degree >= 5)."""
@@ -292,7 +296,7 @@ def scheme_interpolant(degree: int, d1: sympy.Expr = 0, d2: sympy.Expr = 0) -> s
         conditions += [(1, 0, sympy.sympify(d1)), (1, 1, sympy.sympify(d1))]
     if degree >= 5:
         conditions += [(2, 0, sympy.sympify(d2)), (2, 1, sympy.sympify(d2))]
-    if len(conditions) != degree + 1:
+    if degree not in HERMITE_DEGREES:
         raise ValueError(f"degree {degree}: expected 1, 3 or 5 (values, slopes, second derivatives)")
     return hermite_interpolant(conditions)
 
@@ -315,10 +319,6 @@ def continuity_order(interpolant: sympy.Expr, data: dict) -> dict[str, object]:
     g2 = g1 and tuple(kl) == tuple(kr)
     order = 2 if g2 else 1 if g1 else 0 if g0 else -1
     return {"order": order, "left": lj, "right": rj, "K": (kl, kr)}
-
-
-#: Degrees of the two-point interpolants :func:`scheme_interpolant` builds (end derivatives of orders 0..k).
-HERMITE_DEGREES = (1, 3, 5)
 
 
 def degree_scheme_fails(degree: int, name: str, choice: str, d1: sympy.Expr = 0, d2: sympy.Expr = 0):

@@ -391,6 +391,12 @@ def e28_properties(ctx):
                    witness={k: f"${t}$" for k, t in failures.items()})
 
 
+def _difference_witness(difference: sympy.Expr) -> dict[str, str]:
+    """A seeded rational point (:func:`_random_data`) and the value of ``difference`` there."""
+    point = _random_data(random.Random(SEED), difference.free_symbols)
+    return {"point": f"${format_point(point)}$", "difference": f"${sympy.latex(difference.subs(point))}$"}
+
+
 @claim("BB83:5.7-shared-betas", section="5.7", label="§5.7 (shared edges)", uses=["E28", "5.7-shared-betas"],
        title="patches sharing an edge have the same betas along it (E28 on both sides)")
 def shared_betas(ctx):
@@ -404,10 +410,7 @@ def shared_betas(ctx):
     method = "printed E28 placed on the neighbouring patches and restricted to the shared edge; exact polynomial identity"
     for name, (a, b) in cases.items():
         if not is_zero(a - b):
-            rng = random.Random(SEED)
-            point = _random_data(rng, (a - b).free_symbols)
-            return refuted(method, f"{name} fails", witness={"point": f"${format_point(point)}$",
-                           "difference": f"${sympy.latex((a - b).subs(point))}$"})
+            return refuted(method, f"{name} fails", witness=_difference_witness(a - b))
     return holds(method, "horizontal and vertical shared edges carry identical betas",
                  derived={k: sympy.factor(a) for k, (a, _) in cases.items()})
 
@@ -420,13 +423,11 @@ def shared_edge_value(ctx):
     top = sympy.expand(derived_e28(i, jt).subs(v, 0))
     bot = sympy.expand(derived_e28(i, jb).subs(v, 1))
     if not is_zero(top - bot):  # the printed patches do not meet along a border v = const
-        point = _random_data(random.Random(SEED), (top - bot).free_symbols)
         return refuted("derived E28 of the two printed patches restricted to Q_{i,j_top}'s v = 0 and Q_{i,j_bot}'s "
                        "v = 1; exact polynomial identity",
                        f"Q_{{{i},{jt}}} and Q_{{{i},{jb}}} share no border along u (it is Q_{{{i},{jt}}} with Q_{{{i},{jt - 1}}}): "
                        "their betas differ on the printed edge",
-                       witness={"point": f"${format_point(point)}$",
-                                "difference": f"${sympy.latex(sympy.expand((top - bot).subs(point)))}$"})
+                       witness=_difference_witness(top - bot))
     outcome = compare_forms(
         {"edge": entry.expr("edge")},
         {"edge": top},

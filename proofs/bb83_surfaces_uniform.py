@@ -124,7 +124,8 @@ def e19_e20(ctx):
     bad = cell_differences(e19, full, [(a, b) for a in window for b in window])
     bad20 = cell_differences(e20, full, [(a, b) for a in window for b in window])
     if not bad and not bad20:
-        return holds("E18 summed over a 13 x 13 window of separable basis functions placed by E8; vertex coefficients compared exactly",
+        return holds(f"E18 summed over a {len(window)} x {len(window)} window of separable basis functions placed by E8; "
+                     "vertex coefficients compared exactly",
                      f"on patch (i, j) E18 equals the sums over r = {r_lo}..{r_hi}, s = {s_lo}..{s_hi} of E19 and E20 "
                      f"({len(nonzero) ** 2} vertices)",
                      derived={"nonzero cells": f"r, s = {nonzero[0]}..{nonzero[-1]}",
