@@ -368,8 +368,9 @@ def test_many_points_take_each_output_from_its_own_gathers_with_the_same_results
     with jax.enable_x64(True):
         table = c._segment_table()
         seg, u = c.locate(jax.numpy.asarray(t[:1000]))
-        own = _own_gathers(c, table, seg, u, 2)
-        stacked = _pointwise_taylor(c, table, seg, u, 2)  # 1000 points: one loop
+        # Jitted: op by op, each of the nested jvps' many small primitives is compiled on its own.
+        own = jax.jit(lambda s, x: _own_gathers(c, table, s, x, 2))(seg, u)
+        stacked = jax.jit(lambda s, x: _pointwise_taylor(c, table, s, x, 2))(seg, u)  # 1000 points: one loop
     for a, b in zip(own, stacked, strict=True):
         rel_close(a, b, 1e-14)
     assert np.abs(np.asarray(own[1]) - np.asarray(own[0])).max() > 1e-3
@@ -438,11 +439,17 @@ def test_run_path_sends_to_pointwise_only_what_it_cannot_take_by_rows():
 
     expected = {"ascending": "rows", "descending": "rows", "ends": "rows", "sparse": "points", "twice": "points",
                 "shifted": "all", "random": "all"}
+    with jax.enable_x64(True):
+        table = c._segment_table()
+        # One compilation for all the orderings (same shape); op by op, every call traced
+        # its branches anew and compiled them again.
+        runs = jax.jit(lambda tt: _eval_runs(c, table, tt, 1, block, zeros))
+        pointwise = jax.jit(real)
     for name, t in _orderings(ns).items():
         with jax.enable_x64(True):
             tj = jax.numpy.asarray(t)
-            got = [np.asarray(o) for o in _eval_runs(c, c._segment_table(), tj, 1, block, zeros)]
-            want = [np.asarray(o) for o in real(tj)]
+            got = [np.asarray(o) for o in runs(tj)]
+            want = [np.asarray(o) for o in pointwise(tj)]
         nb = t.size // block
         seg = np.clip(np.floor(t[: nb * block].reshape(nb, block)), 0, ns - 1)
         mixed = (seg != seg.min(axis=1, keepdims=True)).any(axis=1)
@@ -464,23 +471,29 @@ def test_run_path_sends_to_pointwise_only_what_it_cannot_take_by_rows():
 
 
 # pointwise; run path in whole blocks; in blocks of 64 and points after the last (4001, a prime)
-@pytest.mark.parametrize("count", [203, 2560, 4001])
-def test_out_reuses_the_donated_buffers_and_gives_the_same_values(count):
+@pytest.mark.parametrize("count,order", [(203, 2), (2560, 1), (4001, 1)])
+def test_out_reuses_the_donated_buffers_and_gives_the_same_values(count, order):
     c = make("continuous", [(1.0 + 0.3 * k, 0.5 * k) for k in range(N_VERT - 2)])
     t = np.sort(np.random.default_rng(3).uniform(0, c.num_segments, count))
-    want = [np.asarray(x) for x in c.derivatives(t, 2)]
-    first = c.derivatives(t, 2)
+    want = [np.asarray(x) for x in c.derivatives(t, order)]
+    first = c.derivatives(t, order)
     pointers = [x.unsafe_buffer_pointer() for x in first]
-    got = c.derivatives(t, 2, out=first)
+    got = c.derivatives(t, order, out=first)
     assert all(x.is_deleted() for x in first)
     assert [x.unsafe_buffer_pointer() for x in got] == pointers
-    for a, b in zip(got, want):
+    for a, b in zip(got, want, strict=True):
         assert np.array_equal(np.asarray(a), b)
+
+
+def test_out_of_a_call_reuses_the_donated_buffer():
+    c = make("continuous", [(1.0 + 0.3 * k, 0.5 * k) for k in range(N_VERT - 2)])
+    t = np.sort(np.random.default_rng(3).uniform(0, c.num_segments, 203))
+    want = np.asarray(c.derivatives(t, 0)[0])
     q = c(t)
     q_pointer = q.unsafe_buffer_pointer()
     again = c(t, out=q)
     assert q.is_deleted() and again.unsafe_buffer_pointer() == q_pointer
-    assert np.array_equal(np.asarray(again), want[0])
+    assert np.array_equal(np.asarray(again), want)
 
 
 def test_out_is_ignored_under_jit():
