@@ -189,6 +189,11 @@ def _surface_eval(surface: AbstractBetaSplineSurface, what: str, orders, tu, tv,
     if flat is None:
         return _geometry(surface, what, orders, tu, tv)
     leaves, treedef = flat
+    if what in _FROM_FORMS:
+        # Two programs: the partials, shared by the forms and both curvatures, so that asking
+        # for several compiles the expensive part once (about 4 s for a continuous surface;
+        # compiled whole, each of the three took that), then the formulas.
+        return _from_partials_jit(what, _geometry_flat(treedef, "partials", SECOND_ORDER, leaves, tu, tv))
     return _geometry_flat(treedef, what, orders, leaves, tu, tv)
 
 
@@ -203,7 +208,20 @@ def _geometry(surface: AbstractBetaSplineSurface, what: str, orders, tu, tv):
         qu, qv = _partials(surface, tu, tv, ((1, 0), (0, 1)))
         c = jnp.cross(qu, qv)
         return c / jnp.linalg.norm(c, axis=-1, keepdims=True)
-    qu, qv, quu, quv, qvv = _partials(surface, tu, tv, ((1, 0), (0, 1), (2, 0), (1, 1), (0, 2)))
+    if what in _FROM_FORMS:
+        return _from_partials(what, _partials(surface, tu, tv, SECOND_ORDER))
+    raise ValueError(f"unknown surface quantity {what!r}")
+
+
+#: The partials ``(Qu, Qv, Quu, Quv, Qvv)`` the fundamental forms are made of.
+SECOND_ORDER = ((1, 0), (0, 1), (2, 0), (1, 1), (0, 2))
+_FROM_FORMS = ("forms", "gaussian", "mean")
+
+
+def _from_partials(what: str, partials):
+    """``"forms"`` ``(E, F, G, L, M, N)``, ``"gaussian"`` or ``"mean"`` curvature from the
+    partials :data:`SECOND_ORDER` (formulas in the module docstring)."""
+    qu, qv, quu, quv, qvv = partials
     c = jnp.cross(qu, qv)
     nrm = c / jnp.linalg.norm(c, axis=-1, keepdims=True)
     dot = lambda a, b: jnp.sum(a * b, axis=-1)  # noqa: E731
@@ -212,9 +230,10 @@ def _geometry(surface: AbstractBetaSplineSurface, what: str, orders, tu, tv):
         return e, f, g, l, m, n
     if what == "gaussian":
         return (l * n - m * m) / (e * g - f * f)
-    if what == "mean":
-        return (e * n - 2 * f * m + g * l) / (2 * (e * g - f * f))
-    raise ValueError(f"unknown surface quantity {what!r}")
+    return (e * n - 2 * f * m + g * l) / (2 * (e * g - f * f))
+
+
+_from_partials_jit = jax.jit(_from_partials, static_argnums=0)
 
 
 @functools.partial(jax.jit, static_argnums=(0, 1, 2))
