@@ -42,6 +42,12 @@ A1, A2 = np.ones(4), np.zeros(4)
         (lambda: bn.UniformBetaSplineSurface(np.zeros((5, 5, 3)), 1.0, -12.0), "delta"),
         (lambda: bn.ContinuousBetaSplineSurface(np.zeros((5, 5, 3)), np.ones((3, 2)), np.zeros((3, 3))), r"\(m - 2, n - 2\)"),
         (lambda: bn.ContinuousBetaSplineSurface(np.zeros((5, 5, 3)), -np.ones((3, 3)), np.zeros((3, 3))), "alpha1 must be > 0"),
+        # corner alphas fine, but the cubic Hermite with end slopes -4 dips below 0 between them
+        (lambda: bn.ContinuousBetaSplineSurface(np.zeros((5, 5, 3)), np.full((3, 3), 0.2), np.zeros((3, 3)),
+                                                interpolant=bn.Interpolant.hermite(1, -4.0)), r"beta1\(u, v\) must stay > 0 inside"),
+        # delta is 12 at the corners but -1 at one: it must cross zero inside the patches there
+        (lambda: bn.ContinuousBetaSplineSurface(np.zeros((5, 5, 3)), np.ones((3, 3)), np.diag([0.0, -13.0, 0.0])),
+         "must not vanish inside a patch"),
         (lambda: bn.Interpolant.hermite(3), "order"),
         (lambda: bn.closed_curve(V[:2], beta1=1.0), "at least 3"),
         (lambda: bn.closed_curve(V, alpha1=np.ones(4)), "length 6"),
@@ -187,3 +193,20 @@ def test_basis_functions_check_concrete_shape_parameters(call, match):
 def test_basis_functions_still_trace_and_sum_to_one():
     w = jax.jit(lambda b1, b2, u: bn.uniform_basis(b1, b2, u))(1.5, 2.0, jnp.linspace(0.0, 1.0, 5))
     np.testing.assert_allclose(np.asarray(w).sum(axis=-1), 1.0, rtol=1e-6)
+
+
+def test_surface_construction_checks_the_shape_parameters_it_evaluates():
+    """The construction check's NumPy grid of beta1, beta2 is shape_parameters at the grid
+    points (a non-affine interpolant, so u and v are not interchangeable)."""
+    from betaverify.numeric.surfaces import PATCH_GRID, _patch_grid_betas
+
+    rng = np.random.default_rng(8)
+    a1, a2 = rng.uniform(1.0, 2.0, (4, 3)), rng.uniform(0.0, 3.0, (4, 3))
+    h = bn.Interpolant.hermite(1, 0.3)
+    surf = bn.ContinuousBetaSplineSurface(rng.normal(size=(6, 5, 3)), a1, a2, interpolant=h)
+    g = np.linspace(0.0, 1.0, PATCH_GRID)
+    p, q, u, v = np.meshgrid(np.arange(3), np.arange(2), g, g, indexing="ij")
+    for got, want in zip(_patch_grid_betas(h, a1, a2), surf.shape_parameters(p, q, u, v), strict=True):
+        np.testing.assert_allclose(got, np.asarray(want), rtol=1e-14, atol=1e-14)
+    swapped = _patch_grid_betas(h, a1, a2)[0].swapaxes(-1, -2)
+    assert np.abs(swapped - np.asarray(surf.shape_parameters(p, q, u, v)[0])).max() > 1e-3
