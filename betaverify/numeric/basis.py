@@ -18,6 +18,7 @@ from __future__ import annotations
 from functools import lru_cache
 
 import equinox as eqx
+import jax
 import jax.numpy as jnp
 import numpy as np
 import sympy
@@ -46,6 +47,9 @@ def _lambdify_batched(symbols, exprs):
     """
     fn = sympy.lambdify(symbols, list(exprs), modules="jax", cse=True)
 
+    # Jitted: called eagerly (checks of concrete betas), its dozen operations each compiled
+    # for every new shape, about 0.4 s per shape; traced inside a caller's jit it is inlined.
+    @jax.jit
     def evaluate(*args):
         args = [jnp.asarray(a) for a in args]
         shape = jnp.broadcast_shapes(*(a.shape for a in args))
