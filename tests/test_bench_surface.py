@@ -34,7 +34,7 @@ def test_a_small_run_writes_its_section_and_keeps_the_rest(bench_surface, tmp_pa
     monkeypatch.setattr(bench_surface, "MESH", 8)
     report = tmp_path / "bench.md"
     report.write_text("# Evaluation benchmark\n\nkept above\n" + bench_surface.HEAD + "old table\n"
-                      + bench_surface.NOTES + " kept notes\n\n## Fitting\n\nkept below\n")
+                      + f"\nNotes ({bench_surface.NOTES}): kept notes\n\n## Fitting\n\nkept below\n")
     assert bench_surface.main(["--sizes", "300", "--quantities", "values", "--repeat", "1", "--write", "--out", str(report)]) == 0
     text = report.read_text()
     assert "old table" not in text

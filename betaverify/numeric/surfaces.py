@@ -185,22 +185,22 @@ def _surface_eval(surface: AbstractBetaSplineSurface, what: str, orders, tu, tv,
         mu, mv = surface.num_patches
         check_domain("tu", tu, float(mu))
         check_domain("tv", tv, float(mv))
-    flat = once_per_object(surface, jax.tree_util.tree_flatten)
-    if flat is None:
-        return _geometry(surface, what, orders, tu, tv)
-    leaves, treedef = flat
     if what in _FROM_FORMS:
         # Two programs: the partials, shared by the forms and both curvatures, so that asking
         # for several compiles the expensive part once (about 4 s for a continuous surface;
         # compiled whole, each of the three took that), then the formulas.
-        return _from_partials_jit(what, _geometry_flat(treedef, "partials", SECOND_ORDER, leaves, tu, tv))
+        return _from_partials_jit(what, _surface_eval(surface, "partials", SECOND_ORDER, tu, tv, False))
+    flat = once_per_object(surface, jax.tree_util.tree_flatten)
+    if flat is None:
+        return _geometry(surface, what, orders, tu, tv)
+    leaves, treedef = flat
     return _geometry_flat(treedef, what, orders, leaves, tu, tv)
 
 
 def _geometry(surface: AbstractBetaSplineSurface, what: str, orders, tu, tv):
     """``what`` of ``surface`` at ``(tu, tv)``: ``"partials"`` (a tuple, one per ``(ou, ov)``
-    in ``orders``), ``"normal"``, ``"forms"`` (``E, F, G, L, M, N``), ``"gaussian"`` or
-    ``"mean"`` curvature (formulas in the module docstring)."""
+    in ``orders``) or the unit ``"normal"`` (the forms and curvatures are
+    :func:`_from_partials` of the partials :data:`SECOND_ORDER`)."""
     tu, tv = jnp.broadcast_arrays(tu, tv)
     if what == "partials":
         return _partials(surface, tu, tv, orders)
@@ -208,8 +208,6 @@ def _geometry(surface: AbstractBetaSplineSurface, what: str, orders, tu, tv):
         qu, qv = _partials(surface, tu, tv, ((1, 0), (0, 1)))
         c = jnp.cross(qu, qv)
         return c / jnp.linalg.norm(c, axis=-1, keepdims=True)
-    if what in _FROM_FORMS:
-        return _from_partials(what, _partials(surface, tu, tv, SECOND_ORDER))
     raise ValueError(f"unknown surface quantity {what!r}")
 
 
@@ -336,14 +334,17 @@ class ContinuousBetaSplineSurface(AbstractBetaSplineSurface):
 
     @x64
     def shape_parameters(self, p, q, u, v):
-        h = self.interpolant
-
         def interp(a):
-            bottom = h(a[p, q], a[p + 1, q], u)
-            top = h(a[p, q + 1], a[p + 1, q + 1], u)
-            return h(bottom, top, v)
+            return _corner_blend(self.interpolant, (a[p, q], a[p + 1, q], a[p, q + 1], a[p + 1, q + 1]), u, v)
 
         return interp(self.alpha1), interp(self.alpha2)
+
+
+def _corner_blend(h: _basis.Interpolant, corners, u, v):
+    """``H(H(a00, a10; u), H(a01, a11; u); v)`` of the corner values ``(a00, a10, a01, a11)``
+    of a patch (E28 for the E26 interpolant); any arrays that broadcast together."""
+    a00, a10, a01, a11 = corners
+    return h(h(a00, a10, u), h(a01, a11, u), v)
 
 
 #: Points per patch side of the grid on which construction checks beta1 and delta.
@@ -357,9 +358,8 @@ def _patch_grid_betas(h: _basis.Interpolant, alpha1, alpha2) -> tuple[np.ndarray
     g = np.linspace(0.0, 1.0, PATCH_GRID)
 
     def grid(a):
-        a = np.asarray(a)[..., None]
-        bottom, top = h(a[:-1, :-1], a[1:, :-1], g), h(a[:-1, 1:], a[1:, 1:], g)
-        return h(bottom[..., None], top[..., None], g)
+        a = np.asarray(a)[..., None, None]
+        return _corner_blend(h, (a[:-1, :-1], a[1:, :-1], a[:-1, 1:], a[1:, 1:]), g[:, None], g[None, :])
 
     return grid(alpha1), grid(alpha2)
 
@@ -370,7 +370,7 @@ def _patch_grid_violations(h: _basis.Interpolant, alpha1, alpha2) -> tuple[bool,
 
     Made with per-point gathers from a 4-D index grid in eager JAX, the check took 21 s for a
     surface of 100 x 100 patches (10^7 grid points), and 2.5 s for each new small mesh shape
-    (every eager operation compiled for it); now 2 s and 1 s.
+    (every eager operation compiled for it).
     """
     b1, b2 = _patch_grid_betas(h, alpha1, alpha2)
     d = np.asarray(_basis.delta(b1, b2))
