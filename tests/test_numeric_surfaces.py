@@ -207,3 +207,32 @@ def test_geometry_is_the_same_traced_and_broadcasts_its_parameters():
         bn.UniformBetaSplineSurface(mesh[..., :2], 1.0, 0.0).normal(tu, tv)
     with pytest.raises(ValueError, match="tu"):
         surf(np.array([-1.0]), np.array([1.0]))
+
+
+def test_uniform_surface_power_table_is_the_basis_weight_kernel():
+    """The uniform surface evaluates patches from power coefficients gathered per point; on a
+    mesh with more patches in u than in v they are the basis weights contracted with the 4 x 4
+    mesh, for every partial of the curvatures, direct and traced; the table with u and v
+    swapped is not."""
+    import jax
+    import jax.numpy as jnp
+
+    from betaverify.numeric import surfaces
+
+    rng = np.random.default_rng(5)
+    surf = bn.UniformBetaSplineSurface(rng.normal(size=(9, 6, 3)), 1.3, 4.0)
+    tu, tv = rng.uniform(0, 6, 300), rng.uniform(0, 3, 300)
+    orders = surfaces.SECOND_ORDER
+    with jax.enable_x64(True):
+        p, q, x, y = surf.locate(jnp.asarray(tu), jnp.asarray(tv))
+        weights = surfaces._patch_partials(surf, None, p, q, x, y, orders)
+        table = surf._patch_table()
+        swapped = jnp.swapaxes(surf.power_coefficients(), 2, 3).reshape(table.shape)
+        traced = jax.jit(lambda s, a, b: [s.partial(a, b, ou, ov) for ou, ov in orders])(surf, tu, tv)
+        wrong = surfaces._patch_partials(surf, swapped, p, q, x, y, orders)
+    direct = [surf.partial(tu, tv, ou, ov) for ou, ov in orders]
+    for (ou, ov), w, a, b, bad in zip(orders, weights, direct, traced, wrong):
+        scale = float(np.abs(np.asarray(w)).max())
+        np.testing.assert_allclose(np.asarray(a), np.asarray(w), atol=1e-13 * scale, err_msg=str((ou, ov)))
+        np.testing.assert_allclose(np.asarray(b), np.asarray(a), atol=1e-13 * scale, err_msg=str((ou, ov)))
+        assert np.abs(np.asarray(bad) - np.asarray(w)).max() > 1e-3 * scale, (ou, ov)

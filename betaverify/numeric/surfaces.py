@@ -36,6 +36,7 @@ import numpy as np
 from jaxtyping import Array, Float
 
 from . import basis as _basis
+from .curves import _gather_columns, _horner, _stack, _windows
 from ._util import (
     as_float,
     check_broadcast,
@@ -77,18 +78,30 @@ class AbstractBetaSplineSurface(eqx.Module):
     def shape_parameters(self, p, q, u, v) -> tuple[Array, Array]:
         """``(beta1, beta2)`` at local ``(u, v)`` of patch ``(p, q)``."""
 
+    def _patch_table(self) -> Float[Array, "patches k"] | None:
+        """Per-patch coefficients (row ``p * (n - 3) + q`` for patch ``(p, q)``) from which
+        :meth:`_eval_patch_columns` evaluates a patch, or ``None`` when the kernel has no such form."""
+        return None
+
+    def _eval_patch_columns(self, columns, u, v):
+        """Position at ``(u, v)`` from the columns of :meth:`_patch_table`, one value per point."""
+        raise NotImplementedError
+
     def _kernel(self, p, q, u, v):
+        """Position of patch ``(p, q)`` at ``(u, v)`` from the basis weights and the gathered mesh."""
         b1, b2 = self.shape_parameters(p, q, u, v)
         wu = _basis.uniform_basis(b1, b2, u)
         wv = _basis.uniform_basis(b1, b2, v)
         ia = p[..., None] + jnp.arange(4)
         ib = q[..., None] + jnp.arange(4)
         mesh = self.vertices[ia[..., :, None], ib[..., None, :]]  # (..., 4, 4, d)
-        return self._blend(wu, wv, mesh)
-
-    def _blend(self, wu: Float[Array, "*b 4"], wv: Float[Array, "*b 4"], mesh: Float[Array, "*b 4 4 d"]) -> Float[Array, "*b d"]:
-        """``sum_{a,b} wu[a] wv[b] mesh[a, b]`` as one ``einsum`` (XLA: a small matrix product per point)."""
-        return jnp.einsum("...a,...b,...abd->...d", wu, wv, mesh)
+        # Products and one sum, not an einsum: with beta(u, v) varying, the nested jvps of the
+        # second partials differentiate both weight vectors, and the einsum's product-rule
+        # terms became contractions of their own (5 dot products in Quu), where XLA fuses
+        # products and sum into the gathering loop. Side by side, continuous surface, 2 * 10^5
+        # points: Quu 5.2x and the Gaussian curvature 5.0x faster (compiled in 1.6 s instead of
+        # 2.7 s, 3.6 s instead of 5.8 s), values, Qu and normals 1.35-1.5x.
+        return jnp.sum(wu[..., :, None, None] * wv[..., None, :, None] * mesh, axis=(-3, -2))
 
     @x64
     def locate(self, tu, tv):
@@ -194,22 +207,35 @@ def _surface_eval(surface: AbstractBetaSplineSurface, what: str, orders, tu, tv,
         # for several compiles the expensive part once (about 4 s for a continuous surface;
         # compiled whole, each of the three took that), then the formulas.
         return _from_partials_jit(what, _surface_eval(surface, "partials", SECOND_ORDER, tu, tv, False))
-    flat = once_per_object(surface, jax.tree_util.tree_flatten)
-    if flat is None:
+    prepared = once_per_object(surface, _prepare)
+    if prepared is None:
         return _geometry(surface, what, orders, tu, tv)
-    leaves, treedef = flat
-    return _geometry_flat(treedef, what, orders, leaves, tu, tv)
+    leaves, treedef, table = prepared
+    return _geometry_flat(treedef, what, orders, leaves, tu, tv, table)
 
 
-def _geometry(surface: AbstractBetaSplineSurface, what: str, orders, tu, tv):
+_patch_table_jit = eqx.filter_jit(lambda surface: surface._patch_table())
+
+
+def _prepare(surface: AbstractBetaSplineSurface):
+    """``(leaves, treedef, surface._patch_table())``, built once per surface object: the
+    table is a pass over the whole mesh, which evaluating a few points would otherwise
+    repeat on every call."""
+    leaves, treedef = jax.tree_util.tree_flatten(surface)
+    with jax.enable_x64(True):
+        return leaves, treedef, _patch_table_jit(surface)
+
+
+def _geometry(surface: AbstractBetaSplineSurface, what: str, orders, tu, tv, table=None):
     """``what`` of ``surface`` at ``(tu, tv)``: ``"partials"`` (a tuple, one per ``(ou, ov)``
     in ``orders``) or the unit ``"normal"`` (the forms and curvatures are
-    :func:`_from_partials` of the partials :data:`SECOND_ORDER`)."""
+    :func:`_from_partials` of the partials :data:`SECOND_ORDER`); ``table``, if given, is
+    ``surface._patch_table()``."""
     tu, tv = jnp.broadcast_arrays(tu, tv)
     if what == "partials":
-        return _partials(surface, tu, tv, orders)
+        return _partials(surface, tu, tv, orders, table)
     if what == "normal":
-        qu, qv = _partials(surface, tu, tv, ((1, 0), (0, 1)))
+        qu, qv = _partials(surface, tu, tv, ((1, 0), (0, 1)), table)
         c = jnp.cross(qu, qv)
         return c / jnp.linalg.norm(c, axis=-1, keepdims=True)
     raise ValueError(f"unknown surface quantity {what!r}")
@@ -239,9 +265,9 @@ _from_partials_jit = jax.jit(_from_partials, static_argnums=0)
 
 
 @functools.partial(jax.jit, static_argnums=(0, 1, 2))
-def _geometry_flat(treedef, what: str, orders, leaves, tu, tv):
-    """:func:`_geometry` of the surface ``tree_unflatten(treedef, leaves)``."""
-    return _geometry(jax.tree_util.tree_unflatten(treedef, leaves), what, orders, tu, tv)
+def _geometry_flat(treedef, what: str, orders, leaves, tu, tv, table):
+    """:func:`_geometry` of the surface ``tree_unflatten(treedef, leaves)`` with its ``table``."""
+    return _geometry(jax.tree_util.tree_unflatten(treedef, leaves), what, orders, tu, tv, table)
 
 
 def _mixed(f, u, v, ou, ov):
@@ -254,17 +280,39 @@ def _mixed(f, u, v, ou, ov):
     return g(u, v)
 
 
+def _patch_partials(surface: AbstractBetaSplineSurface, table, p, q, u, v, orders):
+    """The partials ``orders`` of patch ``(p, q)`` at ``(u, v)``; ``table`` is
+    ``surface._patch_table()`` (``None``: the basis-weight kernel).
+
+    From a table, every output gathers its own coefficients from its own copy of the table
+    (one barrier), as :func:`betaverify.numeric.curves._own_gathers` does for curves: XLA
+    would otherwise store the gathered columns the outputs share (``16 d`` doubles per point).
+    """
+    if table is None:
+        f = lambda x, y: surface._kernel(p, q, x, y)  # noqa: E731
+        return tuple(_mixed(f, u, v, ou, ov) for ou, ov in orders)
+    patch = p * surface.num_patches[1] + q
+    tables = jax.lax.optimization_barrier((table,) * len(orders))
+
+    def kernel(tab):
+        columns = _gather_columns(tab.T, patch)
+        return lambda x, y: surface._eval_patch_columns(columns, x, y)
+
+    return tuple(_mixed(kernel(tab), u, v, ou, ov) for tab, (ou, ov) in zip(tables, orders))
+
+
 @eqx.filter_jit
 def _partials_at(surface, p, q, u, v, orders):
-    f = lambda x, y: surface._kernel(p, q, x, y)  # noqa: E731
-    return tuple(_mixed(f, u, v, ou, ov) for ou, ov in orders)
+    return _patch_partials(surface, surface._patch_table(), p, q, u, v, orders)
 
 
 @eqx.filter_jit
-def _partials(surface, tu, tv, orders):
-    p, q, u, v = surface.locate(tu, tv)
-    f = lambda x, y: surface._kernel(p, q, x, y)  # noqa: E731
-    return tuple(_mixed(f, u, v, ou, ov) for ou, ov in orders)
+def _partials(surface, tu, tv, orders, table=None):
+    """The partials ``orders`` at global ``(tu, tv)``; ``table``, if given, is
+    ``surface._patch_table()``."""
+    if table is None:
+        table = surface._patch_table()
+    return _patch_partials(surface, table, *surface.locate(tu, tv), orders)
 
 
 class UniformBetaSplineSurface(AbstractBetaSplineSurface):
@@ -294,6 +342,42 @@ class UniformBetaSplineSurface(AbstractBetaSplineSurface):
     def shape_parameters(self, p, q, u, v):
         shape = jnp.shape(u)
         return jnp.broadcast_to(self.beta1, shape), jnp.broadcast_to(self.beta2, shape)
+
+    @x64
+    def power_coefficients(self) -> Float[Array, "mu mv 4 4 d"]:
+        """``P[p, q, g, h, :]`` with ``Q_{p,q}(u, v) = sum_{g,h} P[p, q, g, h] u^g v^h``:
+        ``P[p, q] = sum_{a,b} C[a, :, None] C[b, None, :] V[p + a, q + b]`` with ``C`` the
+        basis coefficients (:meth:`betaverify.numeric.UniformBetaSpline.coefficients`)."""
+        c = _basis.uniform_coefficients(self.beta1, self.beta2)
+        mu, mv = self.num_patches
+        wu, wv = _windows(mu), _windows(mv)
+        mesh = self.vertices[wu[:, None, :, None], wv[None, :, None, :]]  # (mu, mv, a, b, d)
+        # A fixed sum over (a, b), not einsum: a dot's summation order depends on how XLA
+        # lowers it in context, and evaluation should round the same under any jit.
+        return sum(
+            c[a][:, None, None] * c[b][None, :, None] * mesh[:, :, a, b][:, :, None, None, :] for a in range(4) for b in range(4)
+        )
+
+    def _patch_table(self):
+        mu, mv = self.num_patches
+        return self.power_coefficients().reshape(mu * mv, -1)
+
+    def _eval_patch_columns(self, columns, u, v):
+        """Horner's rule in ``v``, then in ``u``, per coordinate (column ``(4 g + h) d + k``
+        holds ``P[p, q, g, h, k]``).
+
+        Against the basis weights contracted with the gathered 4 x 4 mesh (an ``einsum``), side
+        by side on 100 x 100 patches, 2 * 10^5 and 10^6 random points: values 7.1-7.3x,
+        ``Qu`` 7.7-8.8x, ``Quu`` 9-14x, normals 5x, Gaussian curvature 3.7-3.9x faster
+        (10^4 points on 9 x 9 patches: 1.6-2.9x); first calls as long or shorter, but for the
+        table, built once per surface.
+        """
+        d = self.vertices.shape[-1]
+        out = []
+        for k in range(d):
+            rows = [_horner([columns[(4 * g + h) * d + k] for h in range(4)], v) for g in range(4)]
+            out.append(_horner(rows, u))
+        return _stack(out)
 
 
 class ContinuousBetaSplineSurface(AbstractBetaSplineSurface):
@@ -342,19 +426,6 @@ class ContinuousBetaSplineSurface(AbstractBetaSplineSurface):
             return _corner_blend(self.interpolant, (a[p, q], a[p + 1, q], a[p, q + 1], a[p + 1, q + 1]), u, v)
 
         return interp(self.alpha1), interp(self.alpha2)
-
-    def _blend(self, wu, wv, mesh):
-        """``sum_{a,b} wu[a] wv[b] mesh[a, b]`` as products and one sum.
-
-        Here every weight depends on ``beta(u, v)``, so the nested jvps of the second partials
-        differentiate both weight vectors, and as an ``einsum`` the terms of the product rule
-        became contractions of their own (5 dot products in ``Quu``, 2 for the uniform
-        surface), where XLA fuses products and sum into the gathering loop. Side by side at 2 * 10^5 points: ``Quu`` 5.2x and the
-        Gaussian curvature 5.0x faster (compiled in 1.6 s instead of 2.7 s and 3.6 s instead
-        of 5.8 s), values, ``Qu`` and normals 1.35-1.5x. The uniform surface keeps the
-        ``einsum``: there this form ran at 0.6-0.9x.
-        """
-        return jnp.sum(wu[..., :, None, None] * wv[..., None, :, None] * mesh, axis=(-3, -2))
 
 
 def _corner_blend(h: _basis.Interpolant, corners, u, v):
