@@ -50,7 +50,7 @@ def enable_compilation_cache(path: str | os.PathLike | None = None) -> str | Non
 
 def add_parser(subparsers):
     """Add the ``fit`` subcommand to ``subparsers`` and return its parser."""
-    p = subparsers.add_parser("fit", help="fit shape parameters (alphas) to sampled points", description=__doc__.split("\n\n")[0])
+    p = subparsers.add_parser("fit", help="fit shape parameters (alphas) to sampled points", description="Fit shape parameters (alphas, or one beta1, beta2) of a Beta-spline to sampled points.")
     p.add_argument("samples", help="sample points (.csv, .json or .npy), one point per row")
     p.add_argument("--vertices", required=True, help="control vertices (.csv, .json or .npy)")
     p.add_argument("--params", metavar="T", help="sample parameters t_k in [0, n-3]; default: estimated")
