@@ -345,9 +345,9 @@ class UniformBetaSplineSurface(AbstractBetaSplineSurface):
 
     @x64
     def power_coefficients(self) -> Float[Array, "mu mv 4 4 d"]:
-        """``P[p, q, g, h, :]`` with ``Q_{p,q}(u, v) = sum_{g,h} P[p, q, g, h] u^g v^h``:
-        ``P[p, q] = sum_{a,b} C[a, :, None] C[b, None, :] V[p + a, q + b]`` with ``C`` the
-        basis coefficients (:meth:`betaverify.numeric.UniformBetaSpline.coefficients`)."""
+        """``P[p, q, g, h, :]`` with ``Q_{p,q}(u, v) = sum_{g,h} P[p, q, g, h] u^g v^h``, that is
+        ``P[p, q, g, h] = sum_{a,b} C[a, g] C[b, h] V[p + a, q + b]`` (E19/E20) with ``C[r, g]``
+        the power coefficients of the basis segments (:func:`betaverify.numeric.uniform_coefficients`)."""
         c = _basis.uniform_coefficients(self.beta1, self.beta2)
         mu, mv = self.num_patches
         wu, wv = _windows(mu), _windows(mv)
@@ -366,7 +366,7 @@ class UniformBetaSplineSurface(AbstractBetaSplineSurface):
         """Horner's rule in ``v``, then in ``u``, per coordinate (column ``(4 g + h) d + k``
         holds ``P[p, q, g, h, k]``).
 
-        Against the basis weights contracted with the gathered 4 x 4 mesh (an ``einsum``), side
+        Against the basis weights contracted with the gathered 4 x 4 mesh (then an ``einsum``), side
         by side on 100 x 100 patches, 2 * 10^5 and 10^6 random points: values 7.1-7.3x,
         ``Qu`` 7.7-8.8x, ``Quu`` 9-14x, normals 5x, Gaussian curvature 3.7-3.9x faster
         (10^4 points on 9 x 9 patches: 1.6-2.9x); first calls as long or shorter, but for the
