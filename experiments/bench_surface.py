@@ -38,6 +38,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import betaverify.numeric as bn  # noqa: E402
+from experiments.bench_eval import _sizes  # noqa: E402
 from experiments.bench_sections import section_head, write_section  # noqa: E402
 
 MESH = 103
@@ -130,16 +131,6 @@ def markdown(rows: list[dict], repeat: int) -> str:
 
 TITLE, SCRIPT, NOTES = "Surface evaluation", Path(__file__).name, "surfaces"
 HEAD = section_head(TITLE, SCRIPT)
-
-
-def _sizes(text: str) -> list[int]:
-    try:
-        sizes = [int(float(x)) for x in text.split(",")]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"sizes must be comma-separated numbers; got {text!r}") from None
-    if not sizes or min(sizes) < 1:
-        raise argparse.ArgumentTypeError(f"sizes must be positive; got {text!r}")
-    return sizes
 
 
 def _quantities(text: str) -> list[str]:

@@ -49,3 +49,6 @@ def test_bad_arguments_are_rejected_with_a_message(bench_surface, capsys):
     with pytest.raises(SystemExit):
         bench_surface.main(["--quantities", "curvature"])
     assert "unknown quantities ['curvature']" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        bench_surface.main(["--sizes", "1.5"])
+    assert "whole numbers >= 1" in capsys.readouterr().err

@@ -22,7 +22,7 @@ from __future__ import annotations
 import functools
 import weakref
 from collections.abc import Callable
-from typing import Any, TypeVar
+from typing import Any, NamedTuple, TypeVar
 
 import jax
 import jax.numpy as jnp
@@ -50,6 +50,22 @@ def once_per_object(obj: Any, build: Callable[[Any], Any]) -> Any:
     # Dropped with obj: ids are only unique among live objects.
     weakref.finalize(obj, _ONCE.pop, key, None)
     return value
+
+
+class Flattened(NamedTuple):
+    """A concrete curve or surface flattened, with its per-segment (per-patch) table: what
+    its jitted evaluation needs besides the parameters, kept per object (:func:`once_per_object`)."""
+
+    treedef: Any
+    leaves: tuple
+    table: Any
+
+
+def flattened_with_table(obj: Any, table: Callable[[Any], Any]) -> Flattened:
+    """``obj`` flattened, with ``table(obj)`` computed in float64."""
+    leaves, treedef = jax.tree_util.tree_flatten(obj)
+    with jax.enable_x64(True):
+        return Flattened(treedef, tuple(leaves), table(obj))
 
 
 def check_real_dtype(name: str, dtype: np.dtype) -> None:

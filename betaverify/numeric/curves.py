@@ -46,7 +46,6 @@ from __future__ import annotations
 import abc
 import functools
 from functools import lru_cache
-from typing import Any, NamedTuple
 
 import equinox as eqx
 import jax
@@ -57,6 +56,7 @@ from jaxtyping import Array, Bool, Float, Int
 
 from . import basis as _basis
 from ._util import (
+    Flattened,
     as_float,
     check_broadcast,
     check_domain,
@@ -64,6 +64,7 @@ from ._util import (
     check_integer,
     check_positive,
     check_vertices,
+    flattened_with_table,
     is_concrete,
     once_per_object,
     parameter_array,
@@ -603,24 +604,14 @@ def _block_taylor(curve: AbstractBetaSpline, columns, segment: Int[Array, "b _"]
     return taylor(lambda x: curve._eval_columns(columns, x), u, order)
 
 
-class _Prepared(NamedTuple):
-    """What evaluating a concrete curve needs besides ``t``, kept per curve object."""
-
-    treedef: Any
-    leaves: tuple[Array, ...]
-    table: Array | None
-
-
 _segment_table_jit = eqx.filter_jit(lambda curve: curve._segment_table())
 
 
-def _prepare(curve: AbstractBetaSpline) -> _Prepared:
-    leaves, treedef = jax.tree_util.tree_flatten(curve)
-    with jax.enable_x64(True):
-        return _Prepared(treedef, tuple(leaves), _segment_table_jit(curve))
+def _prepare(curve: AbstractBetaSpline) -> Flattened:
+    return flattened_with_table(curve, _segment_table_jit)
 
 
-def _prepared(curve: AbstractBetaSpline) -> _Prepared | None:
+def _prepared(curve: AbstractBetaSpline) -> Flattened | None:
     """The curve flattened and its ``_segment_table()``, built once per curve object when
     its arrays are concrete (a curve is immutable), else ``None``.
 

@@ -38,12 +38,14 @@ from jaxtyping import Array, Float
 from . import basis as _basis
 from .curves import _gather_columns, _horner, _stack, _windows
 from ._util import (
+    Flattened,
     as_float,
     check_broadcast,
     check_domain,
     check_index,
     check_integer,
     check_positive,
+    flattened_with_table,
     is_concrete,
     once_per_object,
     parameter_array,
@@ -210,20 +212,17 @@ def _surface_eval(surface: AbstractBetaSplineSurface, what: str, orders, tu, tv,
     prepared = once_per_object(surface, _prepare)
     if prepared is None:
         return _geometry(surface, what, orders, tu, tv)
-    leaves, treedef, table = prepared
-    return _geometry_flat(treedef, what, orders, leaves, tu, tv, table)
+    return _geometry_flat(prepared.treedef, what, orders, prepared.leaves, tu, tv, prepared.table)
 
 
 _patch_table_jit = eqx.filter_jit(lambda surface: surface._patch_table())
 
 
-def _prepare(surface: AbstractBetaSplineSurface):
-    """``(leaves, treedef, surface._patch_table())``, built once per surface object: the
+def _prepare(surface: AbstractBetaSplineSurface) -> Flattened:
+    """The surface flattened with its ``_patch_table()``, built once per surface object: the
     table is a pass over the whole mesh, which evaluating a few points would otherwise
     repeat on every call."""
-    leaves, treedef = jax.tree_util.tree_flatten(surface)
-    with jax.enable_x64(True):
-        return leaves, treedef, _patch_table_jit(surface)
+    return flattened_with_table(surface, _patch_table_jit)
 
 
 def _geometry(surface: AbstractBetaSplineSurface, what: str, orders, tu, tv, table=None):
