@@ -22,7 +22,7 @@ A1, A2 = np.ones(4), np.zeros(4)
         (lambda: bn.UniformBetaSpline(V, -1.0, 1.0), "beta1 > 0"),
         (lambda: bn.UniformBetaSpline(V, np.nan, 1.0), "finite"),
         (lambda: bn.UniformBetaSpline(V[:3]), "at least 4"),
-        (lambda: bn.UniformBetaSpline(V[:, :1]), "d >= 2"),
+        (lambda: bn.UniformBetaSpline(V[:, :0]), "d >= 1"),
         (lambda: bn.UniformBetaSpline(V.ravel()), r"shape \(n, d\)"),
         (lambda: bn.UniformBetaSpline(V, np.ones(2)), "dimension"),
         (lambda: bn.ContinuousBetaSpline(V, np.ones(3), A2), "length n - 2 = 4"),

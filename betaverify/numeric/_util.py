@@ -169,7 +169,11 @@ def as_float(name: str, value: Any, *, ndim: int | None = None) -> jax.Array:
 
 
 def check_vertices(name: str, vertices: Any, *, min_count: int = 4) -> jax.Array:
-    """Control vertices ``(n, d)`` with ``n >= min_count`` and ``d >= 2``.
+    """Control vertices ``(n, d)`` with ``n >= min_count`` and ``d >= 1``.
+
+    ``d = 1`` is a functional spline: values ``y`` over the uniform parameter ``t``
+    (as scipy's ``BSpline`` with integer knots); it has values and derivatives but
+    no curve geometry (:func:`check_geometric`).
 
     Raises:
         ValueError: wrong shape, too few vertices, NaN/inf.
@@ -177,11 +181,24 @@ def check_vertices(name: str, vertices: Any, *, min_count: int = 4) -> jax.Array
     v = as_float(name, vertices)
     if v.ndim != 2:
         raise ValueError(f"{name} must have shape (n, d); got shape {tuple(v.shape)}")
-    if v.shape[1] < 2:
-        raise ValueError(f"{name} must have dimension d >= 2; got d = {v.shape[1]}")
+    if v.shape[1] < 1:
+        raise ValueError(f"{name} must have dimension d >= 1; got d = {v.shape[1]}")
     if v.shape[0] < min_count:
         raise ValueError(f"{name}: a curve needs at least {min_count} control vertices; got {v.shape[0]}")
     return v
+
+
+def check_geometric(what: str, dim: int) -> None:
+    """Curve geometry (tangent, curvature) needs a curve in a space of ``d >= 2``.
+
+    Raises:
+        ValueError: for a 1-D (functional) spline, saying what to use instead.
+    """
+    if dim < 2:
+        raise ValueError(
+            f"{what} needs a curve of dimension d >= 2; this is a 1-D (functional) spline y(t): "
+            "use derivatives(), or stack (t, y) into a 2-D curve for the graph's geometry"
+        )
 
 
 def check_positive(name: str, x: jax.Array) -> None:

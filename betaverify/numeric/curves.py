@@ -2,7 +2,7 @@
 (BB83 §5) and the naive per-joint scheme (BB83 §6).
 
 Conventions (DESIGN.md): ``n`` control vertices ``V_0 .. V_{n-1}`` (shape ``(n, d)``,
-``d >= 2``), ``n - 3`` segments and ``n - 2`` joints. Segment ``s`` is
+``d >= 1``; ``d = 1`` is a functional spline ``y(t)``), ``n - 3`` segments and ``n - 2`` joints. Segment ``s`` is
 
     Q_s(u) = V_s b_{-2}(u) + V_{s+1} b_{-1}(u) + V_{s+2} b_0(u) + V_{s+3} b_1(u)   (E9/E10)
 
@@ -62,6 +62,7 @@ from ._util import (
     check_domain,
     check_index,
     check_integer,
+    check_geometric,
     check_positive,
     check_vertices,
     flattened_with_table,
@@ -238,12 +239,22 @@ class AbstractBetaSpline(eqx.Module):
     # -- geometry
     @x64
     def unit_tangent(self, t: Float[Array, "*b"], *, check: bool = True) -> Float[Array, "*b d"]:
-        """``T = Q' / |Q'|`` (E11)."""
+        """``T = Q' / |Q'|`` (E11).
+
+        Raises:
+            ValueError: for a 1-D (functional) spline.
+        """
+        check_geometric("the unit tangent", self.dim)
         return _tangent(self.derivatives(t, 1, check=check)[1])
 
     @x64
     def curvature_vector(self, t: Float[Array, "*b"], *, check: bool = True) -> Float[Array, "*b d"]:
-        """``K = (Q' x Q'') x Q' / |Q'|^4`` (E12), computed in any dimension."""
+        """``K = (Q' x Q'') x Q' / |Q'|^4`` (E12), computed in any dimension ``d >= 2``.
+
+        Raises:
+            ValueError: for a 1-D (functional) spline.
+        """
+        check_geometric("the curvature", self.dim)
         _, d1, d2 = self.derivatives(t, 2, check=check)
         return _curvature_vector(d1, d2)
 
@@ -811,7 +822,7 @@ class UniformBetaSpline(AbstractPowerSegments):
     per segment, so evaluation is a gather of four coefficient vectors and Horner.
 
     Args:
-        vertices: ``(n, d)`` control vertices, ``n >= 4``, ``d >= 2``.
+        vertices: ``(n, d)`` control vertices, ``n >= 4``, ``d >= 1``.
         beta1: bias, ``> 0``.
         beta2: tension, with ``delta(beta1, beta2) != 0``.
         closed: mark a closed curve (use :func:`betaverify.numeric.closed_curve`).
