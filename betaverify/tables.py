@@ -8,6 +8,7 @@ here: starting the CLI must not import JAX.
 
 from __future__ import annotations
 
+import codecs
 import json
 import math
 import os
@@ -22,8 +23,9 @@ if TYPE_CHECKING:
 
 __all__ = ["decimal", "read_table", "SUFFIXES"]
 
-#: Suffix (lower case) -> format. ``.txt`` is read as CSV.
-SUFFIXES = {".csv": "csv", ".txt": "csv", ".json": "json", ".npy": "npy"}
+#: Suffix (lower case) -> format. ``.txt``, ``.dat`` and ``.tsv`` are text tables read
+#: like ``.csv`` (the separator is detected per file, see :func:`read_table`).
+SUFFIXES = {".csv": "csv", ".txt": "csv", ".dat": "csv", ".tsv": "csv", ".json": "json", ".npy": "npy"}
 
 
 def read_table(
@@ -39,12 +41,25 @@ def read_table(
 
     The format follows the suffix (case-insensitive):
 
-    * ``.csv`` / ``.txt`` (unless ``csv=False``): UTF-8 text, optionally starting with
-      a byte-order mark, without NUL bytes. Everything after ``#`` on a line is a
-      comment; blank lines are skipped. Each remaining line is one row of
-      comma-separated numbers (Python ``float`` syntax); all rows have the same
-      number ``d`` of cells. The first such line may instead be a header, a line
-      in which no cell is a number; it is skipped. Result: shape ``(N, d)``.
+    * ``.csv`` / ``.txt`` / ``.dat`` / ``.tsv`` (unless ``csv=False``): a text table,
+      read as bytes. It holds no NUL byte and no other control byte than tab, LF,
+      VT, FF and CR (a file that does is binary); a leading UTF-8 byte-order mark is
+      ignored. Lines end at LF, CR or CRLF. Everything from ``#`` to the end of a
+      line is a comment, in any encoding (the line is cut at the byte ``#`` before
+      it is decoded); lines that are then blank are skipped. Each remaining line is
+      one row of ``d`` cells, the same ``d`` on every row. A cell is an ASCII
+      decimal number (digits, optional sign, point and exponent; ``nan``/``inf``
+      are read only to be rejected as not finite). The separator is detected once,
+      from the first data row: a comma if it has one, else ``;`` if it has one,
+      else whitespace (a run of spaces and/or tabs, as ``numpy.savetxt`` writes
+      by default); a first data row of one cell fixes no separator (then every row
+      has one cell). Every other row uses the same separator: a row that has
+      another one between its numbers (a ``;`` in a comma file, a comma or a
+      number-space-number cell in a ``;`` file, ...) is an error naming the line.
+      Spaces and tabs around a cell, and at either end of a line, are ignored.
+      The first non-blank line may instead be a header, a line in which no cell
+      (split at its own separator, by the rule above) is a number; it may be in
+      any encoding and is skipped. Result: shape ``(N, d)``.
     * ``.json``: UTF-8 text (a byte-order mark is allowed) holding either nested
       lists or an object whose value under the first of ``keys`` that it has is
       the nested lists. The lists are rectangular, nested at most ``max_ndim``
@@ -76,20 +91,25 @@ def read_table(
     suffix = path.suffix.lower()
     kind = SUFFIXES.get(suffix)
     if kind is None:
-        raise error(f"{path}: unknown format {suffix or '(no suffix)'}; use .csv, .json or .npy")
+        raise error(f"{path}: unknown format {suffix or '(no suffix)'}; use .csv, .json or .npy "
+                    "(or a .txt, .dat or .tsv table)")
     if kind == "csv" and not csv:
         raise error(f"{path}: {what} are read from .npy or .json, not {suffix} (CSV holds only flat tables)")
     try:
         if kind == "npy":
             return _read_npy(path, what, max_ndim, error)
-        # utf-8-sig: a spreadsheet's byte-order mark must not become part of the first cell
-        text = path.read_text(encoding="utf-8-sig")
+        if kind == "csv":
+            # Bytes, not text: comments and a header may be in any encoding (see _read_csv).
+            data = path.read_bytes()
+        else:
+            # utf-8-sig: a byte-order mark must not make the JSON malformed
+            text = path.read_text(encoding="utf-8-sig")
     except UnicodeDecodeError:
         raise error(f"cannot read {path}: not a text {kind.upper()} file (binary data?)") from None
     except OSError as err:
         raise error(f"cannot read {path}: {err.strerror or type(err).__name__}") from None
     if kind == "csv":
-        return _read_csv(path, text, what, error)
+        return _read_csv(path, data, what, error)
     return _read_json(path, text, what, keys, max_ndim, error)
 
 
@@ -124,27 +144,81 @@ def decimal(text: str) -> float:
     return value
 
 
-def _read_csv(path: Path, text: str, what: str, error: type[Exception]) -> np.ndarray:
-    if "\x00" in text:
+#: Control bytes that no text table holds (tab, LF, VT, FF and CR are allowed). Since a
+#: table's comments and header may be in any encoding, these bytes, not a failed UTF-8
+#: decoding, are what tells a binary file (an image, an archive) from text.
+_CONTROL = re.compile(rb"[\x00-\x08\x0e-\x1f\x7f]")
+
+#: The whitespace separator: a run of spaces and/or tabs.
+_BLANKS = re.compile(r"[ \t]+")
+
+_SEPARATOR_NAMES = {",": "commas", ";": "semicolons", " ": "whitespace"}
+
+
+def _separator(line: str) -> str | None:
+    """The separator a stripped, non-empty line uses by itself: ``","``, ``";"``,
+    ``" "`` (whitespace) or ``None`` (one cell)."""
+    if "," in line:
+        return ","
+    if ";" in line:
+        return ";"
+    return " " if _BLANKS.search(line) else None
+
+
+def _cells(line: str, sep: str | None) -> list[str]:
+    if sep is None:
+        return [line]
+    if sep == " ":
+        return _BLANKS.split(line)
+    return [c.strip() for c in line.split(sep)]
+
+
+def _read_csv(path: Path, data: bytes, what: str, error: type[Exception]) -> np.ndarray:
+    if b"\x00" in data:
         raise error(f"cannot read {path}: not a text CSV file (contains NUL bytes)")
+    control = _CONTROL.search(data)
+    if control:
+        raise error(f"cannot read {path}: not a text CSV file (binary data? control byte "
+                    f"0x{control.group()[0]:02x} at byte {control.start()})")
+    if data.startswith(codecs.BOM_UTF8):
+        # a spreadsheet's byte-order mark must not become part of the first cell
+        data = data[len(codecs.BOM_UTF8):]
     rows: list[list[float]] = []
     first = True
+    sep: str | None = None  # the file's separator, fixed by the first data row
     width_line = 0
-    for number, line in enumerate(text.splitlines(), 1):
-        line = line.split("#", 1)[0].strip()
+    # bytes.splitlines ends lines at LF, CR and CRLF only: in a non-UTF-8 comment a
+    # byte such as 0x85 (NEL in Latin-1) is a character, not a line break.
+    for number, raw in enumerate(data.splitlines(), 1):
+        # Cut the comment off before decoding: it may be in any encoding. Data rows
+        # must be ASCII numbers, so decoding the rest with "replace" loses nothing a
+        # row could hold (a header may be in any encoding: it is skipped unread).
+        line = raw.split(b"#", 1)[0].decode("utf-8", errors="replace").strip()
         if not line:
             continue
-        cells = [c.strip() for c in line.split(",")]
+        own = _separator(line)
         if first:
             first = False
             # Only a first line without any number is a header: a typo in the first
             # data row must be reported, not silently drop that row.
-            if not any(_is_number(c) for c in cells):
+            if not any(_is_number(c) for c in _cells(line, own)):
                 continue
+        if not rows:
+            sep, width_line = own, number
+        elif sep is not None and own is not None and own != sep:
+            raise error(f"{path}:{number}: mixed separators: {_SEPARATOR_NAMES[own]} here, "
+                        f"{_SEPARATOR_NAMES[sep]} on line {width_line} (use one separator throughout)")
+        cells = _cells(line, own if sep is None else sep)
+        if sep == "," and ";" in line:
+            raise error(f"{path}:{number}: mixed separators: commas and semicolons on one line "
+                        "(use one separator throughout; decimal commas are not read)")
         row = []
         for cell in cells:
             value = _number(cell)
             if value is None:
+                if sep in (",", ";") and _BLANKS.search(cell) and all(map(_is_number, _BLANKS.split(cell))):
+                    raise error(f"{path}:{number}: mixed separators: {_SEPARATOR_NAMES[sep]} and whitespace "
+                                f"on one line ({cell[:40]!r} is two numbers; use one separator throughout)")
                 raise error(f"{path}:{number}: not a row of numbers: {cell[:40]!r} is not a number")
             if not math.isfinite(value):
                 raise error(f"{path}:{number}: {cell[:40]!r} is not finite (no NaN/inf)")
@@ -152,8 +226,6 @@ def _read_csv(path: Path, text: str, what: str, error: type[Exception]) -> np.nd
         if rows and len(row) != len(rows[0]):
             raise error(f"{path}:{number}: rows have different numbers of columns "
                         f"({len(row)} here, {len(rows[0])} on line {width_line})")
-        if not rows:
-            width_line = number
         rows.append(row)
     if not rows:
         raise error(f"{path}: no {what} found (no data rows)")

@@ -47,7 +47,8 @@ def test_loaders_read_csv_with_header_json_forms_and_npy(tmp_path):
         ("m.json", "[[1, 2], [3, NaN]]", "not finite"),
         ("n.npy", b"garbage bytes, not numpy", "not a valid .npy"),
         ("o.xyz", "1,2", "unknown format"),
-        ("p.csv", "1\n2\n3\n", "at least 2 coordinates"),
+        ("p.json", "[[], [], []]", "non-empty list"),
+        ("q.csv", "x\n# a header, no rows\n", "q.csv: no points found"),
     ],
 )
 def test_loaders_reject_bad_files_naming_file_and_problem(tmp_path, name, content, message):
@@ -56,6 +57,18 @@ def test_loaders_reject_bad_files_naming_file_and_problem(tmp_path, name, conten
     with pytest.raises(FitError, match=message) as info:
         load_points(path)
     assert name in str(info.value) and "\n" not in str(info.value)
+
+
+def test_one_column_tables_load_as_1d_points_and_zero_column_tables_are_refused(tmp_path):
+    """1-D (functional) splines take one coordinate per point: a one-column table loads."""
+    (tmp_path / "p.csv").write_text("1\n2.5\n-3\n")
+    np.testing.assert_array_equal(load_points(tmp_path / "p.csv"), [[1.0], [2.5], [-3.0]])
+    np.testing.assert_array_equal(load_points(tmp_path / "p.csv", dim=1), [[1.0], [2.5], [-3.0]])
+    with pytest.raises(FitError, match="dimension 1, expected 2"):
+        load_points(tmp_path / "p.csv", dim=2)
+    np.save(tmp_path / "z.npy", np.zeros((3, 0)))
+    with pytest.raises(FitError, match=r"z.npy: expected a non-empty array of points, got shape \(3, 0\)"):
+        load_points(tmp_path / "z.npy")
 
 
 def test_loader_rejects_missing_file_and_mismatched_dimension(tmp_path):

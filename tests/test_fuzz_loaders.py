@@ -468,7 +468,7 @@ def test_fit_loader_on_random_bytes(suffix, content):
         path.write_bytes(content)
         result = _load_fit(path)
         if isinstance(result, np.ndarray):
-            assert result.ndim == 2 and result.shape[1] >= 2 and np.isfinite(result).all()
+            assert result.ndim == 2 and result.shape[1] >= 1 and np.isfinite(result).all()
 
 
 @FILES

@@ -1,18 +1,27 @@
 """Strict loaders and writers for the ``fit`` command.
 
-Points (samples, vertices) are ``(N, d)`` float arrays, parameters ``(N,)``, read by
-:func:`betaverify.tables.read_table` from
+Points (samples, vertices) are ``(N, d)`` float arrays, ``d >= 1``, parameters ``(N,)``,
+read by :func:`betaverify.tables.read_table` from
 
-* ``.csv``/``.txt``: one point per line, comma-separated numbers; one header line of
-  non-numeric names is allowed, blank lines and ``#`` comments are skipped;
+* ``.csv``/``.txt``/``.dat``/``.tsv``: one point per line, numbers separated by commas,
+  by semicolons or by whitespace (spaces and/or tabs, as ``numpy.savetxt`` writes),
+  one separator per file (detected from the first data row; a file mixing them is
+  refused, naming the line); one header line of non-numeric names is allowed, blank
+  lines and ``#`` comments are skipped, and comments and the header may be in any
+  encoding (Latin-1, ...);
 * ``.json``: a list of rows (``[[x, y], ...]``), or an object with the array under
   ``"points"``, ``"samples"``, ``"vertices"`` or ``"params"`` (the first present;
   for parameters ``"params"`` comes first);
 * ``.npy``: a NumPy array (``allow_pickle=False``).
 
-Every problem (missing file, binary garbage, ragged rows, empty data, NaN/inf,
-wrong rank or dimension) raises :class:`~betaverify.fit.core.FitError` with a
-one-line message naming the file.
+Points may also come from an ``.svg`` file (:func:`load_points`, :func:`load_samples`):
+its one ``<path>`` is sampled at ``count`` points equally spaced in arc length by
+:func:`betaverify.svgpath.read_svg_path` (2-D, in the SVG's own coordinates, y down);
+:func:`load_samples` also returns whether the path is closed.
+
+Every problem (missing file, binary garbage, ragged rows, mixed separators, empty
+data, NaN/inf, wrong rank or dimension, malformed or unsupported SVG) raises
+:class:`~betaverify.fit.core.FitError` with a one-line message naming the file.
 """
 
 from __future__ import annotations
@@ -24,13 +33,14 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..files import write_atomic
+from ..svgpath import read_svg_path
 from ..tables import read_table
 from .core import FitError, FitResult
 
 if TYPE_CHECKING:
     from jaxtyping import Float
 
-__all__ = ["load_params", "load_points", "plot_fit", "write_json"]
+__all__ = ["load_params", "load_points", "load_samples", "plot_fit", "write_json"]
 
 #: JSON object keys, in order of preference; parameters prefer "params" so that a
 #: ``fit --out`` result file (which also has "vertices") gives its parameters.
@@ -38,20 +48,63 @@ _POINT_KEYS = ("points", "samples", "vertices", "params")
 _PARAM_KEYS = ("params", "points", "samples", "vertices")
 
 
-def load_points(path, *, dim: int | None = None, what: str = "points") -> Float[np.ndarray, "N d"]:
-    """An ``(N, d)`` array of points, ``d >= 2`` (and ``d == dim`` if given).
+def load_points(path, *, dim: int | None = None, what: str = "points",
+                count: int = 400) -> Float[np.ndarray, "N d"]:
+    """An ``(N, d)`` array of points, ``d >= 1`` (and ``d == dim`` if given).
+
+    A table (``.csv``/``.txt``/``.dat``/``.tsv``/``.json``/``.npy``) gives its rows; an
+    ``.svg`` file gives ``count`` points equally spaced along its one path (``d = 2``;
+    :func:`load_samples` also tells whether the path is closed).
+
+    Args:
+        path: the file.
+        dim: the dimension the points must have, if given.
+        what: plural noun for the points in messages (``"samples"``, ``"vertices"``).
+        count: the number of points sampled from an ``.svg`` path (unused for tables).
 
     Raises:
         FitError: naming the file and the problem.
     """
-    arr = read_table(path, what=what, keys=_POINT_KEYS, max_ndim=2, error=FitError)
-    if arr.ndim != 2:
-        raise FitError(f"{path}: {what} must be a table of shape (N, d); got shape {arr.shape}")
-    if arr.shape[1] < 2:
-        raise FitError(f"{path}: {what} need at least 2 coordinates per row; got {arr.shape[1]}")
+    return _read_points(path, dim, what, count)[0]
+
+
+def load_samples(path, *, dim: int | None = None,
+                 count: int = 400) -> tuple[Float[np.ndarray, "N d"], bool | None]:
+    """Samples to fit, and whether they go round a closed curve, if the file says so.
+
+    Args:
+        path: a table (as for :func:`load_points`) or an ``.svg`` file.
+        dim: the dimension the samples must have, if given.
+        count: the number of samples taken from an ``.svg`` path, an integer >= 2
+            (unused for tables, whose rows are the samples).
+
+    Returns:
+        ``(samples, closed)``: an ``(N, d)`` float64 array and, for an ``.svg`` file,
+        whether its path ends with ``Z`` (then the samples go once round the loop and
+        do not repeat the first one); ``None`` (unknown) for a table.
+
+    Raises:
+        FitError: naming the file and the problem.
+    """
+    return _read_points(path, dim, "samples", count)
+
+
+def _read_points(path, dim: int | None, what: str, count: int) -> tuple[np.ndarray, bool | None]:
+    """:func:`load_samples` with the noun for messages: ``(points, closed or None)``."""
+    closed: bool | None = None
+    if Path(path).suffix.lower() == ".svg":
+        arr, closed = read_svg_path(path, count=count, error=FitError)
+    else:
+        arr = read_table(path, what=what, keys=_POINT_KEYS, max_ndim=2, error=FitError)
+        if arr.ndim != 2:
+            raise FitError(f"{path}: {what} must be a table of shape (N, d); got shape {arr.shape}")
+        # d = 1 is a functional (graph) spline; read_table never returns a 0-column table,
+        # the check keeps that guarantee here.
+        if arr.shape[1] < 1:
+            raise FitError(f"{path}: {what} need at least 1 coordinate per row; got {arr.shape[1]}")
     if dim is not None and arr.shape[1] != dim:
         raise FitError(f"{path}: {what} have dimension {arr.shape[1]}, expected {dim}")
-    return arr
+    return arr, closed
 
 
 def load_params(path, count: int | None = None) -> Float[np.ndarray, " N"]:
