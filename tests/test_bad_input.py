@@ -578,7 +578,7 @@ def test_continuous_alphas_with_delta_zero_at_a_joint_or_between_joints():
 @pytest.mark.parametrize("vertices, message", [
     pytest.param(VERTS[:3], "at least 4 control vertices; got 3", id="too few vertices"),
     pytest.param(VERTS[:0], "at least 4 control vertices; got 0", id="no vertices"),
-    pytest.param(VERTS[:, :1], "dimension d >= 2", id="1-d vertices"),
+    pytest.param(VERTS[:, :0], "dimension d >= 1", id="0-d vertices"),
     pytest.param(VERTS.ravel(), r"shape \(n, d\)", id="flat vertices"),
     pytest.param(VERTS[:, :, None], r"shape \(n, d\)", id="3-d array"),
     pytest.param(np.where(VERTS == 2.0, np.nan, VERTS), "finite", id="NaN vertex"),
@@ -871,7 +871,10 @@ def test_fit_api_rejects_bad_input_before_solving():
     p = np.asarray(UniformBetaSpline(VERTS, 1.0, 0.0)(t))
     cases = [
         (dict(vertices=VERTS[:3]), "at least 4 control vertices; got 3"),
-        (dict(vertices=VERTS[:, :1]), "dimension d >= 2"),
+        (dict(vertices=VERTS[:, :1]), "samples have dimension 2 but the vertices have dimension 1"),
+        (dict(vertices=3), "an open curve needs at least 4 control vertices; got 3"),
+        (dict(vertices=200), "30 samples cannot determine 200 control vertices"),
+        (dict(samples=np.full_like(p, 1e120)), "magnitude 1e\\+120; at most 1e\\+100"),
         (dict(vertices=VERTS.ravel()), r"vertices must have shape \(n, d\)"),
         (dict(samples=np.where(p > 1.5, np.nan, p)), "samples must be finite"),
         (dict(samples=np.where(p > 1.5, np.inf, p)), "samples must be finite"),
@@ -926,7 +929,8 @@ FIT_FILE_CASES = [
     pytest.param("s.csv", b"0,0\n1,1,1\n", "rows have different numbers of columns", id="ragged csv"),
     pytest.param("s.csv", b"0,0\n1,nan\n", "is not finite", id="csv NaN"),
     pytest.param("s.csv", b"0,0\n1,-inf\n", "is not finite", id="csv -inf"),
-    pytest.param("s.csv", b"0\n1\n", "at least 2 coordinates per row", id="csv one column"),
+    pytest.param("s.csv", b"0,0\n1;1\n", "mixed separators", id="csv mixing commas and semicolons"),
+    pytest.param("s.npy", _npy_bytes(np.zeros((4, 0))), "non-empty", id="npy with no columns"),
     pytest.param("s.json", b"", "malformed JSON", id="empty json"),
     pytest.param("s.json", b"[[0, 0], [1, ", "malformed JSON", id="truncated json"),
     pytest.param("s.json", b"{}", "none of the keys", id="json object without points"),

@@ -15,6 +15,7 @@ import pytest
 
 from betaverify.fit import BandedCholesky, FitError, FitOptions, fit_shape
 from betaverify.fit import core as fit_core
+from betaverify.fit.problem import Data
 from betaverify.numeric import ContinuousBetaSpline, UniformBetaSpline
 
 N_VERTICES, N_SAMPLES = 8, 120
@@ -95,9 +96,12 @@ def test_start_far_from_truth_converges_or_says_it_did_not():
 def test_fit_vertices_recovers_perturbed_vertices():
     v, p, t, a1, a2 = synthetic(6)
     start = v + np.random.default_rng(60).normal(scale=0.05, size=v.shape)
-    r = fit_shape(start, p, t, options=FitOptions(fit_vertices=True, smooth=0.0))
+    r = fit_shape(start, p, t, options=FitOptions(fit_vertices=True, smooth=0.0, vertex_anchor=0.0))
     assert r.converged
     assert r.rms < 1e-8
+    # The default anchor towards the start biases the fit, by little: rms ~ 1e-5 of the 0.05 perturbation.
+    anchored = fit_shape(start, p, t, options=FitOptions(fit_vertices=True, smooth=0.0))
+    assert anchored.converged and 1e-10 < anchored.rms < 1e-5
     np.testing.assert_allclose(r.vertices, v, atol=1e-6)
 
 
@@ -111,8 +115,9 @@ def test_sparse_jacobian_matches_autodiff_through_the_numeric_curve():
             t = np.sort(rng.uniform(0, n - 3, count))
             y = jnp.asarray(np.concatenate([rng.normal(size=problem.num_shape) * 0.3, t if num_t else []]))
             seg, u = fit_core._locate(t, n - 3)
-            args = (jnp.asarray(v), jnp.zeros((count, 2)), jnp.asarray(seg), jnp.asarray(u), jnp.ones(count),
-                    jnp.asarray(0.0), jnp.asarray(1.0), jnp.asarray(t))
+            args = Data(jnp.asarray(v), jnp.zeros((count, 2)), jnp.asarray(seg), jnp.asarray(u), jnp.ones(count),
+                        jnp.asarray(0.0), jnp.asarray(1.0), jnp.asarray(t), jnp.zeros(problem.tension_index().size),
+                        jnp.asarray(0.0))
             # Jitted: op by op, each of the many small primitives would be compiled on its own.
             ours = jax.jit(jax.jacfwd(lambda z: problem.residuals(z, args)[: 2 * count]))(y)
 
@@ -204,7 +209,7 @@ def test_tensions_on_the_bound_are_fixed_at_zero_and_the_fit_converges():
 
 
 def test_without_the_active_set_a_zero_tension_does_not_converge(monkeypatch):
-    # The failure the active set exists for: z2 drifts to -inf and the Cauchy test on y never passes.
+    # With no re-solve allowed, a tension whose step leaves the domain cannot be fixed at 0: not converged.
     v, p, t, _, _ = synthetic_with_zero_tensions(8)
     monkeypatch.setattr(fit_core, "BOUND_ROUNDS", 0)
     r = fit_shape(v, p, t)
@@ -238,8 +243,8 @@ def test_bound_test_kkt_sign_frees_a_tension_wrongly_fixed():
             fixed = np.zeros(N_VERTICES - 2)
             fixed[AT_ZERO] = 1.0
             fixed[joint] = 1.0
-            args = (jnp.asarray(v), jnp.asarray(p), jnp.asarray(seg), jnp.asarray(u), jnp.ones(len(t)),
-                    jnp.asarray(0.0), jnp.asarray(1.0), jnp.zeros(0), jnp.asarray(fixed))
+            args = Data(jnp.asarray(v), jnp.asarray(p), jnp.asarray(seg), jnp.asarray(u), jnp.ones(len(t)),
+                        jnp.asarray(0.0), jnp.asarray(1.0), jnp.zeros(0), jnp.asarray(fixed), jnp.asarray(0.0))
             a2_now, newton, step = (np.asarray(x) for x in fit_core._bound_test(problem, y, args))
             assert a2_now[joint] == 0.0 and newton[joint] == 0.0
             assert (step[joint] > fit_core.BOUND_TOL) == should_free, step

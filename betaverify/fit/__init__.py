@@ -7,7 +7,7 @@ Public API:
   underdetermined input (raised before solving);
 - :func:`fit_batch` -> :class:`BatchFitResult` (many same-shaped curves, vmapped,
   sharded over devices);
-- :func:`chord_length_parameters`;
+- :func:`chord_length_parameters`, :func:`initial_polygon` (a start from the samples alone);
 - :class:`BandedCholesky`, the lineax solver for the banded normal equations;
 - I/O for the ``fit`` command: :func:`load_points`, :func:`load_params`,
   :func:`write_json`, :func:`plot_fit`, :func:`draw_fit`.
@@ -21,10 +21,12 @@ _HOME = {
     "BandedCholesky": "banded",
     "BatchFitResult": "batch",
     "fit_batch": "batch",
-    "FitError": "core",
-    "FitOptions": "core",
-    "FitResult": "core",
-    "chord_length_parameters": "core",
+    "FitError": "options",
+    "FitOptions": "options",
+    "FitResult": "options",
+    "TERMINATIONS": "options",
+    "chord_length_parameters": "start",
+    "initial_polygon": "start",
     "fit_shape": "core",
     "draw_fit": "io",
     "load_params": "io",
@@ -46,10 +48,12 @@ __all__ = [
     "FitError",
     "FitOptions",
     "FitResult",
+    "TERMINATIONS",
     "chord_length_parameters",
     "draw_fit",
     "fit_batch",
     "fit_shape",
+    "initial_polygon",
     "load_params",
     "load_points",
     "plot_fit",

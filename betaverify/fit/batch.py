@@ -40,7 +40,9 @@ import numpy as np
 import optimistix as optx
 from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
-from .core import FitError, FitOptions, _check_determined, _locate, _Problem, _solver, _start, _validate, _positions
+from .core import _check_determined, _locate, _solver, _start, _validate
+from .options import FitError, FitOptions
+from .problem import Data, Problem, positions
 
 __all__ = ["BatchFitResult", "fit_batch"]
 
@@ -68,20 +70,20 @@ class BatchFitResult:
 
 
 @eqx.filter_jit
-def _batched(problem: _Problem, solver, y0, args, max_steps: int):
-    def one(y0, args):
-        sol = optx.least_squares(problem.residuals, solver, y0, args, max_steps=max_steps, throw=False)
+def _batched(problem: Problem, solver, y0, data: Data, max_steps: int):
+    def one(y0, data):
+        sol = optx.least_squares(problem.residuals, solver, y0, data, max_steps=max_steps, throw=False)
         y = sol.value
-        r = problem.residuals(y, args)
-        q = _positions(problem, y, args[0], args[2], args[3], args[6])
-        dist = jnp.linalg.norm(q - args[1], axis=-1)
+        r = problem.residuals(y, data)
+        q = positions(problem, y, data)
+        dist = jnp.linalg.norm(q - data.samples, axis=-1)
         a1, a2 = problem.alphas(y)
         a1 = jnp.broadcast_to(a1, (problem.joints,))
         a2 = jnp.broadcast_to(a2, (problem.joints,))
         ok = sol.result == optx.RESULTS.successful
         return a1, a2, dist, 0.5 * jnp.sum(r * r), sol.stats["num_steps"], ok
 
-    return jax.vmap(one)(y0, args)
+    return jax.vmap(one)(y0, data)
 
 
 def fit_batch(vertices, samples, params, *, weights=None, options: FitOptions | None = None, devices=None) -> BatchFitResult:
@@ -120,7 +122,9 @@ def fit_batch(vertices, samples, params, *, weights=None, options: FitOptions | 
             raise FitError(f"batch problem {i}: {exc}") from None
         segments.append(seg)
         us.append(u)
-    problem = _Problem(opts.mode, opts.fit_vertices, n, d)
+    if opts.closed:
+        raise FitError("fit_batch fits open curves; fit closed ones with fit_shape")
+    problem = Problem(opts.mode, opts.fit_vertices, n, d)
     devices = list(devices if devices is not None else jax.devices())
     k = len(devices)
     pad = (-b) % k
@@ -133,16 +137,18 @@ def fit_batch(vertices, samples, params, *, weights=None, options: FitOptions | 
         host = (
             padded(v), padded(p), padded(np.stack(segments)), padded(np.stack(us)), padded(np.sqrt(w)),
             np.full(b + pad, np.sqrt(opts.smooth)), np.ones(b + pad), np.zeros((b + pad, 0)),
+            np.zeros((b + pad, problem.joints if opts.mode != "uniform" else 1)),
+            np.sqrt(opts.vertex_anchor * padded(w).sum(axis=1) / n) if opts.fit_vertices else np.zeros(b + pad),
         )
         host_y = padded(y0)
         if k > 1:
             sharding = NamedSharding(Mesh(np.asarray(devices), ("batch",)), PartitionSpec("batch"))
-            args = tuple(jax.device_put(jnp.asarray(a), sharding) for a in host)
+            data = Data(*(jax.device_put(jnp.asarray(a), sharding) for a in host))
             y = jax.device_put(jnp.asarray(host_y), sharding)
         else:
-            args = tuple(jnp.asarray(a) for a in host)
+            data = Data(*(jnp.asarray(a) for a in host))
             y = jnp.asarray(host_y)
-        a1, a2, dist, cost, steps, ok = _batched(problem, _solver(opts, problem), y, args, int(opts.max_steps))
+        a1, a2, dist, cost, steps, ok = _batched(problem, _solver(opts, problem), y, data, int(opts.max_steps))
         a1, a2, dist, cost, steps, ok = (np.asarray(x)[:b] for x in (a1, a2, dist, cost, steps, ok))
     return BatchFitResult(
         alpha1=a1,
