@@ -4,6 +4,12 @@ Public API:
 
 * :func:`render_curve` -> :class:`Polyline`, :func:`render_surface` -> :class:`Mesh`
   (certified within ``eps``; see :mod:`betaverify.render.subdivision` for the proofs);
+* :func:`render_spline` -> :class:`Polyline` for a uniformly-shaped (any ``beta1``) or
+  continuously-shaped Beta-spline of :mod:`betaverify.numeric`, open or closed, 1-D
+  as a graph; :func:`subdivide_bezier` -> :class:`BezierPieces`, the loop on Bezier
+  (or rational Bezier) pieces;
+* :func:`power_to_bezier`, :func:`continuous_to_rational_bezier`,
+  :func:`split_half_homogeneous`, :func:`rational_point`;
 * :func:`map_matrix_exact` (``D^{-1} C``, derived exactly), :func:`map_matrix`,
   :func:`curve_to_bezier`, :func:`surface_to_bezier`;
 * reference evaluators :func:`evaluate_curve`, :func:`evaluate_surface`;
@@ -13,17 +19,22 @@ Public API:
 
 from .bezier import (
     bernstein_matrix,
+    continuous_to_rational_bezier,
     curve_to_bezier,
     evaluate_curve,
     evaluate_surface,
     map_matrix,
     map_matrix_exact,
+    power_to_bezier,
+    rational_point,
     split_half,
+    split_half_homogeneous,
     surface_to_bezier,
 )
-from .export import curve_csv, curve_svg, mesh_obj, mesh_ply, write
+from .export import curve_csv, curve_svg, curve_title, mesh_obj, mesh_ply, write
 from .samples import goblet, sample_curves
 from .subdivision import (
+    BezierPieces,
     Mesh,
     Polyline,
     SubdivisionLimitError,
@@ -31,19 +42,26 @@ from .subdivision import (
     line_flatness,
     parametric_flatness,
     plane_flatness,
+    rational_chord_flatness,
+    rational_parametric_flatness,
     render_curve,
+    render_spline,
     render_surface,
+    subdivide_bezier,
     surface_certificate,
 )
 
 __all__ = [
+    "BezierPieces",
     "Mesh",
     "Polyline",
     "SubdivisionLimitError",
     "bernstein_matrix",
     "chord_flatness",
+    "continuous_to_rational_bezier",
     "curve_csv",
     "curve_svg",
+    "curve_title",
     "curve_to_bezier",
     "evaluate_curve",
     "evaluate_surface",
@@ -55,10 +73,17 @@ __all__ = [
     "mesh_ply",
     "parametric_flatness",
     "plane_flatness",
+    "power_to_bezier",
+    "rational_chord_flatness",
+    "rational_parametric_flatness",
+    "rational_point",
     "render_curve",
+    "render_spline",
     "render_surface",
     "sample_curves",
     "split_half",
+    "split_half_homogeneous",
+    "subdivide_bezier",
     "surface_certificate",
     "surface_to_bezier",
     "write",

@@ -22,6 +22,36 @@ control graph, first index along ``u`` (E26-E27); its Bezier graph is
 The *reference evaluator* (:func:`evaluate_curve`, :func:`evaluate_surface`) uses
 the power form with ``C`` directly (lambdified basis functions), not ``M`` nor
 de Casteljau, so that tests of the renderer compare two independent routes.
+
+Beta-splines of :mod:`betaverify.numeric` (any ``beta1``, continuously shaped):
+
+* A uniformly-shaped curve has cubic segments ``Q_s(u) = sum_g P[s, g] u^g``
+  (:meth:`~betaverify.numeric.UniformBetaSpline.power_coefficients`); their Bezier
+  polygons are ``W[s] = D^{-1} P[s]`` (:func:`power_to_bezier`, ``D`` as above).
+* A continuously-shaped curve (BB83 §5, shape functions
+  ``beta_k(u) = alpha_k[s] + (alpha_k[s+1] - alpha_k[s]) sigma(u)``, E26:
+  ``sigma(u) = 10u^3 - 15u^4 + 6u^5``) has *rational* segments
+
+      Q_s(u) = sum_{j,g} C[s, j, g] sigma^j u^g / sum_j D[s, j] sigma^j
+
+  (:meth:`~betaverify.numeric.ContinuousBetaSpline.sigma_polynomials`, expanded
+  exactly from the E17 numerators and ``delta``). With ``J`` the degree in
+  ``sigma`` (3) and ``p`` that of ``sigma`` (5), numerator and denominator are
+  polynomials in ``u`` of degree ``<= N = pJ + 3`` (18). Each product
+  ``u^g sigma(u)^j`` has fixed Bernstein coefficients of degree ``N``, computed
+  exactly once (:func:`betaverify.symbolic.certificates.bernstein_coefficients`;
+  for E26 they are ``>= 0``, since ``sigma`` has the Bernstein coefficients
+  ``0, 0, 0, 1, 1, 1`` and Bernstein products and degree elevation are positive
+  combinations), so the segment is the rational Bezier curve with homogeneous
+  control points ``H_i = (w_i R_i, w_i)``: ``w_i`` the Bernstein coefficients of
+  ``delta(beta1(u), beta2(u))``, ``w_i R_i`` those of the numerator
+  (:func:`continuous_to_rational_bezier`). When every ``w_i > 0``,
+  ``Q_s(u) = sum_i B_i(u) w_i R_i / sum_i B_i(u) w_i`` is a convex combination
+  of the ``R_i``; for ``alpha1 > 0``, ``alpha2 >= 0`` that holds, because
+  ``delta`` is a polynomial in ``(beta1, beta2)`` with positive coefficients
+  (:func:`betaverify.numeric.basis.delta_expr`) and ``beta1(u), beta2(u)`` have
+  nonnegative Bernstein coefficients. De Casteljau on the ``H_i``
+  (:func:`split_half_homogeneous`) splits the rational curve at ``u = 1/2``.
 """
 
 from __future__ import annotations
@@ -35,11 +65,16 @@ from betaverify.symbolic import SEGMENTS, beta2_basis, coefficient_matrix
 
 __all__ = [
     "bernstein_matrix",
+    "continuous_to_rational_bezier",
     "map_matrix_exact",
     "map_matrix",
     "curve_to_bezier",
     "surface_to_bezier",
+    "power_to_bezier",
+    "rational_bezier_maps",
+    "rational_point",
     "split_half",
+    "split_half_homogeneous",
     "bezier_point",
     "basis_values",
     "evaluate_curve",
@@ -69,6 +104,8 @@ def map_matrix_exact() -> sympy.Matrix:
 
 
 _MAP = sympy.lambdify(_beta2, map_matrix_exact(), modules="numpy")
+#: ``D^{-1}`` as float64: Bezier polygon ``W = D^{-1} P`` of the power coefficients ``P``.
+_POWER_TO_BEZIER = np.array(bernstein_matrix().inv(), dtype=np.float64)
 _BASIS = sympy.lambdify((_beta2, _u), [beta2_basis()[r] for r in SEGMENTS], modules="numpy")
 
 
@@ -178,3 +215,111 @@ def evaluate_surface(vertices: np.ndarray, beta2: float, u: np.ndarray, v: np.nd
     j, sv = _locate(v, g.shape[1] - 3)
     bu, bv = basis_values(beta2, su), basis_values(beta2, sv)
     return sum(bu[..., r, None] * bv[..., s, None] * g[i + r, j + s] for r in range(4) for s in range(4))
+
+
+# ----------------------------------------------------------------------------- Beta-splines of betaverify.numeric
+
+
+def _graph_power(coefficients: np.ndarray) -> np.ndarray:
+    """Power coefficients with the global parameter ``t = s + u`` prepended as coordinate 0."""
+    s = coefficients.shape[0]
+    t = np.zeros((s, 4, 1))
+    t[:, 0, 0] = np.arange(s, dtype=np.float64)
+    t[:, 1, 0] = 1.0
+    return np.concatenate([t, coefficients], axis=-1)
+
+
+def power_to_bezier(coefficients: np.ndarray, *, graph: bool = False) -> np.ndarray:
+    """Bezier polygons of cubic segments given in power form.
+
+    Args:
+        coefficients: (s, 4, d) with segment ``Q_s(u) = sum_g coefficients[s, g] u^g``,
+            e.g. :meth:`betaverify.numeric.UniformBetaSpline.power_coefficients`.
+        graph: prepend the global parameter ``t = s + u`` as a first coordinate, so that
+            a functional spline ``y(t)`` (``d = 1``) becomes its graph ``(t, y(t))``.
+
+    Returns:
+        (s, 4, d) (``d + 1`` with ``graph``): ``W[s] = D^{-1} P[s]`` with ``D`` from
+        :func:`bernstein_matrix` (the same identity of polynomials as BD85 E20).
+    """
+    p = np.asarray(coefficients, dtype=np.float64)
+    if graph:
+        p = _graph_power(p)
+    return np.einsum("ag,sgx->sax", _POWER_TO_BEZIER, p)
+
+
+@lru_cache(maxsize=None)
+def rational_bezier_maps(sigma: tuple[float, ...], degree_in_sigma: int) -> np.ndarray:
+    """Bernstein coefficients of ``u^g sigma(u)^j`` in one common degree, derived exactly.
+
+    Args:
+        sigma: power coefficients of ``sigma(u)`` (floats, taken as the exact binary
+            rationals they are, so the map is exact for the curve actually evaluated).
+        degree_in_sigma: ``J``, the largest power of ``sigma``.
+
+    Returns:
+        (J + 1, 4, N + 1) float64 ``E`` with ``u^g sigma(u)^j = sum_i E[j, g, i] B^N_i(u)``,
+        ``N = deg(sigma) J + 3``.
+    """
+    from betaverify.symbolic.certificates import bernstein_coefficients
+
+    sig = sum(sympy.Rational(c) * _u**g for g, c in enumerate(sigma))
+    n = sympy.Poly(sig, _u).degree() * degree_in_sigma + 3
+    table = [[bernstein_coefficients(_u**g * sig**j, _u, n) for g in range(4)] for j in range(degree_in_sigma + 1)]
+    return np.array(table, dtype=np.float64)
+
+
+def continuous_to_rational_bezier(curve, *, graph: bool = False) -> np.ndarray:
+    """Homogeneous rational Bezier control points of every segment of a continuously-shaped curve.
+
+    Args:
+        curve: a :class:`betaverify.numeric.ContinuousBetaSpline` whose interpolant has the
+            form ``a + (b - a) sigma(u)`` (E26, the default).
+        graph: prepend ``t = s + u`` as a first coordinate (see :func:`power_to_bezier`);
+            its homogeneous form is ``(s + u) delta(u)``.
+
+    Returns:
+        (s, N + 1, d + 1) (``d + 2`` with ``graph``) array ``H`` with
+        ``Q_s(u) = sum_i B^N_i(u) H[s, i, :-1] / sum_i B^N_i(u) H[s, i, -1]`` (module
+        docstring), each segment's homogeneous coordinates scaled by ``+-1`` so that
+        its weight at ``u = 0`` (``delta`` at joint ``s``, nonzero) is positive.
+
+    Raises:
+        ValueError: if the interpolant is not of that form.
+    """
+    den, num = (np.asarray(a, dtype=np.float64) for a in curve.sigma_polynomials())  # (s, J+1), (s, d, J+1, 4)
+    if graph:
+        t = np.zeros((num.shape[0], 1) + num.shape[2:])
+        t[:, 0, :, 0] = np.arange(num.shape[0], dtype=np.float64)[:, None] * den
+        t[:, 0, :, 1] = den
+        num = np.concatenate([t, num], axis=1)
+    maps = rational_bezier_maps(tuple(float(c) for c in curve.interpolant.wb), den.shape[1] - 1)
+    weights = np.einsum("sj,ji->si", den, maps[:, 0, :])
+    points = np.einsum("sxjg,jgi->six", num, maps)
+    h = np.concatenate([points, weights[..., None]], axis=-1)
+    return h * np.where(h[:, :1, -1:] < 0, -1.0, 1.0)
+
+
+def split_half_homogeneous(w: np.ndarray, axis: int) -> tuple[np.ndarray, np.ndarray]:
+    """De Casteljau subdivision at parameter 1/2 along ``axis`` for any degree.
+
+    On homogeneous points ``(w_i R_i, w_i)`` this splits the rational curve (the
+    projection commutes with the linear de Casteljau steps), with all new weights
+    averages of the old ones, so positive weights stay positive.
+    """
+    w = np.moveaxis(w, axis, 0)
+    level = list(w)
+    left, right = [level[0]], [level[-1]]
+    while len(level) > 1:
+        level = [0.5 * (p + q) for p, q in zip(level[:-1], level[1:])]
+        left.append(level[0])
+        right.append(level[-1])
+    return np.moveaxis(np.stack(left), 0, axis), np.moveaxis(np.stack(right[::-1]), 0, axis)
+
+
+def rational_point(h: np.ndarray, s: float) -> np.ndarray:
+    """The rational Bezier curve with homogeneous control points ``h`` (N + 1, D + 1) at ``s``."""
+    level = list(np.asarray(h, dtype=np.float64))
+    while len(level) > 1:
+        level = [(1 - s) * p + s * q for p, q in zip(level[:-1], level[1:])]
+    return level[0][:-1] / level[0][-1]

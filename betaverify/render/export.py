@@ -13,7 +13,7 @@ import numpy as np
 from ..files import write_atomic
 from .subdivision import Mesh, Polyline
 
-__all__ = ["curve_csv", "curve_svg", "mesh_obj", "mesh_ply", "write", "CURVE_FORMATS", "SURFACE_FORMATS"]
+__all__ = ["curve_csv", "curve_svg", "curve_title", "mesh_obj", "mesh_ply", "write", "CURVE_FORMATS", "SURFACE_FORMATS"]
 
 CURVE_FORMATS = (".csv", ".svg")
 SURFACE_FORMATS = (".obj", ".ply")
@@ -23,8 +23,27 @@ def _f(x) -> str:
     return repr(float(x))
 
 
+def curve_title(poly: Polyline) -> str:
+    """What the polyline draws, for file headers: ``"Beta2-spline curve, beta2=B"`` for the
+    open curves of :func:`~betaverify.render.render_curve` (as always), otherwise the
+    kind, shape parameters, ``closed`` and ``graph (t, y(t))`` where they apply."""
+    if poly.kind == "continuous":
+        text = "continuously-shaped Beta-spline curve (BB83 E26)"
+    elif poly.beta1 == 1.0:
+        text = f"Beta2-spline curve, beta2={_f(poly.beta2)}"
+    else:
+        text = f"Beta-spline curve, beta1={_f(poly.beta1)}, beta2={_f(poly.beta2)}"
+    if poly.closed:
+        text = "closed " + text
+    return text + (", graph (t, y(t))" if poly.graph else "")
+
+
 def curve_csv(poly: Polyline) -> str:
-    """``t,x,y[,z]`` header, then one row per polyline vertex (global parameter first)."""
+    """``t,x,y[,z]`` header, then one row per polyline vertex (global parameter first).
+
+    For a graph of a 1-D spline the columns are ``t, x, y`` with ``x = t``; for a closed
+    curve the last row repeats the first point (at the parameter where the curve closes).
+    """
     d = poly.points.shape[1]
     lines = [",".join(["t", "x", "y", "z"][: d + 1])]
     lines += [",".join([_f(t), *map(_f, p)]) for t, p in zip(poly.params, poly.points)]
@@ -33,6 +52,9 @@ def curve_csv(poly: Polyline) -> str:
 
 def curve_svg(poly: Polyline, control: np.ndarray | None = None, size: int = 640) -> str:
     """SVG drawing of a 2-D polyline (y up), optionally with its control polygon dashed.
+
+    An open curve is a ``<polyline>``; a closed one a ``<path>`` through its distinct
+    points ending with ``Z`` (closed up, with a line join where it closes, no gap).
 
     Raises:
         ValueError: for curves that are not 2-D.
@@ -59,13 +81,17 @@ def curve_svg(poly: Polyline, control: np.ndarray | None = None, size: int = 640
         '<?xml version="1.0" encoding="UTF-8"?>',
         f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" '
         f'viewBox="{_f(x0)} {_f(y0)} {_f(w)} {_f(h)}">',
-        f"<title>Beta2-spline curve, beta2={_f(poly.beta2)}, eps={_f(poly.eps)}, {poly.segments} segments</title>",
+        f"<title>{curve_title(poly)}, eps={_f(poly.eps)}, {poly.segments} segments</title>",
     ]
     if ctrl is not None:
         out.append(f'<polyline fill="none" stroke="#888888" stroke-dasharray="4 3" stroke-width="1" '
                    f'vector-effect="non-scaling-stroke" points="{path(ctrl)}"/>')
-    out.append(f'<polyline fill="none" stroke="#1f4e9c" stroke-width="1.5" vector-effect="non-scaling-stroke" '
-               f'points="{path(pts)}"/>')
+    style = 'fill="none" stroke="#1f4e9c" stroke-width="1.5" vector-effect="non-scaling-stroke"'
+    if poly.closed:
+        # The last point is the first: Z draws the closing chord back to it.
+        out.append(f'<path {style} d="M {path(pts[:1])} L {path(pts[1:-1])} Z"/>')
+    else:
+        out.append(f'<polyline {style} points="{path(pts)}"/>')
     out.append("</svg>")
     return "\n".join(out) + "\n"
 

@@ -74,6 +74,39 @@ coordinates' scale.
 Domain. ``beta2 >= 0`` is required: BD85 (after BB83) guarantees the convex-hull
 property of the Beta2-spline for nonnegative tension. (The Bezier bounds above
 would hold for any ``beta2 > -12``, where ``M(beta2)`` exists.)
+
+Beta-splines (:func:`render_spline`). A :class:`~betaverify.numeric.UniformBetaSpline`
+with any ``beta1 > 0`` has cubic segments; their Bezier polygons
+(:func:`~betaverify.render.bezier.power_to_bezier`) go through the same loop
+(:func:`subdivide_bezier`) and bounds. A :class:`~betaverify.numeric.ContinuousBetaSpline`
+has rational segments of degree ``N`` (18 for E26)
+(:func:`~betaverify.render.bezier.continuous_to_rational_bezier`); with homogeneous
+control points ``(w_i R_i, w_i)``, all ``w_i > 0``, the curve piece lies in the hull
+of the ``R_i``, which de Casteljau in homogeneous coordinates keeps for each half.
+The bounds are the ones above read for that hull:
+
+* ``"chord"`` (:func:`rational_chord_flatness`): ``max_{0<i<N} dist(R_i, [R_0, R_N])``;
+  the Hausdorff argument above uses only that the piece lies in the hull and runs
+  continuously from ``R_0`` to ``R_N``.
+* ``"parametric"`` (:func:`rational_parametric_flatness`): with
+  ``L(s) = (1-s) R_0 + s R_N`` and ``W(s) = sum_i B^N_i(s) w_i``,
+  ``Q - L = (sum_i B^N_i w_i R_i - L W) / W``. The numerator has degree ``N + 1``
+  and Bernstein coefficients ``e_k = ((N+1-k) w_k (R_k - R_0) + k w_{k-1} (R_{k-1} - R_N)) / (N+1)``
+  (degree elevation of the first term, the product rule of Bernstein forms for the
+  second), and ``W >= min_i w_i``, so ``|Q(s) - L(s)| <= max_k |e_k| / min_i w_i``.
+
+A piece with a weight ``<= 0`` has no hull certificate and is split (its weights
+tend to the values of ``delta``, which keeps one sign on a segment); for
+``alpha1 > 0``, ``alpha2 >= 0`` (required) no weight is ``<= 0``. The polyline's
+vertices are then evaluated by the curve itself (the numeric API) at the pieces'
+dyadic parameters, and each piece's bound adds the distance between those points
+and the piece's end control points ``R_0``, ``R_N`` (the chord between the
+evaluated points lies within that distance of the certified chord, at
+corresponding points): float64 rounding of the two routes is counted, not
+assumed away; a piece whose total exceeds ``eps`` is split further. A closed
+curve's last vertex is its first (``Q(m) = Q(0)``; the rounding difference, if
+any, is in the last piece's bound). A 1-D (functional) spline ``y(t)`` is drawn as
+its graph ``(t, y(t))``, distances measured in that plane.
 """
 
 from __future__ import annotations
@@ -86,7 +119,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .bezier import curve_to_bezier, split_half, surface_to_bezier
+from .bezier import (continuous_to_rational_bezier, curve_to_bezier, power_to_bezier, split_half,
+                     split_half_homogeneous, surface_to_bezier)
 
 __all__ = [
     "Polyline",
@@ -96,12 +130,19 @@ __all__ = [
     "line_flatness",
     "parametric_flatness",
     "plane_flatness",
+    "rational_chord_flatness",
+    "rational_parametric_flatness",
     "surface_certificate",
     "render_curve",
+    "render_spline",
     "render_surface",
+    "subdivide_bezier",
+    "BezierPieces",
+    "check_beta1",
     "check_beta2",
     "check_eps",
     "check_curve_vertices",
+    "check_spline_vertices",
     "check_surface_vertices",
 ]
 
@@ -137,6 +178,14 @@ def check_beta2(beta2) -> float:
     return b
 
 
+def check_beta1(beta1) -> float:
+    """``beta1`` as a float; ``ValueError`` unless it is finite and ``> 0`` (the bias rule of BB83)."""
+    b = _real("beta1", beta1)
+    if b <= 0:
+        raise ValueError(f"beta1 must be > 0 (bias), got {beta1!r}")
+    return b
+
+
 def check_eps(eps) -> float:
     """``eps`` as a float; ``ValueError`` unless it is finite and ``> 0``."""
     e = _real("eps", eps)
@@ -167,6 +216,26 @@ def check_curve_vertices(vertices) -> np.ndarray:
         raise ValueError(f"curve vertices must have shape (n, 2) or (n, 3), got {v.shape}")
     if v.shape[0] < 4:
         raise ValueError(f"a Beta2-spline curve needs at least 4 control vertices, got {v.shape[0]}")
+    return v
+
+
+def check_spline_vertices(vertices, closed: bool = False) -> np.ndarray:
+    """Vertices of a curve for :func:`render_spline` as a float (n, d) array.
+
+    ``d`` in {1, 2, 3} (``d = 1``: a functional spline, drawn as its graph), finite,
+    at most :data:`MAX_COORDINATE` in magnitude; ``n >= 4`` for an open curve, or with
+    ``closed`` the ``m >= 3`` distinct cyclic points of a closed one.
+
+    Raises:
+        ValueError: naming the rule broken.
+    """
+    v = _array("vertices", vertices)
+    if v.ndim != 2 or v.shape[1] not in (1, 2, 3):
+        raise ValueError(f"curve vertices must have shape (n, 1), (n, 2) or (n, 3), got {v.shape}")
+    least = 3 if closed else 4
+    if v.shape[0] < least:
+        kind = "closed curve needs at least 3 cyclic points" if closed else "curve needs at least 4 control vertices"
+        raise ValueError(f"a {kind}, got {v.shape[0]}")
     return v
 
 
@@ -259,6 +328,47 @@ def plane_flatness(w: np.ndarray) -> np.ndarray:
     return np.where(size > 0, dist.max(axis=(-1, -2)), np.inf)
 
 
+def _project(h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Points ``R_i`` and weights ``w_i`` of homogeneous control points ``(..., N + 1, D + 1)``."""
+    weight = h[..., -1]
+    safe = np.where(weight > 0, weight, 1.0)  # pieces with a weight <= 0 score inf anyway
+    return h[..., :-1] / safe[..., None], weight
+
+
+def rational_chord_flatness(h: np.ndarray) -> np.ndarray:
+    """``max_{0<i<N} dist(R_i, [R_0, R_N])`` of rational Bezier curves (``inf`` if a weight is ``<= 0``).
+
+    Args:
+        h: (..., N + 1, D + 1) homogeneous control points ``(w_i R_i, w_i)``, ``N >= 2``.
+
+    Returns:
+        (...,) bound on the Hausdorff distance between each curve and its chord
+        (module docstring: the curve lies in the hull of the ``R_i`` when all ``w_i > 0``).
+    """
+    r, weight = _project(h)
+    dist = _segment_distance(r[..., 1:-1, :], r[..., :1, :], r[..., -1:, :]).max(axis=-1)
+    return np.where(np.all(weight > 0, axis=-1), dist, np.inf)
+
+
+def rational_parametric_flatness(h: np.ndarray) -> np.ndarray:
+    """``max_k |e_k| / min_i w_i`` (module docstring): bounds ``|Q(s) - ((1-s) R_0 + s R_N)|``.
+
+    Args:
+        h: (..., N + 1, D + 1) homogeneous control points ``(w_i R_i, w_i)``.
+
+    Returns:
+        (...,) bound at corresponding parameters; ``inf`` where a weight is ``<= 0``.
+    """
+    r, weight = _project(h)
+    n = r.shape[-2] - 1
+    k = np.arange(n + 1, dtype=np.float64)
+    e = np.zeros(r.shape[:-2] + (n + 2, r.shape[-1]))
+    e[..., :-1, :] += ((n + 1 - k) / (n + 1))[:, None] * weight[..., None] * (r - r[..., :1, :])
+    e[..., 1:, :] += ((k + 1) / (n + 1))[:, None] * weight[..., None] * (r - r[..., -1:, :])
+    bound = _norm(e).max(axis=-1) / np.where(weight.min(axis=-1) > 0, weight.min(axis=-1), 1.0)
+    return np.where(np.all(weight > 0, axis=-1), bound, np.inf)
+
+
 _THIRDS = np.arange(4) / 3.0
 _HALF = np.array([1.0, 3.0, 3.0, 1.0]) / 8.0  # Bernstein values at 1/2
 
@@ -303,21 +413,32 @@ def surface_certificate(w: np.ndarray, center: str = "surface") -> dict[str, np.
 
 @dataclass(frozen=True)
 class Polyline:
-    """Piecewise-linear approximation of a Beta2-spline curve.
+    """Piecewise-linear approximation of a Beta-spline curve.
 
     Attributes:
-        points: (N, d) vertices, each the curve point at ``params`` (shared joints once).
-        params: (N,) increasing global parameters in ``[0, n - 3]``.
+        points: (N, d) vertices, each the curve point at ``params`` (shared joints once);
+            for a graph the points ``(t, y(t))`` (``d = 2``); for a closed curve the last
+            point is the first.
+        params: (N,) increasing global parameters from 0 to the curve's number of segments.
         bounds: (N - 1,) certified bound for each piece (``<= eps``).
-        beta2, eps, flatness: the inputs.
+        beta2, eps, flatness: the inputs (``beta2`` is ``None`` for a continuously-shaped curve).
+        beta1: bias of a uniformly-shaped curve (1 for the Beta2-spline of
+            :func:`render_curve`; ``None`` for a continuously-shaped curve).
+        kind: ``"uniform"`` (one ``beta1, beta2``) or ``"continuous"`` (BB83 §5).
+        closed: the curve is closed (:func:`betaverify.numeric.closed_curve`).
+        graph: the curve is the graph ``(t, y(t))`` of a functional (1-D) spline.
     """
 
     points: np.ndarray
     params: np.ndarray
     bounds: np.ndarray
-    beta2: float
+    beta2: float | None
     eps: float
     flatness: str
+    beta1: float | None = 1.0
+    kind: str = "uniform"
+    closed: bool = False
+    graph: bool = False
 
     @property
     def segments(self) -> int:
@@ -330,11 +451,134 @@ class Polyline:
         return float(self.bounds.max())
 
 
+@dataclass(frozen=True)
+class BezierPieces:
+    """The flat pieces of an adaptive subdivision, in parameter order.
+
+    Attributes:
+        ends: (L, 2, D) first and last control point of each piece (homogeneous
+            ``(w R, w)`` for rational pieces): the curve's points at the piece's ends.
+        lo, width: (L,) int64 start and width of each piece's parameter interval in
+            units of ``1 / scale``; the pieces tile ``[0, segments]``.
+        bounds: (L,) flatness bound of each piece (``<= eps``).
+        scale: ``2 ** max_depth``; segment ``k`` is ``[k scale, (k + 1) scale]``.
+    """
+
+    ends: np.ndarray
+    lo: np.ndarray
+    width: np.ndarray
+    bounds: np.ndarray
+    scale: int
+
+    @property
+    def params(self) -> np.ndarray:
+        """(L + 1,) global parameters of the pieces' ends (exact dyadic rationals)."""
+        return np.concatenate([self.lo, self.lo[-1:] + self.width[-1:]]).astype(np.float64) / self.scale
+
+
 def _limit_error(what: str, eps: float, detail: str) -> SubdivisionLimitError:
     return SubdivisionLimitError(
         f"subdivision of the {what} {detail} before every piece was flat within eps={eps:g}; "
         "raise that limit, or choose a larger eps if it is below float64 resolution at this coordinate scale"
     )
+
+
+def _subdivide(w, lo, width, eps, test, split, max_depth, max_pieces, count=0):
+    """Split pieces at parameter 1/2 until ``test(w) <= eps``; returns ``(ends, lo, width, bound)``
+    of the flat pieces, unordered. ``width == 1`` is the depth cap; ``count`` pieces exist already."""
+    done_w, done_lo, done_width, done_bound = [], [], [], []
+    while True:
+        bound = test(w)
+        ok = bound <= eps
+        done_w.append(w[ok][:, [0, -1]])  # only the ends: a rational piece has 19 control points
+        done_lo.append(lo[ok])
+        done_width.append(width[ok])
+        done_bound.append(bound[ok])
+        count += int(ok.sum())
+        keep = ~ok
+        w, lo, width = w[keep], lo[keep], width[keep]
+        if not len(w):
+            break
+        if np.any(width == 1):
+            raise _limit_error("curve", eps, f"reached max_depth={max_depth} with {len(w)} pieces left")
+        if count + 2 * len(w) > max_pieces:
+            raise _limit_error("curve", eps, f"would exceed max_pieces={max_pieces}")
+        left, right = split(w, axis=1)
+        half = width // 2
+        w = np.concatenate([left, right])
+        lo = np.concatenate([lo, lo + half])
+        width = np.concatenate([half, half])
+    return tuple(np.concatenate(x) for x in (done_w, done_lo, done_width, done_bound))
+
+
+def _ordered(ends, lo, width, bound, scale) -> BezierPieces:
+    order = np.argsort(lo, kind="stable")
+    ends, lo, width, bound = ends[order], lo[order], width[order], bound[order]
+    assert np.array_equal(lo[1:], lo[:-1] + width[:-1]), "pieces must tile the parameter domain"
+    return BezierPieces(ends=ends, lo=lo, width=width, bounds=bound, scale=scale)
+
+
+def _descend(root: np.ndarray, lo: int, width: int, scale: int, split) -> np.ndarray:
+    """The control points of the piece ``[lo, lo + width]`` (units ``1 / scale``), split again
+    from its segment's ``root[lo // scale]`` by the same halvings, so bit-identical."""
+    w = root[lo // scale][None]
+    offset, size = lo % scale, scale
+    while size > width:
+        size //= 2
+        left, right = split(w, axis=1)
+        w, offset = (right, offset - size) if offset >= size else (left, offset)
+    return w[0]
+
+
+def _curve_test(flatness: str, rational: bool):
+    if flatness not in CURVE_FLATNESS:
+        raise ValueError(f"flatness must be one of {CURVE_FLATNESS}, got {flatness!r}")
+    if rational:
+        return rational_chord_flatness if flatness == "chord" else rational_parametric_flatness
+    return chord_flatness if flatness == "chord" else parametric_flatness
+
+
+def subdivide_bezier(pieces, eps, *, flatness: str = "chord", rational: bool = False, max_depth: int = 40,
+                     max_pieces: int = 1_000_000) -> BezierPieces:
+    """Certified adaptive subdivision of Bezier curves, one per unit parameter interval.
+
+    Piece ``k`` of ``pieces`` is the curve on global parameters ``[k, k + 1]``; every
+    piece is split at parameter 1/2 (de Casteljau) until its flatness bound
+    (module docstring) is at most ``eps``.
+
+    Args:
+        pieces: (s, 4, d) cubic Bezier polygons, or with ``rational`` (s, N + 1, d + 1)
+            homogeneous control points ``(w_i R_i, w_i)`` of rational Bezier curves.
+        eps: tolerance, finite and ``> 0``.
+        flatness: ``"chord"`` (Hausdorff distance to the chord) or ``"parametric"``
+            (distance at corresponding parameters).
+        rational: the pieces are rational (a piece with a weight ``<= 0`` is split
+            until its weights are positive, the hull property's condition).
+        max_depth: subdivision depth cap per piece.
+        max_pieces: cap on the number of pieces.
+
+    Returns:
+        :class:`BezierPieces`, each within ``bounds <= eps`` of its chord.
+
+    Raises:
+        ValueError: bad input; :class:`SubdivisionLimitError` when a cap is hit.
+    """
+    e = check_eps(eps)
+    max_depth, max_pieces = _check_limits(max_depth, max_pieces)
+    test = _curve_test(flatness, rational)
+    w = _array("pieces", pieces)
+    if w.ndim != 3 or w.shape[0] < 1 or (w.shape[1] < 3 if rational else w.shape[1] != 4):
+        want = "(s, N + 1, D) with N >= 2" if rational else "(s, 4, d)"
+        raise ValueError(f"pieces must have shape {want}, got {w.shape}")
+    return _first_pieces(w, e, test, split_half_homogeneous if rational else split_half, max_depth, max_pieces)
+
+
+def _first_pieces(w, eps, test, split, max_depth, max_pieces) -> BezierPieces:
+    """:func:`_subdivide` of one piece per unit parameter interval, ordered."""
+    scale = 1 << max_depth
+    lo = np.arange(w.shape[0], dtype=np.int64) * scale
+    width = np.full(w.shape[0], scale, dtype=np.int64)
+    return _ordered(*_subdivide(w, lo, width, eps, test, split, max_depth, max_pieces), scale)
 
 
 def render_curve(vertices, beta2, eps, *, flatness: str = "chord", max_depth: int = 40,
@@ -353,6 +597,7 @@ def render_curve(vertices, beta2, eps, *, flatness: str = "chord", max_depth: in
     Returns:
         :class:`Polyline`; the Hausdorff distance between each curve piece and its
         chord is at most ``eps`` (for ``"parametric"`` also at corresponding parameters).
+        Its vertices are the Bezier pieces' end points.
 
     Raises:
         ValueError: bad input; :class:`SubdivisionLimitError` when a cap is hit.
@@ -361,46 +606,101 @@ def render_curve(vertices, beta2, eps, *, flatness: str = "chord", max_depth: in
     b = check_beta2(beta2)
     e = check_eps(eps)
     max_depth, max_pieces = _check_limits(max_depth, max_pieces)
-    if flatness not in CURVE_FLATNESS:
-        raise ValueError(f"flatness must be one of {CURVE_FLATNESS}, got {flatness!r}")
-    test = chord_flatness if flatness == "chord" else parametric_flatness
-
-    scale = 1 << max_depth
-    w = curve_to_bezier(v, b)
-    lo = np.arange(w.shape[0], dtype=np.int64) * scale
-    width = scale
-    done_w, done_lo, done_width, done_bound = [], [], [], []
-    count = 0
-    for depth in range(max_depth + 1):
-        bound = test(w)
-        ok = bound <= e
-        done_w.append(w[ok][:, [0, 3]])
-        done_lo.append(lo[ok])
-        done_width.append(np.full(int(ok.sum()), width, dtype=np.int64))
-        done_bound.append(bound[ok])
-        count += int(ok.sum())
-        w, lo = w[~ok], lo[~ok]
-        if not len(w):
-            break
-        if depth == max_depth:
-            raise _limit_error("curve", e, f"reached max_depth={max_depth} with {len(w)} pieces left")
-        if count + 2 * len(w) > max_pieces:
-            raise _limit_error("curve", e, f"would exceed max_pieces={max_pieces}")
-        left, right = split_half(w, axis=1)
-        w = np.concatenate([left, right])
-        lo = np.concatenate([lo, lo + width // 2])
-        width //= 2
-
-    ends = np.concatenate(done_w)
-    lo = np.concatenate(done_lo)
-    widths = np.concatenate(done_width)
-    bounds = np.concatenate(done_bound)
-    order = np.argsort(lo, kind="stable")
-    ends, lo, widths, bounds = ends[order], lo[order], widths[order], bounds[order]
-    assert np.array_equal(lo[1:], lo[:-1] + widths[:-1]), "pieces must tile the parameter domain"
+    test = _curve_test(flatness, False)
+    pieces = _first_pieces(curve_to_bezier(v, b), e, test, split_half, max_depth, max_pieces)
+    ends = pieces.ends
     points = np.concatenate([ends[:, 0], ends[-1:, 1]])
-    params = np.concatenate([lo, lo[-1:] + widths[-1:]]).astype(np.float64) / scale
-    return Polyline(points=points, params=params, bounds=bounds, beta2=b, eps=e, flatness=flatness)
+    return Polyline(points=points, params=pieces.params, bounds=pieces.bounds, beta2=b, eps=e, flatness=flatness)
+
+
+def render_spline(curve, eps, *, flatness: str = "chord", max_depth: int = 40,
+                  max_pieces: int = 1_000_000) -> Polyline:
+    """Adaptive subdivision of a Beta-spline of :mod:`betaverify.numeric` into a polyline within ``eps``.
+
+    A :class:`~betaverify.numeric.UniformBetaSpline` (any ``beta1 > 0``, cubic segments)
+    is subdivided in Bezier form, a :class:`~betaverify.numeric.ContinuousBetaSpline`
+    (E26 shape interpolation, rational segments) in rational Bezier form; both
+    certified by the convex-hull bounds of the module docstring. Open and closed
+    curves (:func:`~betaverify.numeric.closed_curve`); a 1-D spline ``y(t)`` is drawn as
+    its graph ``(t, y(t))``.
+
+    Args:
+        curve: the curve; vertices ``(n, d)``, ``d`` in {1, 2, 3}, tension ``>= 0`` at
+            every joint (``beta2``, or every ``alpha2``).
+        eps: tolerance, finite and ``> 0`` (a distance in the vertices' units).
+        flatness: ``"chord"`` (Hausdorff bound) or ``"parametric"`` (bound at
+            corresponding parameters).
+        max_depth: subdivision depth cap per segment.
+        max_pieces: cap on the number of pieces.
+
+    Returns:
+        :class:`Polyline` whose vertices are ``curve(params)`` (evaluated by the curve
+        itself; ``(t, y(t))`` for a graph; the last equal to the first when closed), each
+        piece certified within its bound ``<= eps``: the flatness bound of the piece plus
+        the distance between the evaluated points and its Bezier end points.
+
+    Raises:
+        ValueError: a curve of another kind, bad vertices, negative tension, bad ``eps``,
+            ``flatness`` or limits; :class:`SubdivisionLimitError` when a cap is hit.
+    """
+    from betaverify.numeric import ContinuousBetaSpline, UniformBetaSpline
+
+    if isinstance(curve, UniformBetaSpline):
+        kind = "uniform"
+    elif isinstance(curve, ContinuousBetaSpline):
+        kind = "continuous"
+    else:
+        raise ValueError("render_spline draws a UniformBetaSpline or a ContinuousBetaSpline, "
+                         f"got {type(curve).__name__}")
+    check_spline_vertices(np.asarray(curve.vertices))
+    e = check_eps(eps)
+    max_depth, max_pieces = _check_limits(max_depth, max_pieces)
+    rational = kind == "continuous"
+    test = _curve_test(flatness, rational)
+    graph = curve.dim == 1
+    if rational:
+        tension = np.asarray(curve.alpha2)
+        if np.any(tension < 0):
+            j = int(np.argmax(tension < 0))
+            raise ValueError(f"alpha2 must be >= 0 at every joint (nonnegative tension, as for beta2); "
+                             f"joint {j} has {float(tension[j])!r}")
+        beta1 = beta2 = None
+        w = continuous_to_rational_bezier(curve, graph=graph)
+        split = split_half_homogeneous
+    else:
+        beta1, beta2 = check_beta1(float(curve.beta1)), check_beta2(float(curve.beta2))
+        w = power_to_bezier(np.asarray(curve.power_coefficients()), graph=graph)
+        split = split_half
+
+    pieces = _first_pieces(w, e, test, split, max_depth, max_pieces)
+    while True:
+        params = pieces.params
+        values = np.array(curve(params), dtype=np.float64)  # a writable copy
+        points = np.concatenate([params[:, None], values], axis=1) if graph else values
+        if curve.closed:
+            points[-1] = points[0]
+        first, last = pieces.ends[:, 0], pieces.ends[:, 1]
+        if rational:
+            first, last = first[:, :-1] / first[:, -1:], last[:, :-1] / last[:, -1:]
+        bounds = pieces.bounds + np.maximum(_norm(first - points[:-1]), _norm(last - points[1:]))
+        bad = bounds > e
+        if not bad.any():
+            break
+        # Rare (a flatness bound within rounding of eps): split those pieces further,
+        # their control points recomputed from their segments by the same halvings.
+        if np.any(pieces.width[bad] == 1):
+            raise _limit_error("curve", e, f"reached max_depth={max_depth} with {int(bad.sum())} pieces left")
+        redo = np.stack([_descend(w, int(a), int(b), pieces.scale, split)
+                         for a, b in zip(pieces.lo[bad], pieces.width[bad])])
+        left, right = split(redo, axis=1)
+        lo, half = pieces.lo[bad], pieces.width[bad] // 2
+        good = ~bad
+        more = _subdivide(np.concatenate([left, right]), np.concatenate([lo, lo + half]), np.concatenate([half, half]),
+                          e, test, split, max_depth, max_pieces, count=int(good.sum()))
+        kept = (pieces.ends[good], pieces.lo[good], pieces.width[good], pieces.bounds[good])
+        pieces = _ordered(*(np.concatenate([a, b]) for a, b in zip(kept, more)), pieces.scale)
+    return Polyline(points=points, params=params, bounds=bounds, beta2=beta2, eps=e, flatness=flatness, beta1=beta1,
+                    kind=kind, closed=bool(curve.closed), graph=graph)
 
 
 # ----------------------------------------------------------------------------- surfaces
