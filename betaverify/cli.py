@@ -4,8 +4,8 @@
     betaverify show ID                   printed vs derived, verdict, evidence
     betaverify check [--only PATTERN]    recompute, compare with reports/claims.json
     betaverify report                    regenerate reports/ and the lock
-    betaverify render VERTICES ...       adaptive subdivision of a Beta2-spline (BD85)
-    betaverify fit SAMPLES --vertices V  fit shape parameters to sampled points
+    betaverify render VERTICES ...       adaptive subdivision of a Beta-spline curve or a fit result (BD85)
+    betaverify fit SAMPLES --vertices N  fit shape parameters (and vertices) to sampled points
     betaverify mutate                    mutation testing of the transcription checks
 
 Exit codes: 0 success (``check``: every verdict agrees with the lock), 1 a
@@ -297,7 +297,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
-        return int(args.run(args) or 0)
+        status = int(args.run(args) or 0)
+        # Inside the try: a reader that closed the pipe after the last line (| head -1, | true)
+        # makes this flush fail; at interpreter exit it would print a traceback and exit 120.
+        sys.stdout.flush()
+        return status
     except (UsageError, TranscriptionError, RegistryError, LockError, ExprError) as exc:
         print(f"betaverify: error: {exc}", file=sys.stderr)
         return 2

@@ -1,17 +1,30 @@
 """``betaverify fit``: fit shape parameters to sampled data.
 
-    betaverify fit SAMPLES --vertices VERTICES [--params T] [--uniform | --beta2-only]
-                   [--fit-vertices] [--smooth LAMBDA] [--solver lm|gn|dogleg]
-                   [--out fit.json] [--plot fit.png]
+    betaverify fit SAMPLES --vertices N|VERTICES [--closed] [--params T]
+                   [--uniform | --beta2-only] [--fit-vertices] [--smooth LAMBDA]
+                   [--solver lm|gn|dogleg] [--max-steps K] [--out fit.json] [--plot fit.png]
 
-SAMPLES, VERTICES and T are ``.csv``, ``.json`` or ``.npy`` files
-(:mod:`betaverify.fit.io`). Prints a summary; ``--out`` writes every field of the
-result as JSON (a ``.json`` file), ``--plot`` a PNG (a ``.png`` file); both are checked
-before the fit and written whole or not at all. Progress (per solve stage) goes to stderr on a
-terminal only. Bad input raises :class:`~betaverify.fit.core.FitError` (a
-``ValueError``) with a one-line message; the top-level CLI turns it into exit
-code 2. Returns 0 when the solver converged, 1 when it did not (the result is
-still written).
+SAMPLES is a table (``.csv``/``.txt``/``.dat``/``.tsv``, ``.json`` or ``.npy``; one point
+per row, ``d >= 1`` coordinates) or an ``.svg`` file with one path, sampled at
+``--svg-samples`` points equally spaced in arc length (:mod:`betaverify.fit.io`). A path
+closed by ``Z`` is fitted as a closed curve. ``--vertices`` is a count ``N`` (the start
+is the least-squares cubic B-spline of the samples at chord length,
+:func:`betaverify.fit.start.initial_polygon`) or a table of control vertices.
+``--closed`` fits a closed curve (BB83 §5.5): the ``N`` vertices wrap, the seam is a G2
+joint like the others.
+
+Output. The result files come first: ``--out`` writes every field of the result as
+JSON (:meth:`~betaverify.fit.FitResult.to_json`; ``betaverify render fit.json`` draws
+exactly that curve), ``--plot`` a PNG; both are checked before the fit and written
+whole or not at all (a temporary file renamed into place), before anything is printed,
+so a closed standard output (``| head -1``) loses nothing. Then a summary goes to
+standard output; progress (per chunk of solver steps) goes to stderr on a terminal only.
+
+Exit codes: 0 when the fit met its convergence tests (a remark is printed when the
+step limit was reached with the cost stalled), 1 when it did not (the message says what
+to change; the files are still written), 2 for bad input, raised as
+:class:`~betaverify.fit.FitError` (a ``ValueError``) with a one-line message, before any
+file is written; a fit whose result is not finite is such an error too.
 
 Compiled solvers are cached on disk (``$BETAVERIFY_JAX_CACHE``, default
 ``~/.cache/betaverify/jax``; set it to ``off`` to disable), so only the first run
@@ -48,19 +61,38 @@ def enable_compilation_cache(path: str | os.PathLike | None = None) -> str | Non
     return str(folder)
 
 
+def _count_or_file(text: str) -> int | str:
+    """``--vertices``: a positive integer count, or a file name."""
+    stripped = text.strip()
+    if stripped.isdigit() and stripped.isascii():
+        return int(stripped)
+    return text
+
+
 def add_parser(subparsers):
     """Add the ``fit`` subcommand to ``subparsers`` and return its parser."""
-    p = subparsers.add_parser("fit", help="fit shape parameters (alphas) to sampled points", description="Fit shape parameters (alphas, or one beta1, beta2) of a Beta-spline to sampled points.")
-    p.add_argument("samples", help="sample points (.csv, .json or .npy), one point per row")
-    p.add_argument("--vertices", required=True, help="control vertices (.csv, .json or .npy)")
-    p.add_argument("--params", metavar="T", help="sample parameters t_k in [0, n-3]; default: estimated")
+    p = subparsers.add_parser(
+        "fit", help="fit shape parameters (alphas) to sampled points",
+        description="Fit a Beta-spline to sampled points: per-joint shape parameters alpha1, alpha2 (BB83 E26), "
+                    "or one beta1, beta2, and optionally the control vertices. The start needs no polygon: "
+                    "'--vertices 10' begins from a least-squares cubic B-spline of the samples.")
+    p.add_argument("samples", help="sample points: a table (.csv/.txt/.dat/.tsv, .json, .npy; one point per row, "
+                                   "comma, semicolon or whitespace separated) or an .svg file with one path")
+    p.add_argument("--vertices", required=True, type=_count_or_file, metavar="N|FILE",
+                   help="number of control vertices (start from the samples alone) or a file of vertices")
+    p.add_argument("--closed", action="store_true", help="fit a closed curve (the vertices wrap; BB83 5.5); "
+                                                         "implied by an SVG path that ends with Z")
+    p.add_argument("--params", metavar="T", help="sample parameters t_k in [0, n-3] (closed: [0, n]); default: estimated")
     mode = p.add_mutually_exclusive_group()
     mode.add_argument("--uniform", action="store_true", help="one beta1, beta2 for the whole curve")
     mode.add_argument("--beta2-only", action="store_true", help="beta1 = 1, per-joint tension (Beta2-spline)")
     p.add_argument("--fit-vertices", action="store_true", help="also fit the control vertices")
     p.add_argument("--smooth", type=decimal, default=0.0, metavar="LAMBDA", help="penalty on neighbouring alpha differences")
+    p.add_argument("--vertex-anchor", type=decimal, default=None, metavar="RHO",
+                   help="with --fit-vertices: relative pull of each vertex towards its start (default 1e-6; 0 = off)")
     p.add_argument("--solver", choices=sorted(_SOLVERS), default="lm", help="optimistix solver (default lm)")
-    p.add_argument("--max-steps", type=int, default=200, help="solver steps per solve")
+    p.add_argument("--max-steps", type=int, default=200, help="solver steps per solve (default 200)")
+    p.add_argument("--svg-samples", type=int, default=400, metavar="K", help="points taken from an .svg path (default 400)")
     p.add_argument("--out", metavar="FILE", help="write the result as JSON")
     p.add_argument("--plot", metavar="FILE", help="write a PNG of samples, curve, polygon and alphas")
     p.set_defaults(run=run)
@@ -71,24 +103,34 @@ def run(args) -> int:
     """Run ``betaverify fit`` with parsed ``args``; see the module docstring."""
     # Here, not at the top: importing the solver imports JAX (seconds), which the
     # other commands, whose parsers include this one, should not pay for.
-    from .core import FitError, FitOptions, fit_shape
-    from .io import load_params, load_points, plot_fit, write_json
+    from .core import fit_shape
+    from .io import load_params, load_points, load_samples, plot_fit, write_json
+    from .options import TERMINATIONS, FitError, FitOptions
 
     if not (args.smooth >= 0) or args.smooth == float("inf"):
         raise FitError(f"--smooth must be finite and >= 0; got {args.smooth}")
     if args.max_steps < 1:
         raise FitError(f"--max-steps must be >= 1; got {args.max_steps}")
+    if args.svg_samples < 2:
+        raise FitError(f"--svg-samples must be >= 2; got {args.svg_samples}")
+    anchor = FitOptions.vertex_anchor if args.vertex_anchor is None else args.vertex_anchor
+    if not (anchor >= 0) or anchor == float("inf"):
+        raise FitError(f"--vertex-anchor must be finite and >= 0; got {anchor}")
     # Before the fit, which can take minutes: a wrong folder should not cost the run.
     for option, path, suffixes in (("--out", args.out, (".json",)), ("--plot", args.plot, (".png",))):
         if path:
             check_destination(option, path, suffixes)
-    vertices = load_points(args.vertices, what="vertices")
-    samples = load_points(args.samples, dim=vertices.shape[1], what="samples")
+    if isinstance(args.vertices, int):
+        vertices = args.vertices
+        samples, closed_path = load_samples(args.samples, count=args.svg_samples)
+    else:
+        vertices = load_points(args.vertices, what="vertices")
+        samples, closed_path = load_samples(args.samples, dim=vertices.shape[1], count=args.svg_samples)
+    closed = bool(args.closed or closed_path)
     params = load_params(args.params, samples.shape[0]) if args.params else None
     mode = "uniform" if args.uniform else "beta2" if args.beta2_only else "continuous"
-    options = FitOptions(
-        mode=mode, fit_vertices=args.fit_vertices, smooth=args.smooth, solver=_SOLVERS[args.solver], max_steps=args.max_steps
-    )
+    options = FitOptions(mode=mode, closed=closed, fit_vertices=args.fit_vertices, smooth=args.smooth,
+                         vertex_anchor=anchor, solver=_SOLVERS[args.solver], max_steps=args.max_steps)
     tty = sys.stderr.isatty()
 
     def progress(stage, cost):
@@ -96,13 +138,29 @@ def run(args) -> int:
         sys.stderr.flush()
 
     enable_compilation_cache()
-    result = fit_shape(vertices, samples, params, options=options, progress=progress if tty else None)
-    if tty:
-        sys.stderr.write("\r\x1b[K")
-    print(
-        f"fit {mode}: {'converged' if result.converged else 'NOT converged'} ({result.status}); "
-        f"rms {result.rms:.6g}, max residual {result.max_residual:.6g}, {result.iterations} iterations"
+    try:
+        result = fit_shape(vertices, samples, params, options=options, progress=progress if tty else None)
+    finally:
+        if tty:
+            sys.stderr.write("\r\x1b[K")
+    source = {"samples_file": str(args.samples),
+              "vertices_file" if not isinstance(args.vertices, int) else "vertex_count": args.vertices}
+    writes = (
+        (args.out, lambda: write_json(args.out, result, **source)),
+        (args.plot, lambda: plot_fit(args.plot, result, samples)),
     )
+    for path, write in writes:
+        if path:
+            try:
+                write()
+            except OSError as err:
+                raise FitError(f"cannot write {path}: {err.strerror or err}") from None
+    shape = f"{mode}{', closed' if closed else ''}"
+    verdict = "converged" if result.converged else "NOT converged"
+    print(f"fit {shape}: {verdict} ({result.termination}: {result.status}); rms {result.rms:.6g}, "
+          f"max residual {result.max_residual:.6g}, {result.iterations} iterations")
+    if result.remark:
+        print(f"  remark: {result.remark}; if the alphas matter, --smooth or --max-steps may settle them")
     se = result.standard_errors
     for j in range(result.alpha1.size):
         a1 = f"alpha1 {result.alpha1[j]:.10g}" + (f" +- {se['alpha1'][min(j, se['alpha1'].size - 1)]:.2g}" if se and "alpha1" in se else "")
@@ -113,14 +171,7 @@ def run(args) -> int:
         print(f"  joint {j}: {a1}, {a2}")
     if se is None and result.standard_error_note:
         print(f"  (no standard errors: {result.standard_error_note})")
-    writes = (
-        (args.out, lambda: write_json(args.out, result, samples_file=str(args.samples), vertices_file=str(args.vertices))),
-        (args.plot, lambda: plot_fit(args.plot, result, samples)),
-    )
-    for path, write in writes:
-        if path:
-            try:
-                write()
-            except OSError as err:
-                raise FitError(f"cannot write {path}: {err.strerror or err}") from None
+    if not result.converged:
+        print(f"  not converged: {TERMINATIONS[result.termination][1]}; try a larger --max-steps, --smooth, "
+              "or fewer unknowns (--uniform, --beta2-only, no --fit-vertices)", file=sys.stderr)
     return 0 if result.converged else 1

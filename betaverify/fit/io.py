@@ -35,7 +35,7 @@ import numpy as np
 from ..files import write_atomic
 from ..svgpath import read_svg_path
 from ..tables import read_table
-from .core import FitError, FitResult
+from .options import FitError, FitResult
 
 if TYPE_CHECKING:
     from jaxtyping import Float
@@ -127,11 +127,16 @@ def write_json(path, result: FitResult, **extra) -> None:
     """Write ``result.to_json()`` (plus ``extra`` keys) to ``path``, whole or not at all.
 
     Raises:
+        FitError: a non-finite value (never written as the invalid ``NaN``/``Infinity``).
         OSError: if it cannot be written.
     """
     data = result.to_json()
     data.update(extra)
-    write_atomic(Path(path), (json.dumps(data, indent=2) + "\n").encode("utf-8"))
+    try:
+        text = json.dumps(data, indent=2, allow_nan=False)  # NaN/Infinity are not JSON
+    except ValueError:
+        raise FitError(f"cannot write {path}: the result has non-finite values") from None
+    write_atomic(Path(path), (text + "\n").encode("utf-8"))
 
 
 def plot_fit(path, result: FitResult, samples: np.ndarray, *, title: str = "") -> None:
@@ -157,20 +162,38 @@ def plot_fit(path, result: FitResult, samples: np.ndarray, *, title: str = "") -
 
 def draw_fit(result: FitResult, samples: np.ndarray, *, title: str = "", show_iterations: bool = True):
     """The figure of :func:`plot_fit` (returned, for the report figures, which
-    leave out the solver's step count: it varies with the CPU's rounding)."""
+    leave out the solver's step count: it varies with the CPU's rounding).
+
+    Left: the samples, the fitted curve (:meth:`FitResult.curve`, closed curves drawn
+    round their seam) and the control polygon, framed on the samples (a polygon vertex
+    far outside does not shrink the curve to a dot; it is drawn clipped). A 1-D
+    (functional) fit is drawn as graphs ``y(t)`` over the sample parameters.
+    Right: alpha1 and alpha2 per joint.
+    """
     import matplotlib.pyplot as plt
 
-    from ..numeric import ContinuousBetaSpline
-
-    v = result.vertices
-    curve = ContinuousBetaSpline(v, result.alpha1, result.alpha2)
-    t = np.linspace(0.0, v.shape[0] - 3, 40 * (v.shape[0] - 3) + 1)
+    curve = result.curve()
+    segments = curve.num_segments
+    t = np.linspace(0.0, segments, 40 * segments + 1)
     q = np.asarray(curve(t))
+    v = result.vertices
     fig, (left, right) = plt.subplots(1, 2, figsize=(9.5, 4.2), gridspec_kw={"width_ratios": [1.4, 1]})
-    left.plot(v[:, 0], v[:, 1], "o--", color="0.6", lw=0.8, ms=3, label="control polygon")
-    left.plot(samples[:, 0], samples[:, 1], ".", color="tab:orange", ms=2.5, label="samples")
-    left.plot(q[:, 0], q[:, 1], "-", color="tab:blue", lw=1.2, label="fitted curve")
-    left.set_aspect("equal", adjustable="datalim")
+    if v.shape[1] == 1:
+        left.plot(result.params, samples[:, 0], ".", color="tab:orange", ms=2.5, label="samples")
+        left.plot(t, q[:, 0], "-", color="tab:blue", lw=1.2, label="fitted y(t)")
+        left.set_xlabel("t")
+        framed = np.c_[result.params, samples[:, 0]]
+    else:
+        polygon = np.concatenate([v, v[:1]]) if result.closed else v
+        left.plot(polygon[:, 0], polygon[:, 1], "o--", color="0.6", lw=0.8, ms=3, label="control polygon")
+        left.plot(samples[:, 0], samples[:, 1], ".", color="tab:orange", ms=2.5, label="samples")
+        left.plot(q[:, 0], q[:, 1], "-", color="tab:blue", lw=1.2, label="fitted curve")
+        left.set_aspect("equal", adjustable="box")
+        framed = samples[:, :2]
+    lo, hi = framed.min(axis=0), framed.max(axis=0)
+    pad = 0.08 * np.maximum(hi - lo, 1e-12 + 1e-3 * np.abs(hi - lo).max())
+    left.set_xlim(lo[0] - pad[0], hi[0] + pad[0])
+    left.set_ylim(lo[1] - pad[1], hi[1] + pad[1])
     left.legend(loc="best", fontsize=7)
     left.set_title(title or f"RMS {result.rms:.3g}, max {result.max_residual:.3g}", fontsize=9)
     joints = np.arange(result.alpha1.size)
@@ -179,6 +202,6 @@ def draw_fit(result: FitResult, samples: np.ndarray, *, title: str = "", show_it
     right.set_xlabel("joint")
     right.legend(fontsize=7)
     steps = f", {result.iterations} iterations" if show_iterations else ""
-    right.set_title(f"{result.options.mode}{steps}", fontsize=9)
+    right.set_title(f"{result.options.mode}{', closed' if result.closed else ''}{steps}", fontsize=9)
     fig.tight_layout()
     return fig
