@@ -1,0 +1,113 @@
+"""`betaverify fit` end to end as a user meets it: from samples alone, closed curves, exit codes,
+pipes, bad input with no file left behind, and the fit -> render round trip."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from betaverify.cli import main
+
+COUNT = 120
+
+
+@pytest.fixture(scope="module")
+def circle_file(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("circle")
+    angle = np.linspace(0, 2 * np.pi, COUNT, endpoint=False)
+    path = folder / "circle.txt"
+    np.savetxt(path, np.c_[np.cos(angle), np.sin(angle)], header="a circle, numpy.savetxt's default layout")
+    return path
+
+
+def run_cli(*args, cwd=None):
+    env = dict(os.environ)
+    return subprocess.run([sys.executable, "-m", "betaverify", *map(str, args)], capture_output=True, text=True,
+                          cwd=cwd, env=env, timeout=600)
+
+
+def test_closed_fit_from_samples_alone_writes_json_and_plot_then_render_draws_that_curve(circle_file, tmp_path, capsys):
+    out, plot, svg, csv = (tmp_path / name for name in ("fit.json", "fit.png", "fit.svg", "fit.csv"))
+    assert main(["fit", str(circle_file), "--vertices", "10", "--closed", "--out", str(out), "--plot", str(plot)]) == 0
+    summary = capsys.readouterr().out
+    assert summary.startswith("fit continuous, closed: converged")
+    result = json.loads(out.read_text())
+    assert result["closed"] is True and result["converged"] is True and result["vertex_count"] == 10
+    assert result["termination"] in ("solver-tolerance", "gradient", "cost-decrease", "noise-floor", "stalled")
+    assert len(result["vertices"]) == 10 and len(result["alpha1"]) == 10
+    assert result["rms"] < 1e-3 * 2 and plot.stat().st_size > 1000
+    # fit -> render: the polyline is the fitted curve (its points at their parameters), closed without a gap.
+    assert main(["render", str(out), "--eps", "1e-4", "--out", str(csv)]) == 0
+    assert main(["render", str(out), "--eps", "1e-4", "--out", str(svg)]) == 0
+    assert "Z" in svg.read_text()
+    from betaverify.numeric import closed_curve
+
+    rows = np.loadtxt(csv, delimiter=",", skiprows=1)
+    curve = closed_curve(np.array(result["vertices"]), alpha1=np.array(result["alpha1"]), alpha2=np.array(result["alpha2"]))
+    params, points = rows[:, 0], rows[:, 1:3]
+    np.testing.assert_allclose(points, np.asarray(curve(params)), atol=1e-12)
+    np.testing.assert_allclose(points[0], points[-1], atol=1e-12)
+    # And not a uniform curve on the same vertices: the fitted shape is used.
+    from betaverify.numeric import UniformBetaSpline
+
+    plain = closed_curve(np.array(result["vertices"]), beta1=1.0, beta2=0.0)
+    assert np.abs(np.asarray(plain(params)) - points).max() > 1e-3
+    assert isinstance(plain, UniformBetaSpline)
+
+
+def test_a_closed_pipe_loses_no_file_and_prints_no_traceback(circle_file, tmp_path):
+    out, plot = tmp_path / "f.json", tmp_path / "f.png"
+    command = [sys.executable, "-m", "betaverify", "fit", str(circle_file), "--vertices", "10", "--closed",
+               "--out", str(out), "--plot", str(plot)]
+    # `| true`: the reader is gone before anything is printed.
+    reader = subprocess.Popen(["true"], stdin=subprocess.PIPE)
+    reader.wait()
+    proc = subprocess.run(command, stdout=reader.stdin, stderr=subprocess.PIPE, text=True, timeout=600)
+    reader.stdin.close()
+    assert proc.returncode == 0, proc.stderr
+    assert "Traceback" not in proc.stderr and "BrokenPipe" not in proc.stderr
+    assert json.loads(out.read_text())["converged"] is True and plot.stat().st_size > 1000
+
+
+@pytest.mark.parametrize("content, message", [
+    pytest.param("1e300 0\n0 1\n1 1\n1 0\n", "magnitude 1e+300", id="vertices of magnitude 1e300"),
+    pytest.param("0 0\n1 1\n", "at least 4 control vertices", id="two vertices"),
+    pytest.param("0 0\n1;1\n", "mixed separators", id="mixed separators"),
+])
+def test_bad_vertices_exit_2_with_one_line_and_leave_no_file(circle_file, tmp_path, content, message):
+    vertices = tmp_path / "v.txt"
+    vertices.write_text(content)
+    out, plot = tmp_path / "f.json", tmp_path / "f.png"
+    proc = run_cli("fit", circle_file, "--vertices", vertices, "--out", out, "--plot", plot)
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0] and "betaverify: error:" in lines[0], lines
+    assert not out.exists() and not plot.exists() and list(tmp_path.iterdir()) == [vertices]
+
+
+@pytest.mark.parametrize("argv, message", [
+    pytest.param(["--vertices", "2"], "needs at least 4 control vertices; got 2", id="a count below 4"),
+    pytest.param(["--vertices", "2", "--closed"], "needs at least 3 control vertices; got 2", id="a closed count below 3"),
+    pytest.param(["--vertices", "500"], "cannot determine 500 control vertices", id="more vertices than samples"),
+    pytest.param(["--vertices", "10", "--vertex-anchor", "-1"], "--vertex-anchor must be finite and >= 0", id="negative anchor"),
+    pytest.param(["--vertices", "10", "--svg-samples", "1"], "--svg-samples must be >= 2", id="one svg sample"),
+])
+def test_bad_options_exit_2_before_any_work(circle_file, tmp_path, capsys, argv, message):
+    out = tmp_path / "f.json"
+    assert main(["fit", str(circle_file), *argv, "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0], err
+    assert not out.exists()
+
+
+def test_a_fit_that_runs_out_of_steps_while_improving_exits_1_and_says_what_to_change(circle_file, tmp_path, capsys):
+    out = tmp_path / "f.json"
+    assert main(["fit", str(circle_file), "--vertices", "10", "--closed", "--max-steps", "2", "--out", str(out)]) == 1
+    captured = capsys.readouterr()
+    assert "NOT converged (step-limit" in captured.out and "--max-steps" in captured.err
+    assert json.loads(out.read_text())["termination"] == "step-limit"
