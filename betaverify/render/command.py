@@ -61,7 +61,7 @@ import numpy as np
 from ..tables import decimal, read_table
 from .export import CURVE_FORMATS, SURFACE_FORMATS, curve_title, write
 from .samples import goblet, sample_curves
-from .subdivision import (CENTERS, CURVE_FLATNESS, check_beta1, check_beta2, check_curve_vertices,
+from .subdivision import (CENTERS, CURVE_FLATNESS, check_beta1, check_beta2,
                           check_spline_vertices, check_surface_vertices, render_curve, render_spline, render_surface)
 
 if TYPE_CHECKING:
@@ -129,7 +129,7 @@ def load_vertices(path: str | Path, surface: bool = False) -> Float[np.ndarray, 
     vertices = read_table(path, what="vertices", keys=("vertices",), max_ndim=3, csv=not surface)
     # The shape is checked here (again in render_*) so that its message names the file.
     try:
-        return check_surface_vertices(vertices) if surface else check_curve_vertices(vertices)
+        return check_surface_vertices(vertices) if surface else check_spline_vertices(vertices)
     except ValueError as err:
         raise ValueError(f"{path}: {err}") from None
 
@@ -299,7 +299,7 @@ def run(args) -> int:
         summary = f"{len(result.triangles)} triangles, {len(result.vertices)} vertices"
     else:
         # Vertices rendered as a Beta2-spline print what they always printed; else say what was drawn.
-        plain = shape is None and (beta1 is None or beta1 == 1.0)
+        plain = shape is None and (beta1 is None or beta1 == 1.0) and vertices.shape[1] > 1
         if shape is not None:
             result = _render_fit(shape, args)
         elif plain:
@@ -308,7 +308,7 @@ def run(args) -> int:
             from betaverify.numeric import UniformBetaSpline
 
             check_beta2(beta2)  # the renderer's rule, before the numeric package's own checks
-            result = render_spline(UniformBetaSpline(vertices, beta1, beta2), args.eps, flatness=args.flatness,
+            result = render_spline(UniformBetaSpline(vertices, 1.0 if beta1 is None else beta1, beta2), args.eps, flatness=args.flatness,
                                    max_depth=args.max_depth)
         summary = f"{result.segments} segments" if plain else f"{curve_title(result)}, {result.segments} segments"
         if args.control and suffix == ".svg":
