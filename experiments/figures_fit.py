@@ -75,3 +75,56 @@ def glyph_fit_figure():
     # Not the step count: the path of Levenberg-Marquardt to the same minimum, and so the
     # count, changes with the last bits the CPU's SIMD code rounds (seen: 168 and 186).
     return draw_fit(result, samples, title=title, show_iterations=False)
+
+
+def _test_shapes(count: int = 300, sigma: float = 0.02):
+    """The curves of the fitting issue: a closed circle, a 3/4 arc and a two-arc "S" (unit radius),
+    and the S with Gaussian noise of ``sigma`` per coordinate (fixed seed)."""
+    full = np.linspace(0.0, 2 * np.pi, count, endpoint=False)
+    arc = np.linspace(0.0, 1.5 * np.pi, count)
+    half = np.linspace(0.0, np.pi, count // 2)
+    top = np.c_[np.cos(np.pi / 2 + half), 1 + np.sin(np.pi / 2 + half)]
+    bottom = np.c_[np.sin(half), -1 + np.cos(half)][1:]
+    s_curve = np.r_[top, bottom]
+    noisy = s_curve + np.random.default_rng(2026).normal(scale=sigma, size=s_curve.shape)
+    return [
+        ("circle, closed", np.c_[np.cos(full), np.sin(full)], True),
+        ("3/4 arc", np.c_[np.cos(arc), np.sin(arc)], False),
+        ("S (two arcs)", s_curve, False),
+        (f"S, noise sigma = {sigma:g}", noisy, False),
+    ]
+
+
+@figure(
+    "fit-from-samples",
+    paper="BB83",
+    section="5.5",
+    caption=(
+        "Paper: §5.2 varies the shape per joint, §5.5 closes a curve by wrapping its vertex list. Here: "
+        "continuously-shaped Beta-splines fitted by `betaverify fit --vertices 10` from the samples alone "
+        "(start: the least-squares cubic B-spline at chord length; then per-joint alphas and the sample "
+        "parameters by Levenberg-Marquardt): a closed circle (no gap at the seam), a 3/4 arc, an S of two "
+        "arcs, and the S with noise; RMS of the sample distances relative to the curve's size, and which "
+        "convergence test ended the fit."
+    ),
+)
+def fit_from_samples_figure():
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 4, figsize=(12, 3.4))
+    for ax, (name, samples, closed) in zip(axes, _test_shapes()):
+        result = fit_shape(10, samples, options=FitOptions(closed=closed))
+        curve = result.curve()
+        t = np.linspace(0.0, curve.num_segments, 60 * curve.num_segments + 1)
+        q = np.asarray(curve(t))
+        polygon = np.concatenate([result.vertices, result.vertices[:1]]) if closed else result.vertices
+        size = float(np.ptp(samples, axis=0).max())
+        ax.plot(polygon[:, 0], polygon[:, 1], "o--", color="0.6", lw=0.7, ms=2.5)
+        ax.plot(samples[:, 0], samples[:, 1], ".", color="tab:orange", ms=1.5)
+        ax.plot(q[:, 0], q[:, 1], "-", color="tab:blue", lw=1.0)
+        ax.set_aspect("equal")
+        state = "converged" if result.converged else "NOT converged"
+        ax.set_title(f"{name}\nRMS {result.rms / size:.1e} of size, {state} ({result.termination})", fontsize=8)
+        ax.tick_params(labelsize=7)
+    fig.tight_layout()
+    return fig
