@@ -44,6 +44,7 @@ sys.path.insert(0, str(ROOT))
 
 from betaverify.fit import FitOptions, fit_shape  # noqa: E402
 from betaverify.fit import core as fit_core  # noqa: E402
+from betaverify.fit.problem import Data  # noqa: E402
 from betaverify.numeric import ContinuousBetaSpline  # noqa: E402
 from experiments.bench_sections import write_section  # noqa: E402
 
@@ -78,8 +79,8 @@ def scipy_fit(v, p, t, sparse: bool, max_seconds: float):
     prob = fit_core._Problem("continuous", False, n, d)
     seg, u = fit_core._locate(t, n - 3)
     with jax.enable_x64(True):
-        args = (jnp.asarray(v), jnp.asarray(p), jnp.asarray(seg), jnp.asarray(u), jnp.ones(len(t)),
-                jnp.asarray(0.0), jnp.asarray(1.0), jnp.zeros(0))
+        args = Data(jnp.asarray(v), jnp.asarray(p), jnp.asarray(seg), jnp.asarray(u), jnp.ones(len(t)),
+                    jnp.asarray(0.0), jnp.asarray(1.0), jnp.zeros(0), jnp.zeros(n - 2), jnp.asarray(0.0), jnp.asarray(0.0))
         res = jax.jit(lambda y: prob.residuals(y, args))
         y0 = np.asarray(fit_core._start(prob, FitOptions(), v))
         res(jnp.asarray(y0)).block_until_ready()
@@ -96,7 +97,7 @@ def scipy_fit(v, p, t, sparse: bool, max_seconds: float):
 
     kwargs = {}
     if sparse:
-        m = len(t) * d + 2 * (n - 3)
+        m = len(t) * d + 2 * (n - 3) + (n - 2)  # samples, smoothness, the (unused) pins of tensions at 0
         lay = prob.layout()
         cols = np.stack([lay["z1"][seg], lay["z1"][seg + 1], lay["z2"][seg], lay["z2"][seg + 1]], axis=1)  # (M, 4)
         rows = np.arange(len(t) * d).reshape(len(t), d)
@@ -107,6 +108,8 @@ def scipy_fit(v, p, t, sparse: bool, max_seconds: float):
         for off, key in ((0, "z2"), (n - 3, "z1")):
             r_idx += [base + off + j, base + off + j]
             c_idx += [lay[key][j], lay[key][j + 1]]
+        r_idx.append(base + 2 * (n - 3) + np.arange(n - 2))
+        c_idx.append(lay["z2"])
         pattern = coo_matrix((np.ones(sum(len(r) for r in r_idx)), (np.concatenate(r_idx), np.concatenate(c_idx))), shape=(m, y0.size))
         kwargs = {"jac_sparsity": pattern.tocsr(), "tr_solver": "lsmr"}
     t0 = time.perf_counter()

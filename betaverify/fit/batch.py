@@ -139,6 +139,7 @@ def fit_batch(vertices, samples, params, *, weights=None, options: FitOptions | 
             np.full(b + pad, np.sqrt(opts.smooth)), np.ones(b + pad), np.zeros((b + pad, 0)),
             np.zeros((b + pad, problem.joints if opts.mode != "uniform" else 1)),
             np.sqrt(opts.vertex_anchor * padded(w).sum(axis=1) / n) if opts.fit_vertices else np.zeros(b + pad),
+            np.zeros(b + pad),  # no end rows: t is known
         )
         host_y = padded(y0)
         if k > 1:

@@ -172,6 +172,7 @@ def run(args) -> int:
     if se is None and result.standard_error_note:
         print(f"  (no standard errors: {result.standard_error_note})")
     if not result.converged:
-        print(f"  not converged: {TERMINATIONS[result.termination][1]}; try a larger --max-steps, --smooth, "
-              "or fewer unknowns (--uniform, --beta2-only, no --fit-vertices)", file=sys.stderr)
+        print(f"  not converged: {TERMINATIONS[result.termination][1]}; try --smooth (e.g. 0.1: it holds "
+              "neighbouring alphas together where the data leave them free), a larger --max-steps, or fewer "
+              "unknowns (fewer --vertices, --uniform, --beta2-only)", file=sys.stderr)
     return 0 if result.converged else 1

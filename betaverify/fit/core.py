@@ -37,8 +37,11 @@ converges quadratically; its ``t_k`` block of ``J^T J`` is diagonal and is elimi
 the Schur complement, which keeps the band. In the joint solve an open curve's ``t_k``
 slightly outside ``[0, n - 3]`` evaluates the end segment's polynomial beyond its
 interval instead of being clipped (clipping zeroes ``dQ/dt`` there and freezes the
-sample at the end); a closed curve reads ``t`` modulo ``n``. Samples are reported with
-``t`` in the domain after the solve.
+sample at the end), and rows ``c sqrt(w_k) (t_k - clip(t_k))`` (:meth:`Problem.residuals`)
+hold them near the domain; a closed curve reads ``t`` modulo ``n``. The curve returned
+stops at its ends, so samples still left on an extension get foot points on the curve
+itself and the shape is solved once more with ``t`` held (stage "ends"): the reported
+residuals are those of the returned curve and the ``t_k`` lie in the domain.
 
 Vertices. When they are fitted, a vertex that the samples barely determine (an end
 vertex whose basis weight a small bias can shrink towards 0, which then trades off
@@ -179,7 +182,9 @@ def _scaled_gradient(problem: Problem, y, data: Data):
     if problem.fit_vertices:
         column = column.at[problem.layout()["v"].ravel()].add(data.sqrt_anchor**2)
     if problem.num_t:
-        column = column.at[problem.num_shape :].add(1.0 - data.free)
+        t = y[problem.num_shape :]
+        outside = (t < 0) | (t > problem.num_segments) if not problem.closed else jnp.zeros_like(t, dtype=bool)
+        column = column.at[problem.num_shape :].add(1.0 - data.free + jnp.where(outside, (data.end_weight * data.sqrt_w) ** 2, 0.0))
     column = column.at[problem.tension_index()].add(data.at_bound)
     norm_r = jnp.sqrt(jnp.sum(r * r))
     cosine = jnp.abs(g) / jnp.sqrt(jnp.where(column > 0, column, 1.0))
@@ -391,7 +396,7 @@ class _Solves:
             return self._end(y, now, "stalled", f"max steps reached ({steps_cap}) with the cost stalled "
                                                 f"(relative decrease {change:.3g} over the last steps)")
         return self._end(y, now, "step-limit", f"max steps reached ({steps_cap}) with the cost still decreasing "
-                                               f"(relative decrease {change:.3g} over the last steps): raise --max-steps")
+                                               f"(relative decrease {change:.3g} over the last steps): raise --max-steps or add --smooth")
 
     def _end(self, y, value, termination, detail):
         self.termination, self.detail = termination, detail
@@ -443,6 +448,10 @@ def fit_shape(
     extent = float(np.linalg.norm(p.max(axis=0) - p.min(axis=0)))
     rho = opts.vertex_anchor * float(np.sum(w)) / n if opts.fit_vertices else 0.0
 
+    # The end rows' weight: ten times the polygon's mean edge, the scale of |dQ/dt|, so an end
+    # sample's step off the curve costs a hundred times more than its distance to it.
+    edge = float(np.mean(np.linalg.norm(np.diff(v, axis=0), axis=1))) if n > 1 else 1.0
+    end_weight = jnp.asarray(10.0 * edge)
     rounds, settled = 0, True
     with jax.enable_x64(True):
         y = _start(problem, opts, v)
@@ -456,15 +465,15 @@ def fit_shape(
             segment, u = problem.locate(np.clip(t, 0.0, num_segments))
             return Data(*fixed, jnp.asarray(segment), jnp.asarray(u), sqrt_w, jnp.asarray(np.sqrt(smooth)),
                         jnp.asarray(free), jnp.asarray(t if not given_params else np.zeros(0)),
-                        jnp.asarray(at_bound), sqrt_anchor)
+                        jnp.asarray(at_bound), sqrt_anchor, end_weight)
 
-        def solve_with_bounds(y, t, steps_cap, stage):
+        def solve_with_bounds(y, t, steps_cap, stage, free=1.0):
             """``solves.run``, then the active-set loop for tensions at ``a2 = 0`` (:mod:`.bounds`)."""
             nonlocal at_bound, settled
-            y, value = solves.run(y, data(t), steps_cap, stage)
+            y, value = solves.run(y, data(t, free=free), steps_cap, stage)
             released = np.zeros(z2_index.size, dtype=int)
             for rounds_left in range(BOUND_ROUNDS, -1, -1):
-                a2, newton, step = (np.asarray(x) for x in bound_test(problem, y, data(t)))
+                a2, newton, step = (np.asarray(x) for x in bound_test(problem, y, data(t, free=free)))
                 free_up = (at_bound > 0) & (step > BOUND_TOL)
                 capture = (at_bound == 0) & (a2 + newton <= BOUND_CAPTURE * a2) & (released < 2)
                 if not (free_up.any() or capture.any()):
@@ -476,7 +485,7 @@ def fit_shape(
                 y = y.at[z2_index[capture]].set(0.0)
                 y = y.at[z2_index[free_up]].set(np.array([softplus_inverse(max(s_, 1e-6)) for s_ in step[free_up]]))
                 at_bound = np.where(capture, 1.0, np.where(free_up, 0.0, at_bound))
-                y, value = solves.run(y, data(t), steps_cap, stage)
+                y, value = solves.run(y, data(t, free=free), steps_cap, stage)
             return y, value
 
         if given_params:
@@ -500,7 +509,13 @@ def fit_shape(
             y = y.at[problem.num_shape :].set(jnp.asarray(t))
             y, value = solve_with_bounds(y, t, int(opts.max_steps), "joint")
             t = np.asarray(y[problem.num_shape :])
-            t = np.mod(t, num_segments) if opts.closed else np.clip(t, 0.0, num_segments)
+            if opts.closed:
+                t = np.mod(t, num_segments)
+            else:
+                # The end rows keep t near the domain; the curve returned stops at its ends, so
+                # the reported residuals are taken at t clipped to it.
+                t = np.clip(t, 0.0, num_segments)
+        y = y.at[problem.num_shape :].set(jnp.asarray(t)) if not given_params else y
         final = data(t)
         want_normal = p.size > problem.num_shape + problem.num_t and problem.num_shape <= COVARIANCE_LIMIT
         if want_normal and not problem.banded and p.size * (problem.num_shape + problem.num_t) > 5e7:
@@ -539,7 +554,7 @@ def fit_shape(
         rounds=rounds,
         converged=bool(converged),
         termination=termination,
-        status=status if termination != "active-set" else TERMINATIONS["active-set"][1],
+        status=status,
         remark=remark,
         standard_errors=errors,
         standard_error_note=note,

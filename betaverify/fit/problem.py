@@ -56,6 +56,8 @@ class Data(NamedTuple):
         t_anchor: ``(N,)`` or ``(0,)`` the pinned parameters.
         at_bound: ``(joints,)`` 0/1: tensions fixed at ``a2 = 0``.
         sqrt_anchor: ``()`` square root of the vertex anchor weight ``rho``.
+        end_weight: ``()`` weight ``c`` of the rows ``c sqrt(w_k) (t_k - clip(t_k))`` that hold
+            an open curve's unknown ``t_k`` inside ``[0, n - 3]`` (0 for none).
     """
 
     vertices: jax.Array
@@ -68,6 +70,7 @@ class Data(NamedTuple):
     t_anchor: jax.Array
     at_bound: jax.Array
     sqrt_anchor: jax.Array
+    end_weight: jax.Array
 
 
 def softplus_inverse(a: float) -> float:
@@ -304,7 +307,14 @@ class Problem(eqx.Module):
     def residuals(self, y, data: Data):
         """``[sqrt(w_k) (Q(t_k) - P_k)]_k``, then ``sqrt(lambda)`` times the alpha
         differences, then (vertices fitted) ``sqrt(rho) (V_j - V_j^0)``, then (unknown
-        ``t``) the pins ``(1 - free) (t_k - anchor_k)``, then the pins ``at_bound_j z2_j``.
+        ``t``) the pins ``(1 - free) (t_k - anchor_k)`` and, on an open curve, the end rows
+        ``c sqrt(w_k) (t_k - clip(t_k, 0, n - 3))``, then the pins ``at_bound_j z2_j``.
+
+        The end rows vanish inside the domain; outside it they hold an end sample near the
+        curve's end. Without them the joint solve leaves end samples on the end segments'
+        polynomial continued beyond the curve (where the fit looks better than the curve
+        that is returned); with a hard clip instead, ``dQ/dt`` would vanish there and the
+        sample would freeze at the end.
 
         With ``free = 0`` the pins hold ``t`` at ``t_anchor`` exactly (their Jacobian is
         the identity, the samples' ``t`` columns are zero, so the step in ``t`` is 0):
@@ -325,7 +335,10 @@ class Problem(eqx.Module):
         if self.fit_vertices:
             pieces.append(data.sqrt_anchor * (y[self.layout()["v"]] - data.vertices).reshape(-1))
         if self.num_t:
-            pieces.append((1.0 - data.free) * (y[self.num_shape :] - data.t_anchor))
+            t = y[self.num_shape :]
+            pieces.append((1.0 - data.free) * (t - data.t_anchor))
+            if not self.closed:
+                pieces.append(data.end_weight * data.sqrt_w * (t - jnp.clip(t, 0.0, float(self.num_segments))))
         pieces.append(data.at_bound * y[jnp.asarray(self.tension_index())])
         return jnp.concatenate(pieces)
 

@@ -49,7 +49,8 @@ def chord_length_parameters(samples: np.ndarray, num_segments: int, *, closed: b
     total = steps.sum()
     if total == 0:
         raise FitError("all samples coincide: chord-length parameters are undefined; give --params")
-    return np.concatenate([[0.0], np.cumsum(steps)])[: samples.shape[0]] / total * num_segments
+    # The minimum: rounding in the cumulative sum must not put the last sample past the end.
+    return np.minimum(np.concatenate([[0.0], np.cumsum(steps)])[: samples.shape[0]] / total * num_segments, num_segments)
 
 
 def initial_polygon(samples: np.ndarray, count: int, *, closed: bool = False) -> tuple[np.ndarray, np.ndarray]:
