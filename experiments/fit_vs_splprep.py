@@ -36,12 +36,10 @@ vertex count, sample count and open/closed, is new in the process, marked "compi
 a second, warm call; scipy the best of 5.
 
 "ours reported rms" is ``FitResult.rms``, the fit's own residual ``|Q(t_k) - P_k|`` at its
-estimated parameters. It can be *below* the orthogonal rms, which is impossible for
-points on the returned curve: for an open curve the joint solve lets ``t_k`` run past the
-ends and evaluates the end segment's polynomial beyond ``[0, 1]``
-(``betaverify.fit.problem.Problem.locate``), but ``FitResult.params`` are clipped to
-``[0, n - 3]`` and ``FitResult.curve()`` ends there, so end samples the fit matched on that
-extension are farther from the curve it returns.
+estimated parameters, on the curve it returns; the orthogonal rms can only be smaller or
+equal (a difference beyond the search's precision would mean the fit reports residuals
+of another curve: it did, for open curves, until the joint solve was kept inside the
+parameter domain; see :mod:`betaverify.fit.core`).
 
     python experiments/fit_vs_splprep.py [--write]
 """
@@ -243,8 +241,7 @@ def table(rows: list[dict]) -> str:
         "`fit_shape(count, samples, options=FitOptions(closed=...))` (continuous alphas, parameters estimated, "
         "vertices from the least-squares cubic B-spline start); scipy: `splprep(k=3, task=-1, t=uniform knots)` "
         f"(`per=1` closed), the same number of control points. Distances: orthogonal, the same code for both; "
-        "\"ours reported rms\" is `FitResult.rms`, at the fit's own parameters (open curves: on the end segments "
-        "extended past the curve's ends, see the script's docstring). "
+        "\"ours reported rms\" is `FitResult.rms`, at the fit's own parameters on the curve it returns. "
         f"scipy {scipy.__version__}, jax {jax.__version__}, on a shared 2-core machine.",
         "",
         "| shape | noise | control points | ours rms | ours max | ours reported rms | scipy rms | scipy max "
