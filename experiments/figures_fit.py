@@ -104,8 +104,7 @@ def _test_shapes(count: int = 300, sigma: float = 0.02):
         "continuously-shaped Beta-splines fitted by `betaverify fit --vertices 10` from the samples alone "
         "(start: the least-squares cubic B-spline at chord length; then per-joint alphas and the sample "
         "parameters by Levenberg-Marquardt): a closed circle (no gap at the seam), a 3/4 arc, an S of two "
-        "arcs, and the S with noise; RMS of the sample distances relative to the curve's size, and which "
-        "convergence test ended the fit."
+        "arcs, and the S with noise; RMS of the sample distances relative to the curve's size."
     ),
 )
 def fit_from_samples_figure():
@@ -123,8 +122,10 @@ def fit_from_samples_figure():
         ax.plot(samples[:, 0], samples[:, 1], ".", color="tab:orange", ms=1.5)
         ax.plot(q[:, 0], q[:, 1], "-", color="tab:blue", lw=1.0)
         ax.set_aspect("equal")
+        # Not which convergence test fired: near two thresholds it changes with the last bits
+        # that the CPU's SIMD code rounds (seen: "gradient" and "solver-tolerance").
         state = "converged" if result.converged else "NOT converged"
-        ax.set_title(f"{name}\nRMS {result.rms / size:.1e} of size, {state} ({result.termination})", fontsize=8)
+        ax.set_title(f"{name}\nRMS {result.rms / size:.1e} of size, {state}", fontsize=8)
         ax.tick_params(labelsize=7)
     fig.tight_layout()
     return fig
