@@ -27,8 +27,9 @@ to change; the files are still written), 2 for bad input, raised as
 file is written; a fit whose result is not finite is such an error too.
 
 Compiled solvers are cached on disk (``$BETAVERIFY_JAX_CACHE``, default
-``~/.cache/betaverify/jax``; set it to ``off`` to disable), so only the first run
-for a given problem shape pays the compile time.
+``~/.cache/betaverify/jax``; set it to ``off`` to disable), and so are the traced
+programs (its ``programs/`` folder), so only the first run for a given problem shape
+pays for tracing and compiling.
 """
 
 from __future__ import annotations
@@ -46,7 +47,9 @@ _SOLVERS = {"lm": "levenberg-marquardt", "gn": "gauss-newton", "dogleg": "dogleg
 
 
 def enable_compilation_cache(path: str | os.PathLike | None = None) -> str | None:
-    """Turn on JAX's persistent compilation cache (returns the folder, or ``None`` if disabled)."""
+    """Turn on JAX's persistent compilation cache and, in its ``programs`` subfolder, the store
+    of exported fit programs (:mod:`betaverify.fit.programs`); returns the folder, or ``None``
+    if disabled."""
     import jax
 
     folder = path or os.environ.get("BETAVERIFY_JAX_CACHE") or str(Path.home() / ".cache" / "betaverify" / "jax")
@@ -58,6 +61,9 @@ def enable_compilation_cache(path: str | os.PathLike | None = None) -> str | Non
         jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.5)
     except (OSError, AttributeError):
         return None
+    from . import programs
+
+    programs.enable(Path(folder) / "programs")
     return str(folder)
 
 

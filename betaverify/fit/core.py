@@ -66,7 +66,9 @@ than ``stall_tol`` over its last chunk is converged with a remark ("stalled"); o
 cost was still falling is not converged ("step-limit": raise ``max_steps``).
 
 Compilation: every jitted function takes the data as arguments and the problem's static
-choices as static fields, so one compile serves all solves of the same shape.
+choices as static fields, so one compile serves all solves of the same shape; with a
+program store (:mod:`betaverify.fit.programs`, enabled by ``betaverify fit``) each is also
+traced once per machine rather than once per process.
 """
 
 from __future__ import annotations
@@ -78,6 +80,7 @@ import numpy as np
 import optimistix as optx
 
 from ..numeric._util import check_integer
+from . import programs
 from .banded import recover_band
 from .bounds import BOUND_CAPTURE, BOUND_ROUNDS, BOUND_TOL, bound_test
 from .options import TERMINATIONS, FitError, FitOptions, FitResult, as_fit_error, finite_array
@@ -103,12 +106,9 @@ ROUND_WINDOW = 0.5
 NOISE_FLOOR = 1e-12
 
 
-def _message(result) -> str:
-    """optimistix's termination message for a non-successful result."""
-    for name in ("nonlinear_max_steps_reached", "nonlinear_divergence", "singular"):
-        if hasattr(optx.RESULTS, name) and bool(result == getattr(optx.RESULTS, name)):
-            return name.replace("_", " ")
-    return "solver did not report success"
+def _message(code: int) -> str:
+    """optimistix's termination message for a result code of :func:`_solve`."""
+    return _RESULTS[code].replace("_", " ") if code < len(_RESULTS) else "solver did not report success"
 
 
 def _unknowns(opts: FitOptions, n: int, d: int) -> int:
@@ -192,15 +192,23 @@ def _scaled_gradient(problem: Problem, y, data: Data):
     return jnp.where(norm_r > 0, jnp.max(cosine) / jnp.where(norm_r > 0, norm_r, 1.0), 0.0)
 
 
+#: ``_solve``'s result codes: optimistix's results, as integers (a program's outputs are arrays).
+_RESULTS = ("successful", "nonlinear_max_steps_reached", "nonlinear_divergence", "singular")
+
+
 @eqx.filter_jit
 def _solve(problem: Problem, solver, y0, data: Data, max_steps: int):
-    """One chunk of optimistix least-squares steps: ``(y, result, steps, cost before,
-    cost after, scaled gradient, rms of the sample distances)``."""
+    """One chunk of optimistix least-squares steps: ``(y, result code, steps, cost before,
+    cost after, scaled gradient, rms of the sample distances)``; the code indexes
+    :data:`_RESULTS` (``len(_RESULTS)`` for any other result)."""
     sol = optx.least_squares(problem.residuals, solver, y0, data, max_steps=max_steps, throw=False)
+    code = jnp.asarray(len(_RESULTS), dtype=jnp.int32)
+    for index in reversed(range(len(_RESULTS))):
+        code = jnp.where(sol.result == getattr(optx.RESULTS, _RESULTS[index]), index, code)
     y = sol.value
     q = positions(problem, problem.effective(y, data), data)
     rms = jnp.sqrt(jnp.mean(jnp.sum((q - data.samples) ** 2, axis=-1)))
-    return (y, sol.result, sol.stats["num_steps"], cost(problem, y0, data), cost(problem, y, data),
+    return (y, code, sol.stats["num_steps"], cost(problem, y0, data), cost(problem, y, data),
             _scaled_gradient(problem, y, data), rms)
 
 
@@ -375,17 +383,20 @@ class _Solves:
         opts, remaining, change, now = self.opts, int(steps_cap), np.inf, np.inf
         while remaining > 0:
             chunk = min(CHUNK_STEPS, remaining)
-            y, result, steps, before, now, gradient, rms = _solve(self.problem, self.solver, y, data, chunk)
+            problem, solver = self.problem, self.solver
+            y, code, steps, before, now, gradient, rms = programs.call(
+                "solve", (problem, solver, chunk), lambda y, data: _solve(problem, solver, y, data, chunk), y, data)
+            code = int(code)
             self.iterations += int(steps)
             remaining -= chunk
             before, now = float(before), float(now)
             change = (before - now) / before if before > 0 else 0.0
             if self.progress:
                 self.progress(stage, now)
-            if bool(result == optx.RESULTS.successful):
+            if code == _RESULTS.index("successful"):
                 return self._end(y, now, "solver-tolerance", "")
-            if not bool(result == optx.RESULTS.nonlinear_max_steps_reached):
-                return self._end(y, now, "diverged", _message(result))
+            if code != _RESULTS.index("nonlinear_max_steps_reached"):
+                return self._end(y, now, "diverged", _message(code))
             if float(rms) <= NOISE_FLOOR * self.extent:
                 return self._end(y, now, "noise-floor", f"rms {float(rms):.3g}")
             if float(gradient) <= opts.gtol:
@@ -473,7 +484,8 @@ def fit_shape(
             y, value = solves.run(y, data(t, free=free), steps_cap, stage)
             released = np.zeros(z2_index.size, dtype=int)
             for rounds_left in range(BOUND_ROUNDS, -1, -1):
-                a2, newton, step = (np.asarray(x) for x in bound_test(problem, y, data(t, free=free)))
+                tested = programs.call("bound_test", problem, lambda y, data: bound_test(problem, y, data), y, data(t, free=free))
+                a2, newton, step = (np.asarray(x) for x in tested)
                 free_up = (at_bound > 0) & (step > BOUND_TOL)
                 capture = (at_bound == 0) & (a2 + newton <= BOUND_CAPTURE * a2) & (released < 2)
                 if not (free_up.any() or capture.any()):
@@ -488,6 +500,9 @@ def fit_shape(
                 y, value = solves.run(y, data(t, free=free), steps_cap, stage)
             return y, value
 
+        def foot_points(*args):
+            return programs.call("foot_points", problem, lambda *a: _foot_points(problem, *a), *args)
+
         if given_params:
             rounds = 1
             y, value = solve_with_bounds(jnp.asarray(y), t, int(opts.max_steps), "solve")
@@ -495,7 +510,7 @@ def fit_shape(
             # Alternation with t frozen (free = 0) and a decreasing smoothness weight,
             # then the joint solve (free = 1): one compiled solver for all of it.
             y = jnp.asarray(np.concatenate([y, t]))
-            t = np.asarray(_foot_points(problem, y, data(t), jnp.asarray(t), jnp.asarray(NEAREST_WINDOW)))
+            t = np.asarray(foot_points(y, data(t), jnp.asarray(t), jnp.asarray(NEAREST_WINDOW)))
             stages = int(opts.max_rounds)
             schedule = _continuation(v, w, opts, stages)
             for rounds in range(1, stages + 1):
@@ -503,7 +518,7 @@ def fit_shape(
                 y, value = solves.run(y, data(t, schedule[rounds - 1], 0.0), min(int(opts.max_steps), ALTERNATION_STEPS),
                                       f"round {rounds}")
                 previous = t
-                t = np.asarray(_foot_points(problem, y, data(t), jnp.asarray(t), jnp.asarray(ROUND_WINDOW)))
+                t = np.asarray(foot_points(y, data(t), jnp.asarray(t), jnp.asarray(ROUND_WINDOW)))
                 if np.max(np.abs(t - previous)) < 1e-12:
                     break
             y = y.at[problem.num_shape :].set(jnp.asarray(t))
@@ -520,7 +535,8 @@ def fit_shape(
         want_normal = p.size > problem.num_shape + problem.num_t and problem.num_shape <= COVARIANCE_LIMIT
         if want_normal and not problem.banded and p.size * (problem.num_shape + problem.num_t) > 5e7:
             want_normal = False
-        finished = _finish(problem, y, final, want_normal)
+        finished = programs.call("finish", (problem, want_normal), lambda y, data: _finish(problem, y, data, want_normal),
+                                 y, final)
         distances, value, a1, a2 = (np.asarray(x) for x in finished[:4])
         value = float(value)
         errors, note = standard_errors(problem, finished, w, opts, want_normal, z2_index[at_bound > 0])

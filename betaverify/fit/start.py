@@ -80,8 +80,10 @@ def initial_polygon(samples: np.ndarray, count: int, *, closed: bool = False) ->
     params = chord_length_parameters(samples, segments, closed=closed)
     segment = np.clip(np.floor(params), 0, segments - 1).astype(int)
     u = params - segment
-    probe = UniformBetaSpline(np.zeros((4, 1)), 1.0, 0.0)
-    weights = np.asarray(probe.basis(np.zeros_like(segment), u))  # (N, 4): weights of V_s .. V_{s+3}
+    # C[r, g] of b_r(u) = sum_g C[r, g] u^g at beta1 = 1, beta2 = 0, then Horner in NumPy:
+    # one small JAX call instead of a compiled program per new number of samples.
+    c = np.asarray(UniformBetaSpline(np.zeros((4, 1)), 1.0, 0.0).coefficients())
+    weights = ((c[:, 3] * u[:, None] + c[:, 2]) * u[:, None] + c[:, 1]) * u[:, None] + c[:, 0]  # (N, 4): V_s .. V_{s+3}
     # The normal equations A^T A V = A^T P, accumulated from the 4 nonzero weights per row:
     # A (N x count) is never formed, so 10^6 samples cost O(N) memory.
     columns = [(segment + r) % count if closed else segment + r for r in range(4)]

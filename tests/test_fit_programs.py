@@ -1,0 +1,68 @@
+"""The store of exported fit programs (betaverify.fit.programs): the same fit through it, read
+back by a later process without tracing, keys that change with what shapes the program."""
+
+from __future__ import annotations
+
+import jax
+import numpy as np
+import pytest
+
+from betaverify.fit import FitOptions, fit_shape, programs
+from tests.test_fit import synthetic
+
+
+@pytest.fixture
+def store(tmp_path, monkeypatch):
+    monkeypatch.setattr(programs, "_LOADED", {})
+    folder = programs.enable(tmp_path / "programs")
+    yield folder
+    programs.enable(None)
+
+
+def fields(r):
+    return (r.alpha1, r.alpha2, r.params, r.rms, r.cost, r.iterations, r.termination)
+
+
+def same(a, b):
+    return all(np.array_equal(x, y) for x, y in zip(fields(a), fields(b)))
+
+
+def test_a_fit_through_the_store_is_the_fit_without_it_and_a_new_process_reads_it_back(store, monkeypatch):
+    v, p, t, _, _ = synthetic(0)
+    direct = fit_shape(v, p, t)
+    stored = fit_shape(v, p, t)  # store enabled by the fixture: exported, written, called
+    assert same(direct, stored)
+    files = sorted(store.glob("*.jaxexport"))
+    assert len(files) >= 3, files  # a chunk of steps, the bound test, the final statistics
+    # A later process: nothing loaded yet, and tracing a program for export would fail.
+    monkeypatch.setattr(programs, "_LOADED", {})
+
+    def no_export(*args, **kwargs):
+        raise AssertionError("a stored program was traced again")
+
+    monkeypatch.setattr(jax.export, "export", no_export)
+    again = fit_shape(v, p, t)
+    assert same(direct, again)
+
+
+def test_a_damaged_program_file_is_replaced(store, monkeypatch):
+    v, p, t, _, _ = synthetic(0)
+    first = fit_shape(v, p, t)
+    for file in store.glob("*.jaxexport"):
+        file.write_bytes(b"not a program")
+    monkeypatch.setattr(programs, "_LOADED", {})
+    second = fit_shape(v, p, t)
+    assert same(first, second)
+    assert all(file.stat().st_size > 1000 for file in store.glob("*.jaxexport"))
+
+
+def test_keys_change_with_static_choices_shapes_and_source(monkeypatch):
+    x = np.zeros(3)
+    base = programs.program_key("solve", ("a", 1), (x,))
+    assert programs.program_key("solve", ("a", 1), (x,)) == base
+    assert programs.program_key("solve", ("a", 2), (x,)) != base
+    assert programs.program_key("finish", ("a", 1), (x,)) != base
+    assert programs.program_key("solve", ("a", 1), (np.zeros(4),)) != base
+    assert programs.program_key("solve", ("a", 1), (np.zeros(3, dtype=np.float32),)) != base
+    monkeypatch.setattr(programs, "_SOURCE_DIGEST", "another version of the code")
+    assert programs.program_key("solve", ("a", 1), (x,)) != base
