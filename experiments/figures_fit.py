@@ -4,8 +4,7 @@ The outer contour of the letter "S" of DejaVu Sans (shipped with matplotlib) is
 taken from ``matplotlib.textpath.TextPath`` (its quadratic Béziers flattened to a
 polyline), resampled at equal arc length, with chord-length parameters. The control
 vertices are the linear least-squares fit of a uniform cubic B-spline
-(``beta1 = 1, beta2 = 0``, the basis weights taken from
-:class:`betaverify.numeric.UniformBetaSpline`), and
+(``beta1 = 1, beta2 = 0``: :func:`betaverify.fit.initial_polygon`), and
 :func:`betaverify.fit.fit_shape` then fits the per-joint alphas on those
 vertices: bias and tension move each span towards or away from its polygon. (Fitting the
 vertices and the parameters as well is supported but slow to settle on this
@@ -19,8 +18,7 @@ import numpy as np
 from matplotlib.font_manager import FontProperties
 from matplotlib.textpath import TextPath
 
-from betaverify.fit import FitOptions, chord_length_parameters, draw_fit, fit_shape
-from betaverify.numeric import UniformBetaSpline
+from betaverify.fit import FitOptions, draw_fit, fit_shape, initial_polygon
 from betaverify.report.figures import figure
 
 GLYPH, SAMPLES, VERTICES = "S", 240, 22
@@ -36,21 +34,9 @@ def glyph_outline(char: str = GLYPH, count: int = SAMPLES) -> np.ndarray:
     return np.stack([np.interp(target, s, contour[:, k]) for k in range(2)], axis=1)
 
 
-def bspline_vertices(samples: np.ndarray, params: np.ndarray, count: int) -> np.ndarray:
-    """Vertices of the least-squares uniform cubic B-spline through ``samples`` at ``params``."""
-    probe = UniformBetaSpline(np.zeros((count, 2)), 1.0, 0.0)
-    segment, u = (np.asarray(x) for x in probe.locate(params))
-    weights = np.asarray(probe.basis(segment, u))  # (N, 4): weights of V_s .. V_{s+3}
-    design = np.zeros((len(params), count))
-    for r in range(4):
-        design[np.arange(len(params)), segment + r] = weights[:, r]
-    return np.linalg.lstsq(design, samples, rcond=None)[0]
-
-
 def fit_glyph():
     samples = glyph_outline()
-    params = chord_length_parameters(samples, VERTICES - 3)
-    vertices = bspline_vertices(samples, params, VERTICES)
+    vertices, params = initial_polygon(samples, VERTICES)
     options = FitOptions(smooth=1e-3, rtol=1e-9, atol=1e-9, max_steps=100)
     return fit_shape(vertices, samples, params, options=options), samples
 
