@@ -174,16 +174,11 @@ class FitResult:
         :class:`~betaverify.numeric.UniformBetaSpline` in ``uniform`` mode, else a
         :class:`~betaverify.numeric.ContinuousBetaSpline`; closed curves through
         :func:`~betaverify.numeric.closed_curve`."""
-        from ..numeric import ContinuousBetaSpline, UniformBetaSpline, closed_curve
+        from ..numeric import shaped_curve
 
-        uniform = self.options.mode == "uniform"
-        if self.closed:
-            if uniform:
-                return closed_curve(self.vertices, beta1=float(self.alpha1[0]), beta2=float(self.alpha2[0]))
-            return closed_curve(self.vertices, alpha1=self.alpha1, alpha2=self.alpha2)
-        if uniform:
-            return UniformBetaSpline(self.vertices, float(self.alpha1[0]), float(self.alpha2[0]))
-        return ContinuousBetaSpline(self.vertices, self.alpha1, self.alpha2)
+        if self.options.mode == "uniform":
+            return shaped_curve(self.vertices, float(self.alpha1[0]), float(self.alpha2[0]), closed=self.closed, uniform=True)
+        return shaped_curve(self.vertices, self.alpha1, self.alpha2, closed=self.closed)
 
     def to_json(self) -> dict[str, Any]:
         """Every field as JSON values (finite numbers only; a missing standard error is ``null``)."""

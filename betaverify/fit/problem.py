@@ -31,8 +31,7 @@ import lineax as lx
 import numpy as np
 
 from ..numeric import basis as _basis
-from ..numeric.curves import ContinuousBetaSpline, UniformBetaSpline
-from ..numeric.end_conditions import closed_curve
+from ..numeric.end_conditions import shaped_curve
 from .banded import BandedCholesky
 
 __all__ = ["Data", "Problem", "positions", "softplus_inverse", "cost", "DENSE_LIMIT"]
@@ -199,15 +198,8 @@ class Problem(eqx.Module):
 
     def curve(self, y, vertices):
         """The fitted curve as a :mod:`betaverify.numeric` object (used for foot points and plots)."""
-        v = self.vertices_of(y, vertices)
         a1, a2 = self.alphas(y)
-        if self.closed:
-            if self.mode == "uniform":
-                return closed_curve(v, beta1=a1, beta2=a2)
-            return closed_curve(v, alpha1=a1, alpha2=a2)
-        if self.mode == "uniform":
-            return UniformBetaSpline(v, a1, a2)
-        return ContinuousBetaSpline(v, a1, a2)
+        return shaped_curve(self.vertices_of(y, vertices), a1, a2, closed=self.closed, uniform=self.mode == "uniform")
 
     def locate(self, t):
         """Segment and local parameter of global parameters ``t`` (traced or NumPy).

@@ -101,9 +101,7 @@ def _exported(key: str, fn: Callable, args) -> Callable:
     exported = None
     try:
         exported = jax.export.deserialize(bytearray(path.read_bytes()))
-    except FileNotFoundError:
-        pass
-    except Exception:  # a truncated or foreign file: export again and replace it
+    except Exception:  # missing, truncated or foreign: export again and (re)write it
         pass
     if exported is None:
         exported = jax.export.export(jax.jit(fn))(*_specs(args))

@@ -8,7 +8,7 @@ Public API:
 - surfaces: :class:`UniformBetaSplineSurface` (E18-E20),
   :class:`ContinuousBetaSplineSurface` (E28 corner alphas);
 - end conditions (BB83 §5.5): :func:`double_end`, :func:`triple_end`,
-  :func:`phantom_end`, :func:`closed_curve`;
+  :func:`phantom_end`, :func:`closed_curve` (and :func:`shaped_curve`, the curve of a fit);
 - continuity: :func:`joint_continuity`, :func:`surface_joint_continuity`.
 
 Every basis formula is generated from :mod:`betaverify.symbolic` (lambdified exact
@@ -43,7 +43,7 @@ still has new pages faulted in, but 2 MB at a time.
 from .basis import Interpolant, delta, naive_basis_coefficients, uniform_basis, uniform_coefficients
 from .continuity import JointResiduals, joint_continuity, surface_joint_continuity
 from .curves import AbstractBetaSpline, ContinuousBetaSpline, NaiveBetaSpline, UniformBetaSpline, taylor
-from .end_conditions import closed_curve, double_end, phantom_end, triple_end
+from .end_conditions import closed_curve, double_end, phantom_end, shaped_curve, triple_end
 from .memory import GLIBC_HUGEPAGE_TUNABLES, GLIBC_REUSE_TUNABLES, retain_freed_memory
 from .surfaces import AbstractBetaSplineSurface, ContinuousBetaSplineSurface, UniformBetaSplineSurface
 
@@ -66,6 +66,7 @@ __all__ = [
     "naive_basis_coefficients",
     "phantom_end",
     "retain_freed_memory",
+    "shaped_curve",
     "surface_joint_continuity",
     "taylor",
     "triple_end",

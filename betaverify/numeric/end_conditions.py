@@ -25,7 +25,7 @@ import jax.numpy as jnp
 from ._util import as_float, check_vertices, x64
 from .curves import AbstractBetaSpline, ContinuousBetaSpline, UniformBetaSpline, taylor
 
-__all__ = ["closed_curve", "double_end", "phantom_end", "triple_end", "Requirement"]
+__all__ = ["closed_curve", "double_end", "phantom_end", "shaped_curve", "triple_end", "Requirement"]
 
 End = Literal["start", "end", "both"]
 Requirement = Literal["point", "vertex", "first_derivative", "second_derivative", "zero_second_derivative"]
@@ -176,3 +176,26 @@ def closed_curve(points, *, beta1=None, beta2=None, alpha1=None, alpha2=None, in
     return ContinuousBetaSpline(
         v, jnp.concatenate([a1, a1[:1]]), jnp.concatenate([a2, a2[:1]]), interpolant=interpolant, closed=True
     )
+
+
+def shaped_curve(vertices, alpha1, alpha2, *, closed: bool = False, uniform: bool = False) -> AbstractBetaSpline:
+    """The curve a fit describes: the one dispatch of ``betaverify fit``'s problem, its
+    result and ``betaverify render`` of a fit file.
+
+    Args:
+        vertices: ``(n, d)`` control vertices; with ``closed`` the distinct cyclic points.
+        alpha1, alpha2: per-joint values, or with ``uniform`` the scalars ``beta1, beta2``.
+        closed: a closed curve (:func:`closed_curve`).
+        uniform: a uniformly-shaped curve (:class:`UniformBetaSpline`), else a
+            continuously-shaped one (:class:`ContinuousBetaSpline`).
+
+    Raises:
+        ValueError: the constructors' rules.
+    """
+    if closed:
+        if uniform:
+            return closed_curve(vertices, beta1=alpha1, beta2=alpha2)
+        return closed_curve(vertices, alpha1=alpha1, alpha2=alpha2)
+    if uniform:
+        return UniformBetaSpline(vertices, alpha1, alpha2)
+    return ContinuousBetaSpline(vertices, alpha1, alpha2)

@@ -165,17 +165,12 @@ class FitShape:
         Raises:
             ValueError: the numeric package's rules, one line naming the file.
         """
-        from betaverify.numeric import ContinuousBetaSpline, UniformBetaSpline, closed_curve
+        from betaverify.numeric import shaped_curve
 
         try:
             if self.betas is not None:
-                b1, b2 = self.betas
-                if self.closed:
-                    return closed_curve(self.vertices, beta1=b1, beta2=b2)
-                return UniformBetaSpline(self.vertices, b1, b2)
-            if self.closed:
-                return closed_curve(self.vertices, alpha1=self.alpha1, alpha2=self.alpha2)
-            return ContinuousBetaSpline(self.vertices, self.alpha1, self.alpha2)
+                return shaped_curve(self.vertices, *self.betas, closed=self.closed, uniform=True)
+            return shaped_curve(self.vertices, self.alpha1, self.alpha2, closed=self.closed)
         except ValueError as err:
             raise ValueError(f"{self.path}: {' '.join(str(err).split())}") from None
 
