@@ -78,7 +78,7 @@ def test_report_command_writes_lock_and_markdown(capsys, tmp_path, monkeypatch):
     from betaverify.claims import collect
 
     subset = [c for c in collect(ROOT) if c.id in ("BB83:E7", "BD85:E13")]
-    monkeypatch.setattr(cli, "collect", lambda root: subset)
+    monkeypatch.setattr("betaverify.claims.registry.collect", lambda root: subset)
     monkeypatch.setattr("betaverify.report.collect_figures", lambda root: [])
     out = tmp_path / "r"
     code, stdout, _ = run(capsys, "--root", str(ROOT), "report", "--out", str(out))

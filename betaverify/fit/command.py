@@ -58,7 +58,7 @@ def enable_compilation_cache(path: str | os.PathLike | None = None) -> str | Non
     try:
         Path(folder).mkdir(parents=True, exist_ok=True)
         jax.config.update("jax_compilation_cache_dir", str(folder))
-        jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.5)
+        jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
     except (OSError, AttributeError):
         return None
     from . import programs

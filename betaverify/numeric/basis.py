@@ -16,17 +16,18 @@ Basis weights are always ordered ``b_{-2}, b_{-1}, b_0, b_1``: the weights of
 from __future__ import annotations
 
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
 import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
-import sympy
 from jaxtyping import Array, Float
 
-from ..symbolic import SEGMENTS, JointRule, basis_system, beta_spline_basis
-from ..symbolic.continuous import hermite_interpolant, quintic_hermite
 from ._util import check_domain, check_finite, check_positive, check_real_dtype, is_concrete
+
+if TYPE_CHECKING:
+    import sympy
 
 __all__ = [
     "Interpolant",
@@ -36,7 +37,17 @@ __all__ = [
     "uniform_coefficients",
 ]
 
-_u, _b1, _b2 = sympy.symbols("u beta1 beta2")
+# The exact forms are derived on first use, not at import: a process that only calls
+# programs traced earlier (betaverify fit with its program store) never needs SymPy,
+# which costs a third of a second to import and as much again to derive E26.
+
+
+@lru_cache(maxsize=None)
+def _symbols() -> tuple[sympy.Symbol, sympy.Symbol, sympy.Symbol]:
+    """``(u, beta1, beta2)``, the symbols of the exact forms."""
+    import sympy
+
+    return sympy.symbols("u beta1 beta2")
 
 
 def _lambdify_batched(symbols, exprs):
@@ -45,6 +56,8 @@ def _lambdify_batched(symbols, exprs):
     Constant entries are broadcast against the inputs, so the result has shape
     ``broadcast(inputs) + (len(exprs),)``.
     """
+    import sympy
+
     fn = sympy.lambdify(symbols, list(exprs), modules="jax", cse=True)
 
     # Jitted: called eagerly (checks of concrete betas), its dozen operations each compiled
@@ -63,6 +76,11 @@ def _lambdify_batched(symbols, exprs):
 @lru_cache(maxsize=None)
 def _uniform_exact() -> tuple[sympy.Expr, tuple[tuple[sympy.Expr, ...], ...]]:
     """``(delta, N)``: ``b_r(u) = sum_g N[r][g] u^g / delta`` exactly (r in SEGMENTS order)."""
+    import sympy
+
+    from ..symbolic import SEGMENTS, beta_spline_basis
+
+    _u, _b1, _b2 = _symbols()
     basis = beta_spline_basis()
     coeffs = [[sympy.cancel(sympy.Poly(basis[r], _u).coeff_monomial(_u**g)) for g in range(4)] for r in SEGMENTS]
     denominators = [sympy.fraction(c)[1] for row in coeffs for c in row]
@@ -82,7 +100,8 @@ def _uniform_exact() -> tuple[sympy.Expr, tuple[tuple[sympy.Expr, ...], ...]]:
 def _uniform_functions():
     common, numerators = _uniform_exact()
     flat = [n for row in numerators for n in row]
-    return _lambdify_batched((_b1, _b2), [common]), _lambdify_batched((_b1, _b2), flat)
+    _, b1, b2 = _symbols()
+    return _lambdify_batched((b1, b2), [common]), _lambdify_batched((b1, b2), flat)
 
 
 def delta_expr() -> sympy.Expr:
@@ -193,6 +212,10 @@ def uniform_basis(
 def _naive_system():
     """The P6 system for five joints with their own ``(alpha1, alpha2)``, as a JAX
     function of the ten alphas returning ``(A, rhs)`` (16 x 16, 16)."""
+    import sympy
+
+    from ..symbolic import SEGMENTS, JointRule, basis_system
+
     a1 = sympy.symbols("a1_0:5")
     a2 = sympy.symbols("a2_0:5")
     system = basis_system([JointRule(a1[k], a2[k]) for k in range(5)])
@@ -262,6 +285,9 @@ class Interpolant(eqx.Module):
         Raises:
             ValueError: if ``expr`` is not a polynomial in ``u`` affine in ``a``, ``b``.
         """
+        import sympy
+
+        _u = _symbols()[0]
         poly = sympy.Poly(sympy.expand(expr), _u, a, b)
         wa, wb, w1 = [], [], []
         degree = sympy.Poly(expr, _u).degree()
@@ -277,6 +303,10 @@ class Interpolant(eqx.Module):
     @classmethod
     def quintic_hermite(cls) -> Interpolant:
         """BB83 E26, from :func:`betaverify.symbolic.continuous.quintic_hermite`."""
+        import sympy
+
+        from ..symbolic.continuous import quintic_hermite
+
         a, b = sympy.symbols("a b")
         return cls.from_expr(quintic_hermite(a, b), a, b, name="quintic Hermite (E26)")
 
@@ -292,13 +322,17 @@ class Interpolant(eqx.Module):
             raise ValueError(f"order must be 0 (linear), 1 (cubic) or 2 (quintic); got {order}")
         if not (np.isfinite(d1) and np.isfinite(d2)):
             raise ValueError(f"end derivatives must be finite; got d1={d1}, d2={d2}")
+        import sympy
+
+        from ..symbolic.continuous import hermite_interpolant
+
         a, b = sympy.symbols("a b")
         dv = [None, sympy.nsimplify(d1), sympy.nsimplify(d2)]
         conditions = [(0, 0, a), (0, 1, b)]
         for k in range(1, order + 1):
             conditions += [(k, 0, dv[k]), (k, 1, dv[k])]
         name = ["linear", "cubic Hermite", "quintic Hermite"][order] + f" (d1={d1}, d2={d2})"
-        return cls.from_expr(hermite_interpolant(conditions, _u), a, b, name=name)
+        return cls.from_expr(hermite_interpolant(conditions, _symbols()[0]), a, b, name=name)
 
     def __call__(self, a: Float[Array, "*b"], b: Float[Array, "*b"], u: Float[Array, "*b"]) -> Float[Array, "*b"]:
         """``H(a, b; u)`` by Horner's rule in ``u``."""
@@ -319,4 +353,13 @@ class Interpolant(eqx.Module):
         return horner(self.wa), horner(self.wb), horner(self.w1)
 
 
-E26 = Interpolant.quintic_hermite()
+@lru_cache(maxsize=None)
+def _e26() -> Interpolant:
+    return Interpolant.quintic_hermite()
+
+
+def __getattr__(name: str):
+    # ``E26``, the quintic Hermite interpolant of BB83, made on first use (see ``_symbols``).
+    if name == "E26":
+        return _e26()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -51,7 +51,6 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
-import sympy
 from jaxtyping import Array, Bool, Float, Int
 
 from . import basis as _basis
@@ -738,10 +737,13 @@ def _sigma_functions():
     as ``monomials @ K`` with the exact integer matrix ``K``: a handful of XLA ops, where
     the lambdified expressions were dozens of tiny kernels per call.
     """
+    import sympy
+
     x = sympy.symbols("a1 e1 a2 e2")
     sig = sympy.Symbol("sigma")
     common, numerators = _basis._uniform_exact()
-    sub = {_basis._b1: x[0] + x[1] * sig, _basis._b2: x[2] + x[3] * sig}
+    _, b1, b2 = _basis._symbols()
+    sub = {b1: x[0] + x[1] * sig, b2: x[2] + x[3] * sig}
     exprs = [common] + [numerators[r][g] for r in range(4) for g in range(4)]
     polys = [sympy.Poly(sympy.expand(e.subs(sub, simultaneous=True)), sig) for e in exprs]
     degree = max(p.degree() for p in polys)

@@ -58,10 +58,12 @@ from __future__ import annotations
 
 from functools import lru_cache
 
-import numpy as np
-import sympy
+from typing import TYPE_CHECKING
 
-from betaverify.symbolic import SEGMENTS, beta2_basis, coefficient_matrix
+import numpy as np
+
+if TYPE_CHECKING:
+    import sympy
 
 __all__ = [
     "bernstein_matrix",
@@ -81,7 +83,15 @@ __all__ = [
     "evaluate_surface",
 ]
 
-_u, _beta2 = sympy.symbols("u beta2")
+# The exact forms are derived on first use, not at import: the fit command imports this
+# package's renderer, and SymPy (a third of a second) is not needed until a map is.
+
+
+@lru_cache(maxsize=None)
+def _symbols() -> tuple[sympy.Symbol, sympy.Symbol]:
+    import sympy
+
+    return sympy.symbols("u beta2")
 
 
 def bernstein_matrix() -> sympy.Matrix:
@@ -89,6 +99,9 @@ def bernstein_matrix() -> sympy.Matrix:
 
     Derived from ``B_i(u) = binom(3, i) u^i (1 - u)^(3 - i)`` (BD85 E17), not transcribed.
     """
+    import sympy
+
+    _u, _ = _symbols()
     bernstein = [sympy.binomial(3, i) * _u**i * (1 - _u) ** (3 - i) for i in range(4)]
     return sympy.Matrix([[sympy.Poly(b, _u).coeff_monomial(_u**g) for b in bernstein] for g in range(4)])
 
@@ -99,19 +112,40 @@ def map_matrix_exact() -> sympy.Matrix:
 
     Entries are rational functions of ``beta2`` in lowest terms.
     """
+    import sympy
+
+    from betaverify.symbolic import beta2_basis, coefficient_matrix
+
     c = coefficient_matrix(beta2_basis())
     return (bernstein_matrix().inv() * c).applyfunc(sympy.factor)
 
 
-_MAP = sympy.lambdify(_beta2, map_matrix_exact(), modules="numpy")
-#: ``D^{-1}`` as float64: Bezier polygon ``W = D^{-1} P`` of the power coefficients ``P``.
-_POWER_TO_BEZIER = np.array(bernstein_matrix().inv(), dtype=np.float64)
-_BASIS = sympy.lambdify((_beta2, _u), [beta2_basis()[r] for r in SEGMENTS], modules="numpy")
+@lru_cache(maxsize=None)
+def _map_function():
+    import sympy
+
+    return sympy.lambdify(_symbols()[1], map_matrix_exact(), modules="numpy")
+
+
+@lru_cache(maxsize=None)
+def _power_to_bezier() -> np.ndarray:
+    """``D^{-1}`` as float64: Bezier polygon ``W = D^{-1} P`` of the power coefficients ``P``."""
+    return np.array(bernstein_matrix().inv(), dtype=np.float64)
+
+
+@lru_cache(maxsize=None)
+def _basis_function():
+    import sympy
+
+    from betaverify.symbolic import SEGMENTS, beta2_basis
+
+    u, beta2 = _symbols()
+    return sympy.lambdify((beta2, u), [beta2_basis()[r] for r in SEGMENTS], modules="numpy")
 
 
 def map_matrix(beta2: float) -> np.ndarray:
     """``M(beta2)`` as a float64 array of shape (4, 4) (the lambdified exact matrix)."""
-    return np.asarray(_MAP(float(beta2)), dtype=np.float64).reshape(4, 4)
+    return np.asarray(_map_function()(float(beta2)), dtype=np.float64).reshape(4, 4)
 
 
 def curve_to_bezier(vertices: np.ndarray, beta2: float) -> np.ndarray:
@@ -176,7 +210,7 @@ def bezier_point(w: np.ndarray, s: float, axis: int) -> np.ndarray:
 def basis_values(beta2: float, u: np.ndarray) -> np.ndarray:
     """``[b_-2(u), b_-1(u), b_0(u), b_1(u)]`` stacked on the last axis (lambdified exact basis)."""
     u = np.asarray(u, dtype=np.float64)
-    values = _BASIS(float(beta2), u)
+    values = _basis_function()(float(beta2), u)
     return np.stack([np.broadcast_to(np.asarray(b, dtype=np.float64), u.shape) for b in values], axis=-1)
 
 
@@ -245,7 +279,7 @@ def power_to_bezier(coefficients: np.ndarray, *, graph: bool = False) -> np.ndar
     p = np.asarray(coefficients, dtype=np.float64)
     if graph:
         p = _graph_power(p)
-    return np.einsum("ag,sgx->sax", _POWER_TO_BEZIER, p)
+    return np.einsum("ag,sgx->sax", _power_to_bezier(), p)
 
 
 @lru_cache(maxsize=None)
@@ -261,8 +295,11 @@ def rational_bezier_maps(sigma: tuple[float, ...], degree_in_sigma: int) -> np.n
         (J + 1, 4, N + 1) float64 ``E`` with ``u^g sigma(u)^j = sum_i E[j, g, i] B^N_i(u)``,
         ``N = deg(sigma) J + 3``.
     """
+    import sympy
+
     from betaverify.symbolic.certificates import bernstein_coefficients
 
+    _u, _ = _symbols()
     sig = sum(sympy.Rational(c) * _u**g for g, c in enumerate(sigma))
     n = sympy.Poly(sig, _u).degree() * degree_in_sigma + 3
     table = [[bernstein_coefficients(_u**g * sig**j, _u, n) for g in range(4)] for j in range(degree_in_sigma + 1)]
