@@ -80,7 +80,7 @@ def scipy_fit(v, p, t, sparse: bool, max_seconds: float):
     seg, u = fit_core._locate(t, n - 3)
     with jax.enable_x64(True):
         args = Data(jnp.asarray(v), jnp.asarray(p), jnp.asarray(seg), jnp.asarray(u), jnp.ones(len(t)),
-                    jnp.asarray(0.0), jnp.asarray(1.0), jnp.zeros(0), jnp.zeros(n - 2), jnp.asarray(0.0), jnp.asarray(0.0))
+                    jnp.asarray(0.0), jnp.ones(len(t)), jnp.zeros(0), jnp.zeros(n - 2), jnp.asarray(0.0), jnp.asarray(0.0))
         res = jax.jit(lambda y: prob.residuals(y, args))
         y0 = np.asarray(fit_core._start(prob, FitOptions(), v))
         res(jnp.asarray(y0)).block_until_ready()

@@ -116,7 +116,7 @@ def test_sparse_jacobian_matches_autodiff_through_the_numeric_curve():
             y = jnp.asarray(np.concatenate([rng.normal(size=problem.num_shape) * 0.3, t if num_t else []]))
             seg, u = fit_core._locate(t, n - 3)
             args = Data(jnp.asarray(v), jnp.zeros((count, 2)), jnp.asarray(seg), jnp.asarray(u), jnp.ones(count),
-                        jnp.asarray(0.0), jnp.asarray(1.0), jnp.asarray(t), jnp.zeros(problem.tension_index().size),
+                        jnp.asarray(0.0), jnp.ones(count), jnp.asarray(t), jnp.zeros(problem.tension_index().size),
                         jnp.asarray(0.0), jnp.asarray(0.0))
             # Jitted: op by op, each of the many small primitives would be compiled on its own.
             ours = jax.jit(jax.jacfwd(lambda z: problem.residuals(z, args)[: 2 * count]))(y)
@@ -244,7 +244,7 @@ def test_bound_test_kkt_sign_frees_a_tension_wrongly_fixed():
             fixed[AT_ZERO] = 1.0
             fixed[joint] = 1.0
             args = Data(jnp.asarray(v), jnp.asarray(p), jnp.asarray(seg), jnp.asarray(u), jnp.ones(len(t)),
-                        jnp.asarray(0.0), jnp.asarray(1.0), jnp.zeros(0), jnp.asarray(fixed), jnp.asarray(0.0), jnp.asarray(0.0))
+                        jnp.asarray(0.0), jnp.ones(len(t)), jnp.zeros(0), jnp.asarray(fixed), jnp.asarray(0.0), jnp.asarray(0.0))
             a2_now, newton, step = (np.asarray(x) for x in fit_core._bound_test(problem, y, args))
             assert a2_now[joint] == 0.0 and newton[joint] == 0.0
             assert (step[joint] > fit_core.BOUND_TOL) == should_free, step

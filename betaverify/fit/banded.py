@@ -66,7 +66,9 @@ def recover_band(matvec, size: int, bandwidth: int, tail: int = 0):
     zeros_t = jnp.zeros((k, tail))
     full = jax.vmap(matvec)(jnp.concatenate([colours, zeros_t], axis=1))
     d = matvec(jnp.concatenate([jnp.zeros(size), jnp.ones(tail)]))[size:]
-    w = full[:, size:] / d
+    # A zero d_k means column k of J is zero (d_k is its squared norm over the rows), so B's
+    # column k is zero too and so is its share of B D^{-1} B^T: a padding sample's t_k.
+    w = full[:, size:] / jnp.where(d > 0, d, 1.0)
     back = jax.vmap(matvec)(jnp.concatenate([jnp.zeros((k, size)), w], axis=1))
     return full[:, :size] - back[:, :size], d
 

@@ -136,7 +136,7 @@ def fit_batch(vertices, samples, params, *, weights=None, options: FitOptions | 
         y0 = np.stack([_start(problem, opts, v[i]) for i in range(b)])
         host = (
             padded(v), padded(p), padded(np.stack(segments)), padded(np.stack(us)), padded(np.sqrt(w)),
-            np.full(b + pad, np.sqrt(opts.smooth)), np.ones(b + pad), np.zeros((b + pad, 0)),
+            np.full(b + pad, np.sqrt(opts.smooth)), np.ones((b + pad, p.shape[1])), np.zeros((b + pad, 0)),
             np.zeros((b + pad, problem.joints if opts.mode != "uniform" else 1)),
             np.sqrt(opts.vertex_anchor * padded(w).sum(axis=1) / n) if opts.fit_vertices else np.zeros(b + pad),
             np.zeros(b + pad),  # no end rows: t is known

@@ -68,7 +68,13 @@ cost was still falling is not converged ("step-limit": raise ``max_steps``).
 Compilation: every jitted function takes the data as arguments and the problem's static
 choices as static fields, so one compile serves all solves of the same shape; with a
 program store (:mod:`betaverify.fit.programs`, enabled by ``betaverify fit``) each is also
-traced once per machine rather than once per process.
+traced once per machine rather than once per process. The samples are padded to a size
+bucket (:func:`sample_bucket`) so that fits of nearby sizes share their programs: padding
+rows repeat the first sample with weight 0 (their residual rows and Jacobian rows are
+exactly 0, so the cost, its gradient and every normal-equation product are unchanged up
+to the order of summation), and an unknown ``t_k`` of the padding is pinned at its start
+(``free_k = 0``), so the normal matrix stays nonsingular without damping. Distances, rms
+and parameters are reported for the real samples only.
 """
 
 from __future__ import annotations
@@ -88,7 +94,8 @@ from .problem import Data, Problem, cost, positions, softplus_inverse
 from .start import chord_length_parameters, initial_polygon, min_vertices
 from .uncertainty import COVARIANCE_LIMIT, standard_errors
 
-__all__ = ["FitError", "FitOptions", "FitResult", "chord_length_parameters", "fit_shape", "initial_polygon"]
+__all__ = ["FitError", "FitOptions", "FitResult", "chord_length_parameters", "fit_shape", "initial_polygon",
+           "sample_bucket"]
 
 # Names the tests and the benchmarks reach for (the pieces moved to their own modules).
 _Problem, _softplus_inverse, _bound_test = Problem, softplus_inverse, bound_test
@@ -104,6 +111,19 @@ NEAREST_WINDOW = 2.0
 ROUND_WINDOW = 0.5
 #: The residual is at the rounding floor when rms <= NOISE_FLOOR * the samples' diameter.
 NOISE_FLOOR = 1e-12
+#: The smallest size bucket of the samples.
+MIN_BUCKET = 32
+
+
+def sample_bucket(count: int) -> int:
+    """The size bucket of ``count`` samples: the least ``2^k`` or ``3 * 2^(k-1)`` (at least
+    :data:`MIN_BUCKET`) that holds them. Padding adds at most half as many rows again (just
+    above a power of two), and one compiled program serves every count from about 2/3 (or
+    3/4) of its bucket up to the bucket."""
+    size = MIN_BUCKET
+    while size < count:
+        size = size * 3 // 2 if size & (size - 1) == 0 else size * 4 // 3
+    return size
 
 
 def _message(code: int) -> str:
@@ -207,7 +227,8 @@ def _solve(problem: Problem, solver, y0, data: Data, max_steps: int):
         code = jnp.where(sol.result == getattr(optx.RESULTS, _RESULTS[index]), index, code)
     y = sol.value
     q = positions(problem, problem.effective(y, data), data)
-    rms = jnp.sqrt(jnp.mean(jnp.sum((q - data.samples) ** 2, axis=-1)))
+    real = data.sqrt_w > 0  # a size bucket's padding has weight 0 (:func:`sample_bucket`)
+    rms = jnp.sqrt(jnp.sum(jnp.where(real, jnp.sum((q - data.samples) ** 2, axis=-1), 0.0)) / jnp.sum(real))
     return (y, code, sol.stats["num_steps"], cost(problem, y0, data), cost(problem, y, data),
             _scaled_gradient(problem, y, data), rms)
 
@@ -451,32 +472,41 @@ def fit_shape(
     v, p, t, w = _validate(vertices, samples, params, weights, opts)
     n, d = v.shape
     given_params = t is not None
-    problem = Problem(opts.mode, opts.fit_vertices, n, d, num_t=0 if given_params else p.shape[0], closed=opts.closed)
+    count = p.shape[0]
+    size = sample_bucket(count) if opts.bucket else count
+    problem = Problem(opts.mode, opts.fit_vertices, n, d, num_t=0 if given_params else size, closed=opts.closed)
     num_segments = problem.num_segments
     if not given_params:
         t = chord_length_parameters(p, num_segments, closed=opts.closed)
-    _check_determined(opts, n, d, problem.locate(t)[0], p.size, 0 if given_params else p.shape[0])
+    _check_determined(opts, n, d, problem.locate(t)[0], p.size, 0 if given_params else count)
+    # The size bucket's padding (module docstring, "Compilation"): the first sample again,
+    # weight 0, t = 0 and pinned there; ``real`` marks the samples that are not padding.
+    real = np.arange(size) < count
+    p_all = np.concatenate([p, np.repeat(p[:1], size - count, axis=0)])
+    t = np.concatenate([t, np.zeros(size - count)])
     extent = float(np.linalg.norm(p.max(axis=0) - p.min(axis=0)))
     rho = opts.vertex_anchor * float(np.sum(w)) / n if opts.fit_vertices else 0.0
 
     # The end rows' weight: ten times the polygon's mean edge, the scale of |dQ/dt|, so an end
     # sample's step off the curve costs a hundred times more than its distance to it.
     edge = float(np.mean(np.linalg.norm(np.diff(v, axis=0), axis=1))) if n > 1 else 1.0
-    end_weight = jnp.asarray(10.0 * edge)
+    end_weight = np.float64(10.0 * edge)
     rounds, settled = 0, True
     with jax.enable_x64(True):
         y = _start(problem, opts, v)
         solves = _Solves(problem, opts, extent, progress)
         z2_index = problem.tension_index()
         at_bound = np.zeros(z2_index.size)
-        fixed = (jnp.asarray(v), jnp.asarray(p))
-        sqrt_w, sqrt_anchor = jnp.asarray(np.sqrt(w)), jnp.asarray(np.sqrt(rho))
+        # Host data stays NumPy between the programs: each jnp.asarray or .at[].set here would be
+        # a small program of its own, compiled (or read from the cache) once per shape and process.
+        fixed = (np.asarray(v, dtype=np.float64), p_all)
+        sqrt_w, sqrt_anchor = np.sqrt(np.where(real, np.concatenate([w, np.zeros(size - count)]), 0.0)), np.float64(np.sqrt(rho))
 
         def data(t, smooth=opts.smooth, free=1.0):
             segment, u = problem.locate(np.clip(t, 0.0, num_segments))
-            return Data(*fixed, jnp.asarray(segment), jnp.asarray(u), sqrt_w, jnp.asarray(np.sqrt(smooth)),
-                        jnp.asarray(free), jnp.asarray(t if not given_params else np.zeros(0)),
-                        jnp.asarray(at_bound), sqrt_anchor, end_weight)
+            return Data(*fixed, np.asarray(segment), np.asarray(u, dtype=np.float64), sqrt_w, np.float64(np.sqrt(smooth)),
+                        np.where(real, np.float64(free), 0.0), np.asarray(t if not given_params else np.zeros(0), dtype=np.float64),
+                        np.asarray(at_bound, dtype=np.float64), sqrt_anchor, end_weight)
 
         def solve_with_bounds(y, t, steps_cap, stage, free=1.0):
             """``solves.run``, then the active-set loop for tensions at ``a2 = 0`` (:mod:`.bounds`)."""
@@ -494,8 +524,9 @@ def fit_shape(
                     settled = False
                     return y, value
                 released += free_up
-                y = y.at[z2_index[capture]].set(0.0)
-                y = y.at[z2_index[free_up]].set(np.array([softplus_inverse(max(s_, 1e-6)) for s_ in step[free_up]]))
+                y = np.array(y)
+                y[z2_index[capture]] = 0.0
+                y[z2_index[free_up]] = [softplus_inverse(max(s_, 1e-6)) for s_ in step[free_up]]
                 at_bound = np.where(capture, 1.0, np.where(free_up, 0.0, at_bound))
                 y, value = solves.run(y, data(t, free=free), steps_cap, stage)
             return y, value
@@ -505,32 +536,32 @@ def fit_shape(
 
         if given_params:
             rounds = 1
-            y, value = solve_with_bounds(jnp.asarray(y), t, int(opts.max_steps), "solve")
+            y, value = solve_with_bounds(np.asarray(y, dtype=np.float64), t, int(opts.max_steps), "solve")
         else:
             # Alternation with t frozen (free = 0) and a decreasing smoothness weight,
             # then the joint solve (free = 1): one compiled solver for all of it.
-            y = jnp.asarray(np.concatenate([y, t]))
-            t = np.asarray(foot_points(y, data(t), jnp.asarray(t), jnp.asarray(NEAREST_WINDOW)))
+            y = np.concatenate([y, t])
+            t = np.asarray(foot_points(y, data(t), t, np.float64(NEAREST_WINDOW)))
             stages = int(opts.max_rounds)
             schedule = _continuation(v, w, opts, stages)
             for rounds in range(1, stages + 1):
-                y = y.at[problem.num_shape :].set(jnp.asarray(t))
+                y = np.concatenate([np.asarray(y)[: problem.num_shape], t])
                 y, value = solves.run(y, data(t, schedule[rounds - 1], 0.0), min(int(opts.max_steps), ALTERNATION_STEPS),
                                       f"round {rounds}")
                 previous = t
-                t = np.asarray(foot_points(y, data(t), jnp.asarray(t), jnp.asarray(ROUND_WINDOW)))
+                t = np.asarray(foot_points(y, data(t), t, np.float64(ROUND_WINDOW)))
                 if np.max(np.abs(t - previous)) < 1e-12:
                     break
-            y = y.at[problem.num_shape :].set(jnp.asarray(t))
+            y = np.concatenate([np.asarray(y)[: problem.num_shape], t])
             y, value = solve_with_bounds(y, t, int(opts.max_steps), "joint")
-            t = np.asarray(y[problem.num_shape :])
+            t = np.asarray(y)[problem.num_shape :]
             if opts.closed:
                 t = np.mod(t, num_segments)
             else:
                 # The end rows keep t near the domain; the curve returned stops at its ends, so
                 # the reported residuals are taken at t clipped to it.
                 t = np.clip(t, 0.0, num_segments)
-        y = y.at[problem.num_shape :].set(jnp.asarray(t)) if not given_params else y
+        y = np.asarray(y) if given_params else np.concatenate([np.asarray(y)[: problem.num_shape], t])
         final = data(t)
         want_normal = p.size > problem.num_shape + problem.num_t and problem.num_shape <= COVARIANCE_LIMIT
         if want_normal and not problem.banded and p.size * (problem.num_shape + problem.num_t) > 5e7:
@@ -538,6 +569,7 @@ def fit_shape(
         finished = programs.call("finish", (problem, want_normal), lambda y, data: _finish(problem, y, data, want_normal),
                                  y, final)
         distances, value, a1, a2 = (np.asarray(x) for x in finished[:4])
+        distances, t = distances[:count], t[:count]
         value = float(value)
         errors, note = standard_errors(problem, finished, w, opts, want_normal, z2_index[at_bound > 0])
         y_np = np.asarray(y)

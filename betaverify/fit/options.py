@@ -102,6 +102,9 @@ class FitOptions:
         max_steps: solver steps per shape solve.
         max_rounds: alternation rounds before the joint solve when ``t`` is unknown.
         alpha1_init, alpha2_init: the starting joint values.
+        bucket: pad the samples to their size bucket (:func:`betaverify.fit.core.sample_bucket`),
+            so fits of nearby sizes reuse one compiled program; the padding has weight 0 and
+            does not change the result beyond rounding (tested to 1e-12).
     """
 
     mode: Mode = "continuous"
@@ -119,6 +122,7 @@ class FitOptions:
     max_rounds: int = 6
     alpha1_init: float = 1.0
     alpha2_init: float = 1.0
+    bucket: bool = True
 
 
 @dataclass

@@ -51,7 +51,9 @@ class Data(NamedTuple):
             ``t`` is not an unknown).
         sqrt_w: ``(N,)`` square roots of the sample weights.
         sqrt_smooth: ``()`` square root of the smoothness weight ``lambda``.
-        free: ``()`` 1 when the ``t_k`` are free unknowns, 0 to pin them at ``t_anchor``.
+        free: ``(N,)`` 1 where ``t_k`` is a free unknown, 0 to pin it at ``t_anchor`` (the
+            alternation rounds pin every ``t_k``; the padding of a size bucket is always
+            pinned, see :func:`betaverify.fit.core.sample_bucket`).
         t_anchor: ``(N,)`` or ``(0,)`` the pinned parameters.
         at_bound: ``(joints,)`` 0/1: tensions fixed at ``a2 = 0``.
         sqrt_anchor: ``()`` square root of the vertex anchor weight ``rho``.
@@ -282,7 +284,7 @@ class Problem(eqx.Module):
             blocks.append((w[:, None, :, None] * eye[None, :, None, :]).reshape(count, d, 4 * d))
             idx.append(jnp.asarray(lay["v"])[window].reshape(count, 4 * d))
         if self.num_t:
-            blocks.append(data.free * g[..., la:])
+            blocks.append(data.free[:, None, None] * g[..., la:])
             idx.append(self.num_shape + jnp.arange(count)[:, None])
         return q, jnp.concatenate(blocks, axis=-1), jnp.concatenate(idx, axis=-1)
 

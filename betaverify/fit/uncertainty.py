@@ -66,7 +66,9 @@ def standard_errors(problem: Problem, finished, weights: np.ndarray, opts: FitOp
     marginalised. Above ``COVARIANCE_LIMIT`` unknowns the dense covariance is
     not formed.
     """
-    unknowns = problem.num_shape + problem.num_t - fixed.size
+    # ``weights`` are the real samples' (a size bucket's padding has none, and its pinned
+    # t_k are not estimated): the first ``weights.size`` distances and parameters.
+    unknowns = problem.num_shape + (weights.size if problem.num_t else 0) - fixed.size
     residual_count = weights.size * problem.d
     if residual_count <= unknowns:
         return None, "no degrees of freedom left for a variance estimate"
@@ -86,7 +88,7 @@ def standard_errors(problem: Problem, finished, weights: np.ndarray, opts: FitOp
     scale = np.asarray(scale)[kept]
     jtj = jtj / scale[:, None] / scale[None, :]
     # Residuals are sqrt(w) (Q - P); the weights enter through the distances.
-    ssr = float(np.sum(np.asarray(distances) ** 2 * weights))
+    ssr = float(np.sum(np.asarray(distances)[: weights.size] ** 2 * weights))
     s2 = ssr / (residual_count - unknowns)
     variances = _inverse_diagonal(jtj, problem.bandwidth() if problem.banded else None)
     if isinstance(variances, str):

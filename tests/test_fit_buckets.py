@@ -1,0 +1,141 @@
+"""Size buckets of the fit (#29): padding the samples does not change the problem or the
+fit, and a second fit of another size in the same bucket compiles nothing."""
+
+from __future__ import annotations
+
+import logging
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from betaverify.fit import FitOptions, fit_shape
+from betaverify.fit.core import MIN_BUCKET, _finish, sample_bucket
+from betaverify.fit.problem import Data, Problem, cost
+from betaverify.numeric import ContinuousBetaSpline, closed_curve
+
+N_VERTICES = 8
+
+
+def _curve_samples(count: int, seed: int, noise: float = 0.0, closed: bool = False):
+    rng = np.random.default_rng(seed)
+    n = N_VERTICES
+    if closed:
+        angle = 2 * np.pi * np.arange(n) / n
+        v = np.stack([np.cos(angle), 0.7 * np.sin(angle)], axis=1) + rng.normal(scale=0.05, size=(n, 2))
+        joints = n
+    else:
+        v = np.stack([2.0 * np.arange(n), np.sin(np.arange(n))], axis=1)
+        joints = n - 2
+    a1 = np.exp(rng.uniform(-0.3, 0.3, joints))
+    a2 = rng.uniform(0.2, 2.0, joints)
+    upper = n if closed else n - 3
+    t = np.sort(rng.uniform(0, upper, count))
+    with jax.enable_x64(True):
+        curve = closed_curve(v, alpha1=a1, alpha2=a2) if closed else ContinuousBetaSpline(v, a1, a2)
+        p = np.asarray(curve(t)) + rng.normal(scale=noise, size=(count, 2))
+    return v, p, t
+
+
+def test_buckets_hold_the_count_and_waste_at_most_half():
+    sizes = [sample_bucket(c) for c in range(1, 5000)]
+    assert sizes[0] == MIN_BUCKET
+    assert all(b >= c for c, b in zip(range(1, 5000), sizes))
+    assert all(b1 <= b2 for b1, b2 in zip(sizes, sizes[1:]))
+    assert max(b / c for c, b in zip(range(MIN_BUCKET, 5000), sizes[MIN_BUCKET - 1:])) <= 1.5
+    assert len(set(sizes)) <= 2 * int(np.log2(5000))  # few buckets: few programs
+
+
+def _data(problem: Problem, v, p, t, count: int, size: int, free: float):
+    """Data of ``count`` real samples padded to ``size`` the way :func:`fit_shape` pads them."""
+    real = np.arange(size) < count
+    p_all = np.concatenate([p, np.repeat(p[:1], size - count, axis=0)])
+    t_all = np.concatenate([t, np.zeros(size - count)])
+    segment, u = problem.locate(t_all)
+    sqrt_w = np.where(real, 1.0, 0.0)
+    return Data(jnp.asarray(v), jnp.asarray(p_all), jnp.asarray(segment), jnp.asarray(u), jnp.asarray(sqrt_w),
+                jnp.asarray(0.1), jnp.asarray(np.where(real, free, 0.0)),
+                jnp.asarray(t_all if problem.num_t else np.zeros(0)), jnp.zeros(problem.tension_index().size),
+                jnp.asarray(0.0), jnp.asarray(3.0)), t_all
+
+
+@pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
+@pytest.mark.parametrize("known_t", [True, False], ids=["known t", "unknown t"])
+def test_padding_leaves_cost_gradient_and_normal_band_unchanged(closed, known_t):
+    count, size = 70, sample_bucket(70)
+    assert size > count
+    v, p, t = _curve_samples(count, 3, noise=1e-2, closed=closed)
+    shift = 0.01 * np.random.default_rng(0).normal(size=count)  # the t_k off their true values
+    out = {}
+    with jax.enable_x64(True):
+        for name, m in (("plain", count), ("padded", size)):
+            problem = Problem("continuous", False, N_VERTICES, 2, num_t=0 if known_t else m, closed=closed)
+            data, t_all = _data(problem, v, p, t, count, m, free=1.0)
+            z = np.random.default_rng(1).normal(scale=0.2, size=problem.num_shape)
+            y = jnp.asarray(np.concatenate([z, [] if known_t else t_all + np.concatenate([shift, np.zeros(m - count)])]))
+            value, grad = jax.value_and_grad(lambda y: cost(problem, y, data))(y)
+            distances, _, a1, a2, band, scale = _finish(problem, y, data, True)
+            out[name] = (float(value), np.asarray(grad)[: problem.num_shape + (0 if known_t else count)],
+                         np.asarray(distances)[:count], np.asarray(band), np.asarray(scale))
+    plain, padded = out["plain"], out["padded"]
+    assert padded[0] == pytest.approx(plain[0], rel=1e-12)
+    for a, b in zip(plain[1:], padded[1:]):
+        np.testing.assert_allclose(b, a, rtol=1e-12, atol=1e-12 * np.max(np.abs(a)))
+
+
+@pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
+@pytest.mark.parametrize("known_t", [True, False], ids=["known t", "unknown t"])
+def test_a_padded_fit_equals_the_unpadded_one(closed, known_t):
+    """Noise-free samples: both fits reach the data (the noise floor), so their alphas and
+    parameters agree to rounding, not just to the solver's tolerance."""
+    v, p, t = _curve_samples(150, 5, closed=closed)
+    fits = [fit_shape(v, p, t if known_t else None, options=FitOptions(closed=closed, bucket=b)) for b in (False, True)]
+    plain, padded = fits
+    assert plain.converged and padded.converged
+    assert padded.params.shape == plain.params.shape == (150,)
+    np.testing.assert_allclose(padded.alpha1, plain.alpha1, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(padded.alpha2, plain.alpha2, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(padded.params, plain.params, rtol=0, atol=1e-10)
+    assert padded.rms == pytest.approx(plain.rms, abs=1e-12)
+
+
+class _Compiles(logging.Handler):
+    def __init__(self):
+        super().__init__()
+        self.names: list[str] = []
+
+    def emit(self, record):
+        message = record.getMessage()
+        if message.startswith("Compiling "):
+            self.names.append(message.split(" with ")[0])
+
+
+@pytest.fixture
+def compiles():
+    handler = _Compiles()
+    logger = logging.getLogger("jax")
+    logger.addHandler(handler)
+    with jax.log_compiles(True):
+        yield handler
+    logger.removeHandler(handler)
+
+
+def test_a_second_size_in_the_same_bucket_compiles_nothing(compiles):
+    sizes = (150, 170, 140)  # one bucket, 192
+    assert len({sample_bucket(s) for s in sizes}) == 1
+    problems = [_curve_samples(size, 10 + seed, noise=1e-3) for seed, size in enumerate(sizes)]
+    other = _curve_samples(300, 20, noise=1e-3)
+    counts = []
+    for v, p, t in problems:
+        compiles.names.clear()
+        fit_shape(v, p, t)
+        fit_shape(v, p, None)
+        counts.append(len(compiles.names))
+    # The log works (the first size compiled its programs), and then nothing compiles again.
+    assert counts[0] > 0 and counts[1:] == [0, 0], (counts, compiles.names)
+    # A new bucket compiles again (the test can fail).
+    v, p, t = other
+    compiles.names.clear()
+    fit_shape(v, p, t)
+    assert compiles.names
