@@ -23,7 +23,6 @@ from betaverify.symbolic import (
     find_witness,
     format_point,
     is_zero,
-    uniform_bspline_basis,
 )
 
 u, beta2 = sympy.symbols("u beta2")
@@ -163,6 +162,34 @@ def unity_redundant(ctx):
                    evidence=evidence)
 
 
+def cox_de_boor(degree: int, first: int = 0) -> dict[int, sympy.Expr]:
+    """``{k: N(t) on [k, k + 1)}``: the pieces of the B-spline of ``degree`` on the integer knots ``first, ...,
+    first + degree + 1``, by the Cox-de Boor recursion (``N_{j,0}`` the indicator of ``[j, j + 1)``,
+    ``N_{j,p} = (t - j)/p N_{j,p-1} + (j + p + 1 - t)/p N_{j+1,p-1}`` for unit knot spacing). Independent of the
+    G2/C2 constraint solver."""
+    tt = sympy.Symbol("t")
+
+    def pieces(j: int, p: int) -> dict[int, sympy.Expr]:
+        if p == 0:
+            return {j: sympy.Integer(1)}
+        out: dict[int, sympy.Expr] = {}
+        for k, f in pieces(j, p - 1).items():
+            out[k] = out.get(k, 0) + (tt - j) / p * f
+        for k, f in pieces(j + 1, p - 1).items():
+            out[k] = out.get(k, 0) + (j + p + 1 - tt) / p * f
+        return {k: sympy.expand(f) for k, f in out.items()}
+
+    return pieces(first, degree)
+
+
+def reference_bspline_basis() -> dict[int, sympy.Expr]:
+    """The uniform cubic B-spline segments ``b_r(u)`` from :func:`cox_de_boor`: ``b_r`` is the piece of the B-spline
+    on knots 0..4 over ``[1 - r, 2 - r]`` (``b_1`` leftmost, ``b_{-2}`` rightmost), in the local ``u``."""
+    tt = sympy.Symbol("t")
+    pieces = cox_de_boor(3)
+    return {r: sympy.expand(pieces[1 - r].subs(tt, u + 1 - r)) for r in SEGMENTS}
+
+
 @claim("BD85:beta2-zero", section="Behavior of beta2", label="beta2-zero", uses=["beta2-zero", "E8-E10", "E12"],
        title="at beta2 = 0, E10 is second-derivative continuity and the Beta2-spline is the uniform cubic B-spline")
 def beta2_zero(ctx):
@@ -171,13 +198,14 @@ def beta2_zero(ctx):
     c2 = sympy.Symbol("Qn[2]") - sympy.Symbol("Q[2]")
     printed_basis = {n: ctx.entry("E12").expr(n).subs(beta2, value) for n in SEGMENT_NAMES.values()}
     derived_basis = {SEGMENT_NAMES[r]: sympy.expand(b.subs(beta2, value)) for r, b in beta2_basis().items()}
-    bspline = {SEGMENT_NAMES[r]: b for r, b in uniform_bspline_basis().items()}
+    bspline = {SEGMENT_NAMES[r]: b for r, b in reference_bspline_basis().items()}
     wrong = [n for n in bspline if not is_zero(derived_basis[n] - bspline[n])]
     wrong += [f"E12 {n}" for n in bspline if not is_zero(printed_basis[n] - bspline[n])]
     if not same_equation(e10, c2):
         wrong.append("E10")
     method = ("the Beta2 basis (G2 system, beta1 = 1) and printed E12 at the given beta2 compared with the uniform "
-              "cubic B-spline basis solved from the C2 system (JointRule(1, 0)); E10 at beta2 compared with Qn[2] = Q[2]")
+              "cubic B-spline basis built independently of the constraint solver, by the Cox-de Boor recursion on the "
+              "knots 0..4 (segment b_r is the piece on [1 - r, 2 - r]); E10 at beta2 compared with Qn[2] = Q[2]")
     if not wrong:
         return holds(method, f"beta2 = {value}: E10 is C2 and the basis (derived and printed) is the uniform cubic B-spline",
                      derived=bspline)

@@ -56,7 +56,7 @@ from __future__ import annotations
 
 import sympy
 
-from betaverify.claims import claim, erratum, holds, undecided
+from betaverify.claims import approximate, claim, erratum, holds, undecided
 from betaverify.claims.expr import parse_assignment
 from betaverify.claims.transcription import Procedure
 from betaverify.symbolic import beta_spline_basis, is_zero
@@ -376,10 +376,57 @@ def _achievable_claim(ctx, key, scheme, per_point: bool, what, consistency=None)
                      unresolved=unresolved)
 
 
-@claim("BB83:5.6-basis-cost", section="5.6", label="§5.6 (E17 cost)", uses=["5.6-basis-cost"],
+def implied_basis_counts(ctx) -> dict[str, dict[str, sympy.Expr]]:
+    """The E17 cost each of the paper's other printed figures implies, by class: a point total minus the printed
+    E9 cost in that dimension, and repeated evaluation at r = 1 (one point) minus the same (2D and 3D)."""
+    e9, totals, repeated = ctx.entry("5.6-E9-cost"), ctx.entry("5.6-point-totals"), ctx.entry("5.6-uniform-r")
+    out = {}
+    for dim, suffix in ((2, "_2d"), (3, "_3d")):
+        out[f"point total {dim}D minus E9"] = {
+            cls: sympy.expand(totals.count(cls + suffix) - e9.count(cls).subs(D, dim)) for cls in CLASSES}
+        out[f"repeated evaluation {dim}D at r = 1 minus E9"] = {
+            cls: sympy.expand(sum(linear_in_r(repeated.count(cls + suffix))) - e9.count(cls).subs(D, dim)) for cls in CLASSES}
+    return out
+
+
+@claim("BB83:5.6-basis-cost", section="5.6", label="§5.6 (E17 cost)",
+       uses=["5.6-basis-cost", "5.6-E9-cost", "5.6-point-totals", "5.6-uniform-r"],
        title="the basis segments E17 at one point can be evaluated in 28 mult/div and 21 add/sub")
 def basis_cost(ctx):
-    return _achievable_claim(ctx, "5.6-basis-cost", "basis", False, "E17 at one point")
+    """Two sides: the exhibited procedure bounds what is achievable from above (a printed count at or above it is
+    achievable), and the paper's own figures that contain the E17 cost (point totals, repeated evaluation at one
+    point, each minus the printed E9 cost) imply one count per class, which the printed count must equal. So a
+    printed count that is too high or too low changes the verdict; the unprinted factorisation itself is not
+    reproduced (no lower-bound proof that fewer operations are impossible)."""
+    entry = ctx.entry("5.6-basis-cost")
+    printed = {cls: entry.count(cls) for cls in CLASSES}
+    implied = implied_basis_counts(ctx)
+    outcome = _achievable_claim(ctx, "5.6-basis-cost", "basis", False, "E17 at one point")
+    rows = {f"{source}: {cls}": f"${value[cls]}$ (printed ${printed[cls]}$)" for source, value in implied.items()
+            for cls in CLASSES}
+    agreed = {cls: {v[cls] for v in implied.values()} for cls in CLASSES}
+    method = (outcome.method + "; and the printed count compared with the count the paper's other figures imply "
+              "(point totals and repeated evaluation at r = 1, 2D and 3D, each minus the printed E9 cost): exact integers")
+    if any(len(values) != 1 for values in agreed.values()):
+        unresolved = {f"{cls} implied": "the paper's figures imply different E17 costs: "
+                      + ", ".join(f"{source} {v[cls]}" for source, v in implied.items())
+                      for cls, values in agreed.items() if len(values) != 1}
+        return undecided("the printed figures that contain the E17 cost do not imply one count, so the printed count "
+                         "cannot be held to them", "E17 at one point: the paper's figures imply different costs",
+                         printed={k: str(v) for k, v in printed.items()}, evidence={**rows, **dict(outcome.derived)},
+                         unresolved=unresolved)
+    derived = {cls: next(iter(agreed[cls])) for cls in CLASSES}
+    wrong = [cls for cls in CLASSES if sympy.expand(printed[cls] - derived[cls]) != 0]
+    if wrong:
+        return erratum(method, "E17 at one point: the printed count is not the one the paper's own totals imply "
+                       f"({', '.join(f'{cls} {derived[cls]}, printed {printed[cls]}' for cls in wrong)})",
+                       printed=printed, derived=derived, correction={cls: derived[cls] for cls in wrong},
+                       witness={cls: sides_at("", printed[cls], derived[cls], other_name="implied") for cls in wrong},
+                       evidence={**rows, **{f"exhibited, {k}": v for k, v in outcome.derived}})
+    if outcome.verdict.value != "holds":
+        return outcome
+    return holds(method, "E17 at one point: the printed count is the one the paper's totals imply, and achievable "
+                 "(exhibited counts at or below it)", derived=dict(outcome.derived), evidence={**dict(outcome.evidence), **rows})
 
 
 @claim("BB83:5.6-E9-cost", section="5.6", label="§5.6 (E9 cost)", uses=["5.6-E9-cost"],
@@ -453,18 +500,11 @@ def hermite_cost(ctx):
                  printed=printed, derived=counted)
 
 
-def _round_one_digit(x: sympy.Rational) -> sympy.Rational:
-    """Round a positive rational to one significant digit (half up)."""
-    exponent = sympy.floor(sympy.log(x, 10))
-    scale = sympy.Integer(10) ** exponent
-    return sympy.floor(x / scale + sympy.Rational(1, 2)) * scale
-
-
 @claim("BB83:5.6-overhead", section="5.6", label="§5.6 (interpolation overhead)",
        uses=["5.6-overhead", "5.6-hermite-cost", "5.6-point-totals"],
        title="interpolating the betas costs about 20% more than one uniformly-shaped point")
 def overhead(ctx):
-    percent = ctx.entry("5.6-overhead").parameter("percent")
+    stated = approximate.read(ctx.entry("5.6-overhead"), "percent")
     h, t = ctx.entry("5.6-hermite-cost"), ctx.entry("5.6-point-totals")
     im, ia = h.count("both_mult_div"), h.count("both_add_sub")
     ratios = {}
@@ -473,17 +513,19 @@ def overhead(ctx):
         ratios[f"{label} mult/div"] = sympy.Rational(100) * im / tm
         ratios[f"{label} add/sub"] = sympy.Rational(100) * ia / ta
         ratios[f"{label} all operations"] = sympy.Rational(100) * (im + ia) / (tm + ta)
-    rounded = {k: _round_one_digit(v) for k, v in ratios.items()}
-    shown = {k: rf"{sympy.latex(v)}\,\% = {sympy.N(v, 4)}\,\%,\ \text{{to one significant digit }} {rounded[k]}\,\%"
-             for k, v in ratios.items()}
-    method = ("printed interpolation cost (7 mult, 6 add/sub) over the printed single-point totals, exact rationals "
-              "rounded to one significant digit ('about')")
-    if all(r == percent for r in rounded.values()):
-        return holds(method, f"every ratio (mult, add, all; 2D and 3D) is {percent}% to one significant digit",
-                     derived=shown)
-    bad = {k: shown[k] for k in rounded if rounded[k] != percent}
-    return erratum(method, "some overhead ratio is not about the printed percentage", correction=bad,
-                   witness=bad, derived=shown)
+    shown = {k: rf"{sympy.latex(v)}\,\% = {float(v):.4g}\,\%" for k, v in ratios.items()}
+    verdicts = {k: stated.why(v) + " (percent)" for k, v in ratios.items()}
+    method = (f"printed interpolation cost ({im} mult, {ia} add/sub) over the printed single-point totals, exact "
+              "rationals; the approximate statement judged by betaverify.claims.approximate: " + stated.describe())
+    evidence = {"rule": stated.describe(), **{f"{k} ratio": text for k, text in verdicts.items()}}
+    bad = [k for k, v in ratios.items() if not stated.matches(v)]
+    if not bad:
+        return holds(method, f"every ratio (mult, add, all; 2D and 3D) is {stated.qualifier} {stated.printed.text}% "
+                     f"by the approximate rule (in [{', '.join(str(b) for b in stated.band())}]%)",
+                     derived=shown, evidence=evidence)
+    return erratum(method, f"some overhead ratio is not {stated.qualifier} {stated.printed.text}% by the approximate rule",
+                   correction={k: shown[k] for k in bad}, witness={k: verdicts[k] for k in bad}, derived=shown,
+                   evidence=evidence)
 
 
 CLASSES = ("mult_div", "add_sub")
@@ -685,7 +727,7 @@ def continuous_accounting(ctx):
        uses=["5.6-forward-differencing", "5.6-horner-continuous"],
        title="for large r, forward differencing a 2D uniform curve is almost 17 times faster than Horner on a continuous one")
 def forward_differencing(ctx):
-    factor = ctx.entry("5.6-forward-differencing").parameter("factor")
+    stated = approximate.read(ctx.entry("5.6-forward-differencing"), "factor")
     hc = ctx.entry("5.6-horner-continuous")
     if not verify_forward():
         raise AssertionError("forward-differencing procedure does not reproduce the cubic")
@@ -695,12 +737,23 @@ def forward_differencing(ctx):
     ratio = sympy.Rational(per_h, per_fd)
     method = ("forward-difference step (ours) verified exactly on a symbolic cubic and counted (3 add/sub per "
               "coordinate, no multiplications); ratio of operations per point as r grows, against the printed 2D "
-              "continuous Horner count, all operations weighted equally")
+              "continuous Horner count, all operations weighted equally; the approximate statement judged by "
+              "betaverify.claims.approximate: " + stated.describe())
     shown = {"forward differencing per point (2D)": f"${fm}$ mult, ${fa}$ add/sub",
              "continuous Horner per point (2D, printed)": f"${per_h}$ operations",
              "limit ratio": f"{sympy.latex(ratio)} = {sympy.N(ratio, 5)}"}
-    if sympy.floor(ratio + sympy.Rational(1, 2)) == factor:
-        return holds(method, f"limit ratio {ratio} = {sympy.N(ratio, 4)}, {factor} to the nearest integer (slightly above it)",
-                     derived=shown)
-    return erratum(method, f"the limit ratio is {sympy.N(ratio, 4)}, not about {factor}",
-                   correction={"factor": ratio}, witness=shown, derived=shown)
+    evidence = {"rule": stated.describe(), "limit ratio against the rule": stated.why(ratio)}
+    if stated.matches(ratio):
+        return holds(method, f"limit ratio {ratio} = {sympy.N(ratio, 4)} is {stated.qualifier} {stated.printed.text} "
+                     "by the approximate rule", derived=shown, evidence=evidence)
+    two_sided = next(w for w, side in approximate.QUALIFIERS.items() if side == "both")
+    loose = approximate.Approximate(two_sided, stated.printed)
+    if loose.matches(ratio):
+        correction = {"statement": f"{two_sided} {stated.printed.text}, slightly more: the limit ratio is "
+                                   f"${sympy.latex(ratio)} \\approx {sympy.N(ratio, 4)}$, not below {stated.printed.text}"}
+    else:
+        correction = {"factor": ratio}
+    return erratum(method, f"the limit ratio {ratio} = {sympy.N(ratio, 4)} is not {stated.qualifier} "
+                   f"{stated.printed.text} by the approximate rule ({stated.why(ratio)})",
+                   correction=correction, witness={"limit ratio": f"{sympy.latex(ratio)} = {sympy.N(ratio, 5)}"},
+                   derived=shown, evidence=evidence)

@@ -460,14 +460,16 @@ def sum_below_one(ctx):
         if total >= bound:
             return refuted(
                 "sums of the basis functions at u_i solved exactly over QQ from E34 + E36",
-                "under the printed condition (which does not make B_i independent of alpha2_i: BB83:6-independent-of-alpha2) "
-                f"raising {_joint_parameter(raised)} from a configuration with sum 1 can leave the sum at u_i at or above {bound}",
+                "the printed premise is false (equal alphas at u_{i-1}, u_{i+1} do not make B_i independent of "
+                "alpha2_i: BB83:6-independent-of-alpha2), and under it "
+                f"raising {_joint_parameter(raised)} from a configuration with sum 1 can leave the sum at u_i at or above "
+                f"{bound}; under the corrected premise see BB83:6-sum-below-one-corrected-premise",
                 witness={
                     "joints u_{i-2}..u_{i+2} (alpha1, alpha2)": ", ".join(f"({x}, {y})" for _, (x, y) in sorted(joints.items())),
                     "sum before raising": "1",
                     "sum at u_i after raising": f"{sympy.latex(total)} \\approx {sympy.N(total, 12)}",
                 },
-                evidence=_restricted_case_evidence(),
+                evidence={**_premise_evidence(joints), **_restricted_case_evidence()},
             )
     # No witness on the grid: try the exact certificate on the family.
     b, h = sympy.symbols("b h", nonnegative=True)
@@ -508,3 +510,136 @@ def _restricted_case_evidence():
         + (r" $< 0$ for $b \ge 0$, $h > 0$ (numerator and denominator factors certified positive): with every "
            r"$\alpha_1 = 1$ the statement holds" if ok else ""),
     }
+
+
+def _joint_values(joints) -> dict[sympy.Symbol, sympy.Expr]:
+    """``{alpha1[k]: .., alpha2[k]: ..}`` of joint values ``{k: (alpha1, alpha2)}``."""
+    return {sym: value for k, (a1, a2) in joints.items() for sym, value in ((A1[k], a1), (A2[k], a2))}
+
+
+def _premise_evidence(joints) -> dict[str, str]:
+    """That the printed premise holds at ``joints`` but B_i still depends on alpha2_i there: F != 0."""
+    common, exact_iff = alpha2_derivatives()
+    value = sympy.cancel(common.subs(_joint_values(joints)))
+    return {"premise": (
+        "false: the witness satisfies the printed condition (equal alphas at $u_{i-1}$, $u_{i+1}$), yet "
+        f"$F = {sympy.latex(value)} \\ne 0$ there, so $B_i$ depends on $\\alpha_{{2,i}}$ "
+        + ("(BB83:6-independent-of-alpha2: $B_i$ is independent of $\\alpha_{2,i}$ exactly when $F = 0$)" if exact_iff
+           else "(BB83:6-independent-of-alpha2: $F = 0$ is sufficient for independence)")
+        + "; the statement refuted here is the printed one, under its false premise")}
+
+
+def _family_premise():
+    """On the configurations where the sum at u_i is 1 by construction (equal ``(a, b)`` at all five joints), ``F``
+    as ``(a - 1) Q``: returns ``(F on the family, Q, Q certified positive for a > 0, b >= 0)``."""
+    a, b = sympy.symbols("a b")
+    common, _ = alpha2_derivatives()
+    on_family = sympy.factor(common.subs({**{A1[k]: a for k in JOINTS}, **{A2[k]: b for k in JOINTS}}))
+    quotient, remainder = sympy.div(sympy.Poly(sympy.expand(on_family), a, b), sympy.Poly(a - 1, a, b))
+    positive = remainder.is_zero and is_positive_on_orthant(quotient.as_expr(), [a], [b])
+    return on_family, sympy.factor(quotient.as_expr()), positive
+
+
+def _unbounded_witness():
+    """A configuration under the corrected premise (``F = 0``: alpha1_i = 1, alpha2 at u_{i+1} solved from F = 0)
+    where the sum at u_i stays above 1 after alpha2_i is raised: the corrected premise alone does not give a sum
+    below one; the starting sum of one is needed."""
+    common, _ = alpha2_derivatives()
+    small = [sympy.Rational(3, 2), sympy.Integer(2), sympy.Rational(5, 2)]
+    for a_left, b_left, a_right in itertools.product(small, (sympy.Integer(0), sympy.Integer(1)), small):
+        fixed = {A1[-1]: a_left, A2[-1]: b_left, A1[0]: sympy.Integer(1), A1[1]: a_right}
+        solved = sympy.solve(common.subs(fixed), A2[1])
+        if len(solved) != 1 or not solved[0].is_Rational or solved[0] < 0:
+            continue
+        joints = {-2: UNIFORM, -1: (a_left, b_left), 0: (sympy.Integer(1), sympy.Integer(0)), 1: (a_right, solved[0]),
+                  2: UNIFORM}
+        if sympy.cancel(common.subs(_joint_values(joints))) != 0:
+            continue
+        before = sum_at_knot(joints)
+        raised = {**joints, 0: (sympy.Integer(1), sympy.Integer(1))}
+        after = sum_at_knot(raised)
+        if after >= 1:
+            return raised, before, after
+    return None
+
+
+@lru_cache(maxsize=None)
+def _monotone_alpha1_one():
+    """With every alpha1 = 1, alpha2 = (c, b, e, b, d) at u_{i-2}..u_{i+2}: ``F`` there (zero: the corrected premise
+    holds), ``dS/de`` of the sum at u_i, and whether ``-dS/de`` is certified positive for b, c, d, e >= 0."""
+    b, c, d, e = sympy.symbols("b c d e")
+    one = sympy.Integer(1)
+    joints = {-2: (one, c), -1: (one, b), 0: (one, e), 1: (one, b), 2: (one, d)}
+    common, _ = alpha2_derivatives()
+    premise = sympy.cancel(common.subs(_joint_values(joints)))
+    numerator, denominator = sympy.fraction(sympy.cancel(sympy.diff(sum_at_knot(joints), e)))
+    params = [b, c, d, e]
+    ok = premise == 0 and (
+        (is_positive_on_orthant(sympy.expand(-numerator), (), params)
+         and is_positive_on_orthant(sympy.expand(denominator), (), params))
+        or (is_positive_on_orthant(sympy.expand(numerator), (), params)
+            and is_positive_on_orthant(sympy.expand(-denominator), (), params)))
+    return premise, ok
+
+
+@claim("BB83:6-sum-below-one-corrected-premise", section="6", label="§6 (sum at u_i, corrected premise)",
+       uses=["6-sum-below-one", "6-independent-of-alpha2"],
+       title="with B_i independent of alpha2 at u_i (F = 0; on equal alphas: alpha1 = 1), raising alpha2 at u_i from "
+             "a configuration with sum 1 makes the sum at u_i less than one")
+def sum_below_one_corrected(ctx):
+    entry = ctx.entry("6-sum-below-one")
+    raised, bound = entry.expr("raised"), entry.expr("bound")
+    varied = ctx.entry("6-independent-of-alpha2").expr("varied")
+    common, exact_iff = alpha2_derivatives()
+    method = ("corrected premise from BB83:6-independent-of-alpha2 (B_i independent of alpha2_i exactly when F = 0, F "
+              "the gcd of the numerators of d b_r / d alpha2_i); on the configurations with sum 1 at u_i (equal "
+              "(alpha1, alpha2) = (a, b) at u_{i-2}..u_{i+2}) F = (a - 1) Q with Q certified positive, so the premise "
+              "is a = 1; there the sum at u_i after raising alpha2_i by h, S - 1 = -h P / D, with P, D certified positive "
+              "for b >= 0, h > 0 (exact over QQ(b, h))")
+    if raised != varied or raised != A2[0] or not exact_iff:
+        return undecided(
+            f"the corrected premise is independence of {varied} (BB83:6-independent-of-alpha2), the raised parameter "
+            f"is {raised}; the decision is made only for raising alpha2_i with an exact characterisation of "
+            "independence (F = 0)")
+    on_family, quotient, family_ok = _family_premise()
+    ok, expr = _restricted_case()
+    if not family_ok:
+        return undecided("F on the equal-alphas configurations is not (a - 1) times a certified positive factor",
+                         evidence={"F on the family": f"${sympy.latex(on_family)}$"})
+    evidence = {
+        "corrected premise on the family": f"$F = {sympy.latex(on_family)}$: zero for $a > 0$, $b \\ge 0$ exactly when "
+                                           "$a = 1$ (the cofactor of $a - 1$ has nonnegative coefficients)",
+        "sum at u_i, alpha1 = 1, alpha2 = b except b + h at u_i": f"$S - 1 = {sympy.latex(expr)}$",
+    }
+    premise_one, monotone = _monotone_alpha1_one()
+    if monotone:
+        evidence["monotone in alpha2_i"] = (
+            "with every $\\alpha_1 = 1$, $\\alpha_2 = (c, b, e, b, d)$ at $u_{i-2}..u_{i+2}$ the premise holds ($F = 0$ "
+            "identically) and $dS/de < 0$ for all $b, c, d, e \\ge 0$ (numerator and denominator of the derivative "
+            "certified of one sign): raising $\\alpha_{2,i}$ always lowers the sum at $u_i$ there, whatever the outer "
+            "$\\alpha_2$")
+    found = _unbounded_witness()
+    if found is not None:
+        joints, before, after = found
+        evidence["scope"] = (
+            "the starting sum of one is needed: under the corrected premise alone the sum need not fall below one. "
+            f"Joints $u_{{i-2}}..u_{{i+2}}$ $(\\alpha_1, \\alpha_2)$ = "
+            + ", ".join(f"$({sympy.latex(x)}, {sympy.latex(y)})$" for _, (x, y) in sorted(joints.items()))
+            + f" satisfy $F = 0$; the sum at $u_i$ is ${sympy.latex(before)} \\approx {sympy.N(before, 6)}$ at "
+            f"$\\alpha_{{2,i}} = 0$ and ${sympy.latex(after)} \\approx {sympy.N(after, 6)}$ at $\\alpha_{{2,i}} = 1$")
+    if bound != 1:
+        return undecided(f"the printed bound is {bound}, but the configurations decided start from a sum of 1; "
+                         "the statement compares with another value", evidence=evidence)
+    if ok:
+        return holds(
+            method,
+            "under the corrected premise (B_i independent of alpha2_i, F = 0; on the configurations with sum 1 at u_i "
+            "this is alpha1 = 1) raising alpha2_i by any h > 0 makes the sum at u_i less than one (certified); "
+            "decided on those configurations only"
+            + ("; with every alpha1 = 1 and equal alpha2 at u_{i-1}, u_{i+1} the sum at u_i decreases strictly in "
+               "alpha2_i (certified)" if monotone else ""),
+            evidence=evidence)
+    b, h = sympy.symbols("b h")
+    point = {b: sympy.Integer(0), h: sympy.Integer(1)}
+    return refuted(method, "under the corrected premise the sum at u_i is not below one after raising alpha2_i",
+                   witness={"b = 0, h = 1": f"S - 1 = {sympy.latex(expr.subs(point))}"}, evidence=evidence)

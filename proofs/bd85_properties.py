@@ -8,9 +8,12 @@ coefficients whose numerators and denominators, as polynomials in
 ``beta2 - beta2_min``, have nonnegative coefficients).
 """
 
+from pathlib import Path
+
 import sympy
 
 from betaverify.claims import claim, holds, refuted, undecided
+from betaverify.claims.registry import claim_module
 from betaverify.symbolic import SEGMENTS, beta2_basis, beta_spline_basis, format_point, is_zero
 from betaverify.symbolic.bezier import to_bernstein
 
@@ -163,16 +166,26 @@ def tension_surface(ctx):
                    witness={"u = v = 1/2": rf"\text{{limit minus panel}} = {sympy.latex(residual.subs(point))}"})
 
 
-@claim("BD85:convex-hull", section="Behavior of beta2", label="convex-hull", uses=["convex-hull"],
-       title="for beta2 >= 0 each segment (patch) lies in the convex hull of its vertices")
-def convex_hull(ctx):
-    lo = ctx.entry("convex-hull").parameter("beta2_min")
-    basis = beta2_basis()
-    total = sympy.cancel(sum(basis.values()))
+#: BEYOND's exact hull region (proofs/beyond_hull_region.py), imported as the registry imports it.
+_HULL_REGION = claim_module(Path(__file__).with_name("beyond_hull_region.py"), Path(__file__).resolve().parents[1])
+
+
+def hull_bound_beta1_one() -> sympy.Expr:
+    """``F(1)``, the least beta2 of the hull region of BEYOND:hull-region at beta1 = 1 (the Beta2-spline):
+    ``-2 sigma0^2``, ``sigma0`` the root of its cubic ``g(sigma; 1)`` with ``sigma0 >= beta1 + 1 = 2`` (exact)."""
+    sig = sympy.Symbol("sigma")
+    roots = [r for r in sympy.Poly(_HULL_REGION.stated_g(sig, 1), sig).real_roots() if r >= 2]
+    if len(roots) != 1:
+        raise ArithmeticError(f"g(sigma; 1) has {len(roots)} roots >= 2, expected one")
+    return sympy.nsimplify(-2 * roots[0] ** 2)
+
+
+def _bernstein_check(basis, lo):
+    """``(coefficients, failed)``: the Bernstein coefficients of each b_r on [0, 1] and those not certified >= 0 for
+    beta2 >= ``lo`` (numerator and denominator in ``t = beta2 - lo`` with nonnegative coefficients)."""
     certificate, failed = {}, []
     for s in SEGMENTS:
-        coeffs = to_bernstein(basis[s], u, 3)
-        for i, c in enumerate(coeffs):
+        for i, c in enumerate(to_bernstein(basis[s], u, 3)):
             num, den = sympy.fraction(sympy.cancel(c.subs(beta2, lo + t)))
             pn, pd = sympy.Poly(num, t), sympy.Poly(den, t)
             if pd.LC() < 0:
@@ -181,13 +194,65 @@ def convex_hull(ctx):
             certificate[f"b_{s} Bernstein {i}"] = c
             if not ok:
                 failed.append((s, i, c))
+    return certificate, failed
+
+
+def _necessary_range(basis) -> sympy.Set:
+    """The beta2 where every end value b_r(0), b_r(1) is >= 0 (exact, over the reals): necessary for b_r >= 0."""
+    allowed = sympy.S.Reals
+    for s in SEGMENTS:
+        for end in (0, 1):
+            value = sympy.cancel(basis[s].subs(u, end))
+            allowed = allowed.intersect(sympy.solve_univariate_inequality(value >= 0, beta2, relational=False,
+                                                                          domain=sympy.S.Reals))
+    return allowed
+
+
+def exact_hull_range(basis) -> dict[str, str]:
+    """Evidence of the exact beta2 range of nonnegative Beta2 weights, from BEYOND:hull-region's F(1), re-checked on
+    ``basis``: sufficient by the Bernstein certificate at beta2 >= F(1), necessary by the end values."""
+    bound = hull_bound_beta1_one()
+    _, failed = _bernstein_check(basis, bound)
+    necessary = _necessary_range(basis)
+    if failed or necessary != sympy.Interval(bound, sympy.oo):
+        return {"exact range": (f"not decided: BEYOND:hull-region gives $\\beta_2 \\ge F(1) = {sympy.latex(bound)}$, but "
+                                f"{'the Bernstein certificate fails there' if failed else 'the end values allow'} "
+                                f"${sympy.latex(necessary)}$")}
+    return {"exact range": (
+        f"$\\beta_2 \\ge {sympy.latex(bound)}$ exactly ($F(1)$ of BEYOND:hull-region, its cubic $g(\\sigma; 1)$ "
+        "imported from proofs/beyond_hull_region.py): every Bernstein coefficient is certified $\\ge 0$ for "
+        f"$\\beta_2 = {sympy.latex(bound)} + t$, $t \\ge 0$ (sufficient), and the end values $b_r(0), b_r(1)$ are all "
+        f"$\\ge 0$ exactly on ${sympy.latex(necessary)}$ (necessary). Nonnegative weights summing to 1 are necessary "
+        "for the hull property for every control polygon, so this is the exact range for curves; for patches too "
+        "(a product b_r(u) b_s(v) with b_r(u) < 0 and b_s(v) > 0 is negative)")}
+
+
+@claim("BD85:convex-hull", section="Behavior of beta2", label="convex-hull", uses=["convex-hull"],
+       title="for beta2 >= 0 each segment (patch) lies in the convex hull of its vertices")
+def convex_hull(ctx):
+    lo = ctx.entry("convex-hull").parameter("beta2_min")
+    basis = beta2_basis()
+    total = sympy.cancel(sum(basis.values()))
+    certificate, failed = _bernstein_check(basis, lo)
     method = (f"Bernstein coefficients of each derived b_r on [0, 1], as rational functions of t = beta2 - ({lo}) with "
               "numerator and denominator coefficients >= 0 (so b_r >= 0 for beta2 >= the bound); sum b_r = 1 exactly; "
-              "tensor products of nonnegative weights summing to 1 for patches")
+              "tensor products of nonnegative weights summing to 1 for patches; the exact range from BEYOND:hull-region "
+              "at beta1 = 1, re-checked on the Beta2 basis")
     if total == 1 and not failed:
-        return holds(method, f"convex hull: all 16 Bernstein coefficients are >= 0 for beta2 >= {lo} and the basis sums "
-                     "to 1, so points are convex combinations of the vertices (curves and patches)",
-                     evidence=certificate)
+        exact = exact_hull_range(basis)
+        bound = hull_bound_beta1_one()
+        decided = not exact["exact range"].startswith("not decided")
+        if decided and lo > bound:
+            exact["printed condition"] = (f"$\\beta_2 \\ge {sympy.latex(lo)}$ is sufficient, not necessary: the hull "
+                                          f"property also holds for ${sympy.latex(bound)} \\le \\beta_2 < {sympy.latex(lo)}$")
+        elif decided:
+            exact["printed condition"] = f"$\\beta_2 \\ge {sympy.latex(lo)}$ is the exact range"
+        summary = (f"convex hull: all 16 Bernstein coefficients are >= 0 for beta2 >= {lo} and the basis sums to 1, so "
+                   "points are convex combinations of the vertices (curves and patches)")
+        if decided:
+            summary += (f"; the printed condition is sufficient, not necessary: the exact range is beta2 >= {bound}"
+                        if lo > bound else f"; beta2 >= {lo} is the exact range")
+        return holds(method, summary, evidence={**exact, **certificate})
     for s, i, c in failed:
         for cand in (lo, lo + sympy.Rational(1, 2), lo + 1):
             for uu in [sympy.Rational(j, 8) for j in range(9)]:
@@ -195,6 +260,6 @@ def convex_hull(ctx):
                 if (cand + 12) != 0 and val < 0:
                     return refuted(method, f"convex hull: b_{s} is negative at beta2 = {cand} (within the printed range)",
                                    witness={f"b_{s}": format_point({beta2: cand, u: uu}) + rf":\ {sympy.latex(val)}"},
-                                   evidence=certificate)
+                                   evidence={**exact_hull_range(basis), **certificate})
     return undecided(f"the Bernstein certificate fails for beta2 >= {lo} and no negative basis value was found on a grid",
-                     evidence=certificate)
+                     evidence={**exact_hull_range(basis), **certificate})

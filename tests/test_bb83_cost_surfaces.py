@@ -80,7 +80,7 @@ EXPECTED = {
     "BB83:5.6-horner-uniform": "holds",
     "BB83:5.6-horner-continuous": "holds",
     "BB83:5.6-continuous-accounting": "open",
-    "BB83:5.6-forward-differencing": "holds",
+    "BB83:5.6-forward-differencing": "erratum",  # 103/6 = 17.17 is above 17: not "almost 17"
 }
 
 
@@ -183,7 +183,7 @@ def test_a_wrong_degree_is_an_erratum(papers_copy, key, old, new, claim_id):
 
 
 @pytest.mark.parametrize("key, old, new, claim_id, expected", [
-    ('"5.6-basis-cost"', 'mult_div = "28"', 'mult_div = "20"', "BB83:5.6-basis-cost", "open"),
+    ('"5.6-basis-cost"', 'mult_div = "28"', 'mult_div = "20"', "BB83:5.6-basis-cost", "erratum"),
     ('"5.6-E9-cost"', 'mult_div = "4*d"', 'mult_div = "5*d"', "BB83:5.6-E9-cost", "erratum"),
     ('"5.6-point-totals"', 'mult_div_2d = "36"', 'mult_div_2d = "37"', "BB83:5.6-point-totals", "erratum"),
     ('"5.6-point-totals"', 'add_sub_3d = "30"', 'add_sub_3d = "29"', "BB83:5.6-point-totals", "erratum"),
@@ -194,7 +194,7 @@ def test_a_wrong_degree_is_an_erratum(papers_copy, key, old, new, claim_id):
     ('"5.6-uniform-r"', '"16 + 20*r"', '"16 + 21*r"', "BB83:5.6-uniform-r", "open"),
     ('"5.6-uniform-r"', '"14 + 13*r"', '"15 + 13*r"', "BB83:5.6-uniform-r", "open"),
     ('"5.6-horner-uniform"', '"49 + 6*r"', '"49 + 5*r"', "BB83:5.6-horner-uniform", "open"),
-    ('"5.6-forward-differencing"', 'factor = "17"', 'factor = "12"', "BB83:5.6-forward-differencing", "erratum"),
+    ('"5.6-forward-differencing"', 'factor = "17"', 'factor = "17.2"', "BB83:5.6-forward-differencing", "holds"),
 ])
 def test_a_changed_count_changes_the_verdict(papers_copy, key, old, new, claim_id, expected, checked):
     assert checked(claim_id).verdict.value != expected

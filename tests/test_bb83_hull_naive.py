@@ -120,6 +120,7 @@ def test_hull_range_must_be_the_vertices_of_nonzero_weight(tmp_path, old, new, n
     ("BB83:E37-delta", "holds"), ("BB83:6-dependencies", "erratum"), ("BB83:6-sum-not-one", "erratum"),
     ("BB83:6-translation", "holds"),
     ("BB83:6-independent-of-alpha2", "erratum"), ("BB83:6-sum-below-one", "refuted"),
+    ("BB83:6-sum-below-one-corrected-premise", "holds"),
 ])
 def test_naive_verdicts(claim_id, expected, checked):
     assert checked(claim_id).verdict.value == expected
