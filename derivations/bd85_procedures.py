@@ -18,37 +18,11 @@ point); the 2D and 3D figures must give the same basis cost (checked).
 import sympy
 
 from betaverify.claims import claim, erratum, holds, refuted, undecided
-from betaverify.claims.transcription import PrintedNumber
+from betaverify.claims import approximate
 from betaverify.symbolic import SEGMENTS, beta2_basis, compare_forms, find_witness, format_point, is_zero
-from betaverify.symbolic.opcount import count_procedure
+from betaverify.symbolic.opcount import cost_procedure, reaches_sum
 
 u, beta2, p, r, d = sympy.symbols("u beta2 p r d")
-SMALL_P = (0, 1)
-
-
-def percent_bands(printed: str) -> dict[int, tuple[sympy.Rational, sympy.Rational, bool]]:
-    """``{p: (low, high, high included)}``, in percent, for "roughly ``printed`` percent".
-
-    With ``unit`` the place of the last significant digit of ``printed`` (an
-    integer's trailing zeros are not significant): p = 0 must round to the
-    printed value, ``[P - unit/2, P + unit/2)``; p = 1 be within one unit, ``[P - unit, P + unit]``.
-    """
-    number = PrintedNumber.parse(printed)
-    body = number.text.lstrip("+-")
-    if number.decimals:
-        unit = sympy.Rational(1, 10**number.decimals)
-    else:
-        significant = body.lstrip("0").rstrip("0")
-        unit = sympy.Integer(10) ** (len(body.lstrip("0")) - len(significant)) if significant else sympy.Integer(1)
-    value = number.value
-    return {0: (value - unit / 2, value + unit / 2, False), 1: (value - unit, value + unit, True)}
-
-
-def _in_band(percent: sympy.Rational, band: tuple[sympy.Rational, sympy.Rational, bool]) -> bool:
-    low, high, closed = band
-    return low <= percent and (percent <= high if closed else percent < high)
-
-
 def derived_coefficients() -> dict[str, sympy.Expr]:
     """``c[r,g]`` = coefficient of ``u^g`` in the derived ``b_r``."""
     basis = beta2_basis()
@@ -88,9 +62,9 @@ def compute_b(ctx):
 
 
 def algorithm_count(ctx):
-    c = count_procedure(ctx.entry("compute_c").procedure("compute_c").body)
-    b = count_procedure(ctx.entry("compute_b").procedure("compute_b").body)
-    return c, b, c + b * (p + 1)
+    c = cost_procedure(ctx.entry("compute_c").procedure("compute_c").body)
+    b = cost_procedure(ctx.entry("compute_b").procedure("compute_b").body)
+    return c, b
 
 
 @claim("BD85:evaluation-count", section="Evaluation of the basis functions", label="evaluation-count",
@@ -98,20 +72,25 @@ def algorithm_count(ctx):
        title="compute_c once and compute_b at p + 1 points cost 4 + 6(p+1) add/sub, 5 + 8(p+1) mult, 1 div")
 def evaluation_count(ctx):
     entry = ctx.entry("evaluation-count")
-    c, b, total = algorithm_count(ctx)
+    c, one = algorithm_count(ctx)
+    b = one * (p + 1)
     printed = {n: entry.count(n) for n in ("adds", "mults", "divs")}
-    derived = total.as_dict()
-    wrong = [n for n in printed if not is_zero(printed[n] - derived[n])]
-    method = ("statements counted as written by betaverify.symbolic.opcount (one per + - * /, x^3 = 2 mults, "
-              "constants folded, copies free); compute_c once plus compute_b p + 1 times")
-    evidence = {"compute_c": c.markdown(), "compute_b (one u)": b.markdown()}
+    derived = (c.literal + b.literal).as_dict()
+    reached = {n: reaches_sum(n, printed[n], [c, b]) for n in printed}
+    wrong = [n for n in printed if not reached[n]]
+    method = ("statements counted by betaverify.symbolic.opcount (one per + - * /, x^3 = 2 mults, constants folded, "
+              "copies free); compute_c once plus compute_b p + 1 times; a printed count holds when it is the literal "
+              "count, the shared count (each distinct subexpression once) or between them")
+    evidence = {"compute_c": c.markdown(), "compute_b (one u)": one.markdown(),
+                **{f"{n} reached": reached[n] for n in printed if reached[n]}}
     if not wrong:
-        return holds(method, "evaluation count: adds, mults and divs agree with the counted procedures",
+        return holds(method, "evaluation count: adds, mults and divs are reached by the counted procedures",
                      printed=printed, derived=derived, evidence=evidence)
     witness = {}
     for n in wrong:
         point = find_witness(printed[n], derived[n], {"p": "natural"})
         witness[n] = format_point(point) if point else r"\text{differs}"
+    evidence.update({f"{n} shared": (c.shared + b.shared).as_dict()[n] for n in wrong})
     return erratum(method, f"evaluation count: printed {', '.join(wrong)} differ from the count", printed=printed,
                    derived=derived, correction={n: derived[n] for n in wrong}, witness=witness, evidence=evidence)
 
@@ -122,9 +101,7 @@ def evaluation_count(ctx):
 def cost_50(ctx):
     ours = ctx.entry("evaluation-count")
     bb = ctx.entry("BB83-5-6")
-    entry = ctx.entry("cost-50-percent")
-    printed = entry.raw["given"]["percent"]
-    bands = percent_bands(printed)
+    stated = approximate.read(ctx.entry("cost-50-percent"), "percent")
     # general basis-only tabulation at r points: segment figure minus the vertex combination, in 2D and 3D
     basis_md = {dim: sympy.expand(bb.count(f"seg{dim}d_multdiv") - bb.count("point_mults").subs(d, dim) * r) for dim in (2, 3)}
     basis_as = {dim: sympy.expand(bb.count(f"seg{dim}d_addsub") - bb.count("point_adds").subs(d, dim) * r) for dim in (2, 3)}
@@ -145,24 +122,28 @@ def cost_50(ctx):
                                                     if nonpositive else {})})
     our_md = sympy.expand(ours.count("mults") + ours.count("divs"))
     our_as = ours.count("adds")
-    rows, inside = {}, True
+    rows, matching = {}, []
     for pv in range(0, 6):
         q_md = sympy.nsimplify(our_md.subs(p, pv) / basis_md[2].subs(r, pv + 1))
         q_as = sympy.nsimplify(our_as.subs(p, pv) / basis_as[2].subs(r, pv + 1))
-        rows[f"p = {pv}"] = (f"mult/div {our_md.subs(p, pv)}/{basis_md[2].subs(r, pv + 1)} = {float(q_md):.3f}, "
-                             f"add/sub {our_as.subs(p, pv)}/{basis_as[2].subs(r, pv + 1)} = {float(q_as):.3f}")
-        if pv in SMALL_P:
-            inside &= all(_in_band(100 * q, bands[pv]) for q in (q_md, q_as))
+        rows[f"p = {pv}"] = (f"mult/div {our_md.subs(p, pv)}/{basis_md[2].subs(r, pv + 1)} = {float(q_md):.3f} "
+                             f"({stated.why(100 * q_md)}), add/sub {our_as.subs(p, pv)}/{basis_as[2].subs(r, pv + 1)} = "
+                             f"{float(q_as):.3f} ({stated.why(100 * q_as)})")
+        if all(stated.matches(100 * q) for q in (q_md, q_as)):
+            matching.append(pv)
     limit_md = sympy.limit(our_md / basis_md[2].subs(r, p + 1), p, sympy.oo)
     limit_as = sympy.limit(our_as / basis_as[2].subs(r, p + 1), p, sympy.oo)
     rows["p -> oo"] = f"mult/div {limit_md}, add/sub {limit_as}"
     rows.update(tabulation)
-    shown = {pv: f"[{low}, {high}{']' if closed else ')'}" for pv, (low, high, closed) in bands.items()}
-    method = (f"ratios of BD85's printed counts to BB83 §5.6's general Beta-spline basis costs at r = p + 1 points; "
-              f"'roughly {printed} percent' read at its printed precision: at p = 0 both ratios round to {printed}% "
-              f"(in {shown[0]}%), at p = 1 both within one unit of it (in {shown[1]}%)")
-    if inside:
-        return holds(method, f"cost: the ratios lie in {shown[0]}% at p = 0 and {shown[1]}% at p = 1 (p = 0: {rows['p = 0']})",
-                     evidence=rows)
-    return refuted(method, "cost: some small-p ratio lies outside the band",
-                   witness={k: v for k, v in rows.items() if k.startswith("p = ")}, evidence=rows)
+    low, high = stated.band()
+    method = (f"ratios of BD85's printed counts to BB83 §5.6's general Beta-spline basis costs at r = p + 1 points, "
+              f"judged by the rule of betaverify.claims.approximate ('{stated.qualifier} {stated.printed.text} percent': "
+              f"[{low}, {high}]%); 'small p' is not quantified, so the statement is held to the smallest p, p = 0, "
+              f"and the p at which it stops holding is reported")
+    rows["p at which both ratios are roughly the printed percentage"] = ", ".join(map(str, matching)) or "none"
+    if 0 in matching:
+        last = max(pv for pv in range(0, 6) if all(q in matching for q in range(pv + 1)))
+        return holds(method, f"cost: at p = 0 both ratios are in [{low}, {high}]% ({rows['p = 0']}); the rule holds "
+                     f"for p <= {last}" + ("" if last == 5 else f" and fails at p = {last + 1}"), evidence=rows)
+    return refuted(method, f"cost: at p = 0 a ratio lies outside [{low}, {high}]%",
+                   witness={"p = 0": rows["p = 0"]}, evidence=rows)

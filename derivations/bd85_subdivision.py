@@ -12,16 +12,19 @@ coordinate decides the procedure, and counts charge ``d`` per vector operation.
 """
 
 import dataclasses
+import random
+import re
 from functools import lru_cache
 
 import sympy
 
-from betaverify.claims import claim, erratum, holds
+from betaverify.claims import claim, erratum, holds, undecided
+from betaverify.claims.expr import ExprError, parse_expr, parse_name
 from betaverify.claims.model import Verdict
 from betaverify.symbolic.identity import CANDIDATES, sides_at
 from betaverify.symbolic import SEGMENTS, beta2_basis, coefficient_matrix, compare_forms, find_witness, format_point, is_zero
 from betaverify.symbolic.bezier import bernstein, power_matrix, split_matrices, to_bernstein, to_bernstein_2d
-from betaverify.symbolic.opcount import OpCount, count_procedure, reuse_named_products
+from betaverify.symbolic.opcount import ProcedureCost, cost_procedure, reaches_sum
 
 u, v, beta2, d, k = sympy.symbols("u v beta2 d k")
 HALF = sympy.Rational(1, 2)
@@ -125,42 +128,98 @@ def map_curve(ctx):
                              what="Map_Beta2_Curve_To_Bezier")
     if outcome.verdict.value != "erratum":
         return outcome
-    # A candidate repair of two statements, verified by running it (evidence only).
-    body = list(proc.body)
-    repaired = {0: "tau1 := 2/(beta2 + 12)", 3: "T := tau3*(V2 - V1)"}
-    trial = type(proc)(proc.name, proc.inputs, tuple(repaired.get(i, st) for i, st in enumerate(body)))
-    fixed = trial.run({"beta2": beta2, **{str(s): s for s in V}})
-    if all(is_zero(fixed[n] - derived[i]) for i, n in enumerate(names)):
-        from dataclasses import replace
-        items = outcome.evidence + tuple((f"repair: statement {i + 1}", f"`{body[i]}` -> `{t}`") for i, t in repaired.items())
-        items += (("repair check", "with these two statements changed all four outputs equal the derivation exactly"),)
-        outcome = replace(outcome, evidence=items)
+    repair = curve_repair(proc)
+    if repair is not None and repair.edits:
+        outcome = dataclasses.replace(outcome, evidence=outcome.evidence + repair_evidence(repair))
     return outcome
 
 
-def count_claim(printed: dict, derived: dict, what: str, method: str, detail: dict | None = None):
-    """Compare printed and derived counts (polynomials in d, k, p) part by part."""
-    wrong = [n for n in printed if not is_zero(printed[n] - derived[n])]
-    evidence = dict(derived)
+def _total(costs, cls: str, which: str) -> sympy.Expr:
+    return sympy.expand(sum((getattr(c, which).as_dict().get(cls, 0) for c in costs), sympy.Integer(0)))
+
+
+def count_claim(printed: dict, parts: dict, what: str, method: str, detail: dict | None = None):
+    """Judge printed counts against counted programs, part by part.
+
+    ``parts[n]`` is either a derived expression (a number of calls, compared exactly) or
+    ``(op class, programs)``: ``programs`` maps a label to the :class:`ProcedureCost` s of the
+    procedures that program runs one after another, the first program being the corrected
+    procedure as written. A printed count holds when some program reaches it
+    (:func:`reaches_sum`: its literal count, its shared count, or a count between them); the
+    derived value of a part is the first program's literal count, and the evidence gives every
+    program's literal and shared count.
+    """
+    labels = list(dict.fromkeys(label for spec in parts.values() if isinstance(spec, tuple) and len(spec[1]) > 1
+                                for label in spec[1])) or [None]
+
+    def judge(choice):
+        derived, evidence, wrong, how = {}, {}, [], {}
+        for n, spec in parts.items():
+            if not isinstance(spec, tuple):
+                derived[n] = spec
+                if not is_zero(printed[n] - spec):
+                    wrong.append(n)
+                continue
+            cls, programs = spec
+            label = choice if choice in programs else next(iter(programs))
+            derived[n] = _total(next(iter(programs.values())), cls, "literal")
+            reached = reaches_sum(cls, printed[n], programs[label])
+            shown = [f"{name}: literal ${sympy.latex(_total(costs, cls, 'literal'))}$, shared "
+                     f"${sympy.latex(_total(costs, cls, 'shared'))}$" for name, costs in programs.items()]
+            evidence[n] = "; ".join(shown) + (f" (printed reached: {reached}, {label})" if reached else
+                                              f" (printed not reached by {label})")
+            if reached:
+                how[n] = reached
+            else:
+                wrong.append(n)
+        return derived, evidence, wrong, how
+
+    # one program must reach every part at once: the first that reaches the most
+    derived, evidence, wrong, how = min((judge(label) for label in labels), key=lambda r: len(r[2]))
     evidence.update(detail or {})
     if not wrong:
-        return holds(method, f"{what}: all {len(printed)} counts agree with the counted procedures",
-                     printed=printed, derived=derived, evidence=evidence)
+        kinds = sorted(set(how.values()))
+        return holds(method, f"{what}: all {len(printed)} counts are reached by a straight-line evaluation of the "
+                     f"corrected procedures ({', '.join(kinds) or 'exact'})", printed=printed, derived=derived,
+                     evidence=evidence)
     witness = {}
     for n in wrong:
         point = find_witness(printed[n], derived[n], {"d": "natural", "k": "natural", "p": "natural"})
         witness[n] = sides_at(point, printed[n].subs(point), derived[n].subs(point), other_name="counted") if point else r"\text{differs}"
-    return erratum(method, f"{what}: printed {', '.join(wrong)} {'differs' if len(wrong) == 1 else 'differ'} from the count",
-                   printed=printed, derived=derived, correction={n: derived[n] for n in wrong}, witness=witness,
-                   evidence=evidence)
+    return erratum(method, f"{what}: printed {', '.join(wrong)} {'is' if len(wrong) == 1 else 'are'} not reached by any "
+                   "evaluation of the corrected procedures", printed=printed, derived=derived,
+                   correction={n: derived[n] for n in wrong}, witness=witness, evidence=evidence)
 
 
-COUNT_METHOD = ("operations of the transcribed statements counted as written by betaverify.symbolic.opcount "
-                "(one per + - * /, x^3 = 2 mults, literal constants folded, copies free; vector operations cost d)")
+COUNT_METHOD = ("operations counted by betaverify.symbolic.opcount (one per + - * /, x^3 = 2 mults, literal constants "
+                "folded, copies free; vector operations cost d) on the corrected procedure: the printed statements, with "
+                "those its procedure claim finds wrong replaced by the derived repair. Literal: every statement as "
+                "written; shared: each distinct subexpression once (a statement's target names its value; + and * "
+                "commutative; association as written; an upper bound on the least cost). A printed count holds when "
+                "it is the literal or the shared count or between them (each repeated value computed once or as "
+                "often as written); erratum otherwise")
 
 
-def counted(entry, name) -> OpCount:
-    return count_procedure(entry.procedure(name).body, vectors=VECTORS)
+def _cost(body) -> ProcedureCost:
+    return cost_procedure(body, vectors=VECTORS)
+
+
+def counted(entry, name) -> ProcedureCost:
+    return _cost(entry.procedure(name).body)
+
+
+def corrected_curve(ctx) -> tuple[tuple[str, ...] | None, dict]:
+    """The corrected Map_Beta2_Curve_To_Bezier (None when wrong and not repaired), and evidence."""
+    proc = ctx.entry("Map_Beta2_Curve_To_Bezier").procedure("Map_Beta2_Curve_To_Bezier")
+    repair = curve_repair(proc)
+    if repair is None:
+        return None, {"corrected procedure": "none derived (BD85:Map_Beta2_Curve_To_Bezier finds no repair)"}
+    return repair.body, {f"corrected: statement {i + 1}": f"`{old}` -> `{new}`" for i, old, new in repair.edits}
+
+
+def _undecided_count(what: str, detail: dict):
+    return undecided(f"{what}: the procedure is wrong and no repair was derived, so the corrected procedure's cost "
+                     "is not determined", evidence=detail)
 
 
 @claim("BD85:Map_Beta2_Curve_To_Bezier-count", section="Subdivision of Beta2-spline curves",
@@ -168,9 +227,13 @@ def counted(entry, name) -> OpCount:
        title="Map_Beta2_Curve_To_Bezier costs 2 + 7d add/sub, 1 + 5d mult, 1 div")
 def map_curve_count(ctx):
     entry = ctx.entry("Map_Beta2_Curve_To_Bezier")
-    c = counted(entry, "Map_Beta2_Curve_To_Bezier")
-    return count_claim({n: entry.count(n) for n in ("adds", "mults", "divs")}, c.as_dict(),
-                       "Map_Beta2_Curve_To_Bezier count", COUNT_METHOD)
+    body, detail = corrected_curve(ctx)
+    if body is None:
+        return _undecided_count("Map_Beta2_Curve_To_Bezier count", detail)
+    programs = {"corrected procedure": [_cost(body)]}
+    return count_claim({n: entry.count(n) for n in ("adds", "mults", "divs")},
+                       {n: (n, programs) for n in ("adds", "mults", "divs")},
+                       "Map_Beta2_Curve_To_Bezier count", COUNT_METHOD, detail)
 
 
 def subdivide(proc, w):
@@ -200,8 +263,9 @@ def subdivide_bezier(ctx):
        uses=["Subdivide_Bezier"], title="Subdivide_Bezier costs 9d add/sub, 8d mult, no division")
 def subdivide_count(ctx):
     entry = ctx.entry("Subdivide_Bezier")
+    programs = {"procedure": [counted(entry, "Subdivide_Bezier")]}
     return count_claim({n: entry.count(n) for n in ("adds", "mults", "divs")},
-                       counted(entry, "Subdivide_Bezier").as_dict(), "Subdivide_Bezier count", COUNT_METHOD)
+                       {n: (n, programs) for n in ("adds", "mults", "divs")}, "Subdivide_Bezier count", COUNT_METHOD)
 
 
 @claim("BD85:curve-total-count", section="Subdivision of Beta2-spline curves", label="curve operation count",
@@ -209,18 +273,21 @@ def subdivide_count(ctx):
        title="approximating a Beta2 curve segment with k subdivision steps costs 2 + 7d + 9dk, 1 + 5d + 8dk, 1")
 def curve_total(ctx):
     entry = ctx.entry("curve-total")
-    m = counted(ctx.entry("Map_Beta2_Curve_To_Bezier"), "Map_Beta2_Curve_To_Bezier")
+    body, detail = corrected_curve(ctx)
+    if body is None:
+        return _undecided_count("curve total", detail)
+    m = _cost(body)
     s = counted(ctx.entry("Subdivide_Bezier"), "Subdivide_Bezier") * k
-    total = m + s
-    derived = {}
-    for prefix, c in (("map_", m), ("sub_", s), ("", total)):
-        for n, value in (("adds", c.adds), ("mults", c.mults), ("divs", c.divs)):
-            derived[prefix + n] = value
-    printed = {n: entry.count(n) for n in derived}
-    sums = {n: sympy.expand(printed["map_" + n] + printed["sub_" + n] - printed[n]) for n in ("adds", "mults", "divs")}
-    return count_claim(printed, derived, "curve total", COUNT_METHOD + "; one map plus k Subdivide_Bezier calls "
-                       "(Output_Segment does no arithmetic)",
-                       {f"printed parts minus printed total ({n})": sympy.latex(x) for n, x in sums.items()})
+    parts = {}
+    for prefix, costs in (("map_", [m]), ("sub_", [s]), ("", [m, s])):
+        for n in ("adds", "mults", "divs"):
+            parts[prefix + n] = (n, {"corrected procedures": costs})
+    printed = {n: entry.count(n) for n in parts}
+    for n in ("adds", "mults", "divs"):
+        detail[f"printed parts minus printed total ({n})"] = sympy.latex(
+            sympy.expand(printed["map_" + n] + printed["sub_" + n] - printed[n]))
+    return count_claim(printed, parts, "curve total", COUNT_METHOD + "; one map plus k Subdivide_Bezier calls "
+                       "(Output_Segment does no arithmetic)", detail)
 
 
 @lru_cache(maxsize=None)
@@ -272,6 +339,155 @@ def compare_linear(printed: dict, derived: dict, variables, *, method: str, what
                    correction={n: derived[n] for n in wrong}, witness=witness)
 
 
+# -- corrected procedures, derived ------------------------------------------------------------
+#
+# A procedure whose outputs differ from the derivation is repaired by the fewest single-token
+# edits of its printed statements under which it computes the derivation exactly. An edit is
+# one of: a vertex name replaced by another input vertex; a vertex added to, or a bare vertex
+# removed from, a parenthesised sum of vertices; an integer literal n replaced by n - 1, n + 1
+# or 2n. The search is greedy and screened at one rational point (then the result is checked
+# exactly): first, a wrong output assigned by a statement no later statement reads is repaired
+# by one edit of that statement alone; when none repairs it, the one edit anywhere in the body
+# that leaves the fewest wrong outputs is applied; repeated until every output is exact (or no
+# edit helps: no repair). The repaired statements are what the count claims count.
+
+_VERTEX_TOKEN = re.compile(r"[A-Za-z_]\w*\[\d+,\d+\]|[A-Za-z_]\w*")
+_INTEGER = re.compile(r"(?<![\w.\[,])\d+(?![\w.\],])")
+_SUM = re.compile(r"\(([^()]*)\)")
+MAX_EDITS = 6
+
+
+@dataclasses.dataclass(frozen=True)
+class Repair:
+    """Repaired statements and the edits made, as ``(statement index, printed, repaired)``."""
+
+    body: tuple[str, ...]
+    edits: tuple[tuple[int, str, str], ...]
+
+
+def _statement_edits(statement: str, vertices: tuple[str, ...]):
+    target, _, formula = statement.partition(":=")
+    target = target.strip()
+
+    def out(text):
+        return f"{target} := {text.strip()}"
+
+    for m in _VERTEX_TOKEN.finditer(formula):
+        if m.group() in vertices:
+            for v in vertices:
+                if v != m.group():
+                    yield out(formula[:m.start()] + v + formula[m.end():])
+    for m in _SUM.finditer(formula):
+        terms = [t.strip() for t in m.group(1).split("+")]
+        bare = [t for t in terms if t in vertices]
+        if len(terms) < 2 or not all(t in vertices or t.partition("*")[2] in vertices for t in terms):
+            continue
+        present = {t.partition("*")[2] or t for t in terms} | set(bare)
+        for v in vertices:
+            if v not in present:
+                yield out(formula[:m.end() - 1] + f" + {v}" + formula[m.end() - 1:])
+        if len(terms) > 2:
+            for j, t in enumerate(terms):
+                if t in vertices:
+                    yield out(formula[:m.start()] + "(" + " + ".join(terms[:j] + terms[j + 1:]) + ")" + formula[m.end():])
+    for m in _INTEGER.finditer(formula):
+        n = int(m.group())
+        for c in sorted({n - 1, n + 1, 2 * n} - {n}):
+            if c > 0:
+                yield out(formula[:m.start()] + str(c) + formula[m.end():])
+
+
+def _run(proc, body, inputs):
+    return dataclasses.replace(proc, body=tuple(body)).run(inputs)
+
+
+def _wrong(proc, body, inputs, want) -> list[str] | None:
+    try:
+        out = _run(proc, body, inputs)
+    except (ExprError, ZeroDivisionError):
+        return None
+    return [n for n in want if n not in out or out[n] - want[n] != 0]
+
+
+def derive_repair(proc, inputs: dict, derived: dict, point: dict, vertices: tuple[str, ...]) -> Repair | None:
+    """The repair described above: ``inputs`` symbolic (for the exact check), ``derived`` the
+    outputs' derived values, ``point`` the rational screening point for the symbols of both."""
+    at = {n: sympy.sympify(x).subs(point) for n, x in inputs.items()}
+    want = {n: sympy.sympify(x).subs(point) for n, x in derived.items()}
+    body, edits = list(proc.body), []
+    wrong = _wrong(proc, body, at, want)
+    while wrong:
+        if len(edits) >= MAX_EDITS:
+            return None
+        fixed = False
+        for name in wrong:
+            i = max(j for j, st in enumerate(body) if parse_name(st.partition(":=")[0].strip()) == name)
+            if any(re.search(rf"(?<![\w\]]){re.escape(name)}(?![\w\[])", st.partition(":=")[2]) for st in body[i + 1:]):
+                continue
+            scope = {**at, **_run(proc, body[:i], at)}
+            for candidate in _statement_edits(body[i], vertices):
+                try:
+                    value = parse_expr(candidate.partition(":=")[2], scope)
+                except (ExprError, ZeroDivisionError):
+                    continue
+                if value - want[name] == 0:
+                    edits.append((i, body[i], candidate))
+                    body[i] = candidate
+                    fixed = True
+                    break
+        if not fixed:
+            best = None
+            for i, st in enumerate(body):
+                for candidate in _statement_edits(st, vertices):
+                    trial = _wrong(proc, body[:i] + [candidate] + body[i + 1:], at, want)
+                    if trial is not None and len(trial) < len(wrong) and (best is None or len(trial) < best[0]):
+                        best = (len(trial), i, candidate)
+            if best is None:
+                return None
+            _, i, candidate = best
+            edits.append((i, body[i], candidate))
+            body[i] = candidate
+        wrong = _wrong(proc, body, at, want)
+    if wrong is None:
+        return None
+    if not edits:
+        return Repair(tuple(body), ())
+    out = _run(proc, body, inputs)
+    if not all(is_zero(out[n] - derived[n]) for n in derived):
+        return None
+    return Repair(tuple(body), tuple(edits))
+
+
+def _point(symbols) -> dict:
+    """A generic rational screening point (fixed seed): beta2 = 5/3, each vertex p/q with p, q of nine and six digits."""
+    rng = random.Random(85)
+    return {beta2: sympy.Rational(5, 3),
+            **{s: sympy.Rational(rng.randrange(10**8, 10**9), rng.randrange(10**5, 10**6)) for s in symbols}}
+
+
+@lru_cache(maxsize=None)
+def curve_repair(proc) -> Repair | None:
+    """The derived repair of a transcribed Map_Beta2_Curve_To_Bezier (no edits when it is right)."""
+    derived = to_bernstein(segment(V), u, 3)
+    return derive_repair(proc, {"beta2": beta2, **{str(s): s for s in V}},
+                         {f"W{i}": derived[i] for i in range(4)}, _point(V), tuple(str(s) for s in V))
+
+
+@lru_cache(maxsize=None)
+def surface_repair(proc, gamma) -> Repair | None:
+    """The derived repair of a transcribed Map_Beta2_Surface_To_Bezier (gamma an input)."""
+    derived = sandwich_derived()
+    return derive_repair(proc, {"beta2": beta2, "gamma": gamma, **{str(x): x for x in VG}},
+                         {f"W[{r},{s}]": derived[r, s] for r in range(4) for s in range(4)},
+                         _point(list(VG)), tuple(str(x) for x in VG))
+
+
+def repair_evidence(repair: Repair) -> tuple:
+    return tuple((f"repair: statement {i + 1}", f"`{old}` -> `{new}`") for i, old, new in repair.edits) + (
+        ("repair check", f"with {'this statement' if len(repair.edits) == 1 else f'these {len(repair.edits)} statements'} "
+         "changed (edits derived by search, not typed) every output equals the derivation exactly"),)
+
+
 @claim("BD85:E28", section="Subdivision of Beta2-spline surfaces", label="E24-E28", uses=["E28", "E21"],
        title="the Bezier control graph of a Beta2 patch is (D^-1 C) V (D^-1 C)^T")
 def e28(ctx):
@@ -294,11 +510,16 @@ def map_surface(ctx):
     out = entry.procedure("Map_Beta2_Surface_To_Bezier").run(inputs)
     derived = sandwich_derived()
     names = [f"W[{r},{s}]" for r in range(4) for s in range(4)]
-    return compare_linear({n: out[n] for n in names}, {n: derived[i // 4, i % 4] for i, n in enumerate(names)},
+    outcome = compare_linear({n: out[n] for n in names}, {n: derived[i // 4, i % 4] for i, n in enumerate(names)},
                           list(VG),
                           method="procedure executed exactly on the 16 symbolic V[r,s] (gamma supplied from E13, "
                          "it is not computed inside); each W[r,s] compared with the tensor Bernstein coefficient of "
                           "the Beta2 patch, entry by entry", what="Map_Beta2_Surface_To_Bezier")
+    if outcome.verdict is Verdict.ERRATUM:
+        repair = surface_repair(entry.procedure("Map_Beta2_Surface_To_Bezier"), entry.where["gamma"])
+        if repair is not None and repair.edits:
+            outcome = dataclasses.replace(outcome, evidence=outcome.evidence + repair_evidence(repair))
+    return outcome
 
 
 def _split_graph(entry, proc) -> tuple[sympy.Matrix, sympy.Matrix]:
@@ -424,72 +645,135 @@ def e29_e32(ctx):
     return dataclasses.replace(outcome, summary=summary, correction=tuple(whole.items()) + outcome.correction)
 
 
-def _surface_map_counts(ctx) -> tuple[OpCount, OpCount, dict]:
-    """Counts of Map_Beta2_Surface_To_Bezier as printed (gamma an input), and with gamma computed by E13."""
+def _rename(statement: str, names: dict[str, str]) -> str:
+    for old, new in names.items():
+        statement = re.sub(rf"(?<![\w\]]){re.escape(old)}(?![\w\[])", new, statement)
+    return statement
+
+
+@lru_cache(maxsize=None)
+def _curve_prelude_program(curve_body: tuple[str, ...], surface_body: tuple[str, ...], gamma_text: str):
+    """The surface map with the statements that compute tau1, tau2 from gamma replaced by the
+    corrected curve map's statements that compute them from beta2 alone, or None.
+
+    The curve map's prelude (its statements that read no vertex) is run exactly; each of its
+    targets whose value equals the surface map's local of the same name (gamma from E13) supplies
+    that local, the others are renamed; the program is accepted only if no remaining statement
+    reads gamma and it computes all sixteen W[r,s] of the derivation exactly.
+    """
+    vertex = re.compile(VECTORS)
+    tokens = lambda st: set(_VERTEX_TOKEN.findall(st.partition(":=")[2]))
+    prelude, vector_locals = [], set()
+    for st in curve_body:
+        target = parse_name(st.partition(":=")[0].strip())
+        if any(vertex.fullmatch(t) for t in tokens(st)) or tokens(st) & vector_locals:
+            vector_locals.add(target)
+        else:
+            prelude.append(st)
+    targets = [parse_name(st.partition(":=")[0].strip()) for st in prelude]
+    from betaverify.claims.transcription import Procedure
+    ours = Procedure("prelude", ("beta2",), tuple(prelude)).run({"beta2": beta2})
+    surface_inputs = {"beta2": beta2, **{str(x): x for x in VG}}
+    theirs = Procedure("surface", (), (f"gamma := {gamma_text}", *surface_body)).run(surface_inputs)
+    supplied = {t for t in targets if t in theirs and t != "gamma" and is_zero(ours[t] - theirs[t])}
+    renames = {t: f"{t}_curve" for t in targets if t not in supplied}
+    rest = [st for st in surface_body if parse_name(st.partition(":=")[0].strip()) not in supplied]
+    if not supplied or any("gamma" in tokens(st) for st in rest):
+        return None
+    program = tuple(_rename(st, renames) for st in prelude) + tuple(rest)
+    out = Procedure("program", (), program).run(surface_inputs)
+    derived = sandwich_derived()
+    if not all(is_zero(out[f"W[{r},{s}]"] - derived[r, s]) for r in range(4) for s in range(4)):
+        return None
+    return program, tuple(sorted(supplied))
+
+
+def _surface_map_programs(ctx) -> tuple[dict | None, dict]:
+    """Programs evaluating the corrected Map_Beta2_Surface_To_Bezier (gamma is read, never computed):
+    with gamma := E13 prepended, and with tau1, tau2 from the corrected curve map's prelude."""
     entry = ctx.entry("Map_Beta2_Surface_To_Bezier")
-    as_printed = counted(entry, "Map_Beta2_Surface_To_Bezier")
+    proc = entry.procedure("Map_Beta2_Surface_To_Bezier")
+    repair = surface_repair(proc, entry.where["gamma"])
+    if repair is None:
+        return None, {"corrected procedure": "none derived (BD85:Map_Beta2_Surface_To_Bezier finds no repair)"}
+    detail = {f"corrected: statement {i + 1}": f"`{old}` -> `{new}`" for i, old, new in repair.edits}
     gamma_text = ctx.entry("E13").raw["exprs"]["gamma"]
-    with_gamma = count_procedure([f"gamma := {gamma_text}", *entry.procedure("Map_Beta2_Surface_To_Bezier").body],
-                                 vectors=VECTORS)
-    detail = {"as printed, gamma an input": as_printed.markdown(), "with gamma := E13 prepended": with_gamma.markdown()}
-    body, reused = reuse_named_products([f"gamma := {gamma_text}", *entry.procedure("Map_Beta2_Surface_To_Bezier").body])
-    if reused:
-        detail["with gamma, reusing products the procedure has already named"] = (
-            count_procedure(body, vectors=VECTORS).markdown() + " ("
-            + "; ".join(f"`{target}` recomputes `{product}`, which is `{name}`" for target, product, name in reused) + ")")
-    return as_printed, with_gamma, detail
+    with_gamma = _cost([f"gamma := {gamma_text}", *repair.body])
+    programs = {"gamma := E13 prepended": [with_gamma]}
+    detail["printed statements, gamma an input"] = counted(entry, "Map_Beta2_Surface_To_Bezier").markdown()
+    detail["gamma := E13 prepended, corrected"] = with_gamma.markdown()
+    for reuse in with_gamma.reuses:
+        detail.setdefault("shared subexpressions", [])
+        detail["shared subexpressions"].append(reuse.describe())
+    if "shared subexpressions" in detail:
+        detail["shared subexpressions"] = "; ".join(detail["shared subexpressions"])
+    curve_body, _ = corrected_curve(ctx)
+    found = _curve_prelude_program(curve_body, repair.body, gamma_text) if curve_body is not None else None
+    if found is not None:
+        program, supplied = found
+        cost = _cost(program)
+        label = f"{', '.join(supplied)} from the curve map's prelude"
+        programs[label] = [cost]
+        detail[label] = (cost.markdown() + f" (the corrected Map_Beta2_Curve_To_Bezier's statements that read no vertex "
+                         f"compute {', '.join(supplied)} from beta2 alone; program checked exactly against the derivation)")
+    return programs, detail
 
 
 @claim("BD85:surface-total-count", section="Subdivision of Beta2-spline surfaces", label="surface operation count",
        uses=["surface-total", "Map_Beta2_Surface_To_Bezier", "E13", "Subdivide_Bezier", "Subdivide_Bezier_Along_u",
-             "Subdivide_Bezier_Along_v", "Polygon_Approximate_Bezier"],
+             "Subdivide_Bezier_Along_v", "Polygon_Approximate_Bezier", "Map_Beta2_Curve_To_Bezier"],
        title="the surface map, k subdivision steps and k + 1 polygon calls: 2 + 82d + 39dk, 7 + 43d + 33dk, 1")
 def surface_total(ctx):
     entry = ctx.entry("surface-total")
-    _, m, detail = _surface_map_counts(ctx)
+    maps, detail = _surface_map_programs(ctx)
+    if maps is None:
+        return _undecided_count("surface total", detail)
     sub = counted(ctx.entry("Subdivide_Bezier"), "Subdivide_Bezier")
     steps = []
     for key in ("Subdivide_Bezier_Along_u", "Subdivide_Bezier_Along_v"):
         e = ctx.entry(key)
         calls = (int(e.parameter("loop_last")) - int(e.parameter("loop_first")) + 1) * int(e.parameter("Subdivide_Bezier"))
         steps.append(sub * calls)
-    detail["one step along u"] = steps[0].markdown()
-    detail["one step along v"] = steps[1].markdown()
+    detail["one step along u"] = steps[0].literal.markdown()
+    detail["one step along v"] = steps[1].literal.markdown()
     # a full binary recursion with k splits has k + 1 leaves: L(0) = 1, L(a) + L(b) = L(a + b + 1) for L(n) = n + 1
     a, b = sympy.symbols("a b")
     leaves = k + 1
     assert is_zero(leaves.subs(k, a) + leaves.subs(k, b) - leaves.subs(k, a + b + 1)) and leaves.subs(k, 0) == 1
     poly = counted(ctx.entry("Polygon_Approximate_Bezier"), "Polygon_Approximate_Bezier") * leaves
-    step = steps[0] if steps[0] == steps[1] else None
-    if step is None:
+    if steps[0].literal != steps[1].literal:
         detail["note"] = "the two split directions cost differently; the along-u cost is used per step"
-        step = steps[0]
-    total = m + step * k + poly
-    derived = {"poly_calls": leaves}
-    for prefix, c in (("map_", m), ("sub_", step * k), ("poly_", poly), ("", total)):
-        for n, value in (("adds", c.adds), ("mults", c.mults), ("divs", c.divs)):
-            derived[prefix + n] = value
-    printed = {n: entry.count(n) for n in derived}
+    step = steps[0] * k
+    parts = {"poly_calls": leaves}
+    for n in ("adds", "mults", "divs"):
+        parts["map_" + n] = (n, maps)
+        parts["sub_" + n] = (n, {"procedures": [step]})
+        parts["poly_" + n] = (n, {"procedures": [poly]})
+        parts[n] = (n, {label: [*costs, step, poly] for label, costs in maps.items()})
+    printed = {n: entry.count(n) for n in parts}
     for n in ("adds", "mults", "divs"):
         detail[f"printed parts minus printed total ({n})"] = sympy.latex(
             sympy.expand(printed["map_" + n] + printed["sub_" + n] + printed["poly_" + n] - printed[n]))
-    return count_claim(printed, derived, "surface total", COUNT_METHOD + "; the map counted with gamma := 1/(beta2 + 12) "
-                       "(E13) prepended, since its first statement reads gamma; k + 1 leaves of a binary recursion with "
-                       "k splits; each split = 4 Subdivide_Bezier calls (the transcribed loop)", detail)
+    return count_claim(printed, parts, "surface total", COUNT_METHOD + "; the map evaluated with gamma := 1/(beta2 + 12) "
+                       "(E13) prepended, or with tau1, tau2 computed as the corrected curve map computes them; k + 1 "
+                       "leaves of a binary recursion with k splits; each split = 4 Subdivide_Bezier calls (the "
+                       "transcribed loop)", detail)
 
 
 @claim("BD85:Map_Beta2_Surface_To_Bezier-count", section="Subdivision of Beta2-spline surfaces",
-       label="Map_Beta2_Surface_To_Bezier", uses=["surface-total", "Map_Beta2_Surface_To_Bezier", "E13"],
+       label="Map_Beta2_Surface_To_Bezier",
+       uses=["surface-total", "Map_Beta2_Surface_To_Bezier", "E13", "Map_Beta2_Curve_To_Bezier"],
        title="Map_Beta2_Surface_To_Bezier costs 2 + 79d add/sub, 7 + 42d mult, 1 div")
 def map_surface_count(ctx):
     entry = ctx.entry("surface-total")
-    as_printed, m, detail = _surface_map_counts(ctx)
+    maps, detail = _surface_map_programs(ctx)
+    if maps is None:
+        return _undecided_count("Map_Beta2_Surface_To_Bezier count", detail)
     printed = {n: entry.count("map_" + n) for n in ("adds", "mults", "divs")}
-    return count_claim(printed, {"adds": m.adds, "mults": m.mults, "divs": m.divs},
-                       "Map_Beta2_Surface_To_Bezier count",
-                       COUNT_METHOD + "; gamma := 1/(beta2 + 12) (E13) prepended, since the first statement reads gamma "
-                       "and the printed count includes one division; the statements are counted as printed, including "
-                       "any that BD85:Map_Beta2_Surface_To_Bezier finds wrong", detail)
+    return count_claim(printed, {n: (n, maps) for n in ("adds", "mults", "divs")}, "Map_Beta2_Surface_To_Bezier count",
+                       COUNT_METHOD + "; the procedure reads gamma and never computes it, so it is evaluated with "
+                       "gamma := 1/(beta2 + 12) (E13) prepended, or with tau1, tau2 computed from beta2 as the "
+                       "corrected curve map computes them (the printed count includes one division)", detail)
 
 
 @claim("BD85:Polygon_Approximate_Bezier", section="Subdivision of Beta2-spline surfaces",
@@ -509,9 +793,9 @@ def polygon(ctx):
        title="k + 1 calls of Polygon_Approximate_Bezier cost (k+1)3d add/sub and k + 1 mult")
 def polygon_count(ctx):
     entry = ctx.entry("surface-total")
-    c = counted(ctx.entry("Polygon_Approximate_Bezier"), "Polygon_Approximate_Bezier") * (k + 1)
+    programs = {"procedure": [counted(ctx.entry("Polygon_Approximate_Bezier"), "Polygon_Approximate_Bezier") * (k + 1)]}
     printed = {n: entry.count("poly_" + n) for n in ("adds", "mults", "divs")}
-    return count_claim(printed, {"adds": c.adds, "mults": c.mults, "divs": c.divs},
+    return count_claim(printed, {n: (n, programs) for n in ("adds", "mults", "divs")},
                        "Polygon_Approximate_Bezier count", COUNT_METHOD + "; the 0.25* scales a d-vector")
 
 
@@ -522,14 +806,14 @@ def step_count(ctx):
     entry = ctx.entry("surface-total")
     sub = counted(ctx.entry("Subdivide_Bezier"), "Subdivide_Bezier")
     printed = {n: entry.count("sub_" + n) for n in ("adds", "mults", "divs")}
-    derived, detail = {}, {}
+    parts, detail = {}, {}
     for key, tag in (("Subdivide_Bezier_Along_u", "u"), ("Subdivide_Bezier_Along_v", "v")):
         e = ctx.entry(key)
         calls = (int(e.parameter("loop_last")) - int(e.parameter("loop_first")) + 1) * int(e.parameter("Subdivide_Bezier"))
         c = sub * calls * k
-        detail[f"k steps along {tag}"] = c.markdown()
+        detail[f"k steps along {tag}"] = c.literal.markdown()
         for n in ("adds", "mults", "divs"):
-            derived[f"{n} ({tag})"] = c.as_dict()[n]
+            parts[f"{n} ({tag})"] = (n, {"procedures": [c]})
     printed = {f"{n} ({tag})": printed[n] for n in ("adds", "mults", "divs") for tag in ("u", "v")}
-    return count_claim(printed, derived, "subdivision steps", COUNT_METHOD + "; a step along u or v is the transcribed "
+    return count_claim(printed, parts, "subdivision steps", COUNT_METHOD + "; a step along u or v is the transcribed "
                        "loop of Subdivide_Bezier calls", detail)

@@ -26,7 +26,7 @@ EXPECTED = {
     "BD85:E22": "holds", "BD85:E23": "holds", "BD85:Map_Beta2_Curve_To_Bezier": "erratum",
     "BD85:Map_Beta2_Curve_To_Bezier-count": "holds", "BD85:Subdivide_Bezier": "holds",
     "BD85:Subdivide_Bezier-count": "holds", "BD85:curve-total-count": "holds", "BD85:E28": "holds",
-    "BD85:Map_Beta2_Surface_To_Bezier": "erratum", "BD85:Map_Beta2_Surface_To_Bezier-count": "erratum",
+    "BD85:Map_Beta2_Surface_To_Bezier": "erratum", "BD85:Map_Beta2_Surface_To_Bezier-count": "holds",
     "BD85:Subdivide_Bezier_Along_u": "holds", "BD85:Subdivide_Bezier_Along_v": "holds", "BD85:E29-E32": "erratum",
     "BD85:surface-total-count": "erratum", "BD85:Polygon_Approximate_Bezier": "holds",
     "BD85:Polygon_Approximate_Bezier-count": "erratum", "BD85:subdivision-step-count": "holds",
@@ -51,7 +51,8 @@ def test_surface_map_errata_are_the_three_entries(checked):
 
 def test_surface_count_errata(checked):
     corrected = dict(checked("BD85:surface-total-count").correction)
-    assert set(corrected) == {"map_adds", "map_mults", "poly_mults", "adds", "mults"}
+    # the map's counts are reached by the corrected procedure (issue 30): only the polygon calls' d is missing
+    assert set(corrected) == {"poly_mults"}
     assert corrected["poly_mults"].replace(" ", "") == "dk+d"
 
 
@@ -117,8 +118,9 @@ def test_surface_map_fixed_entries_hold(papers_copy):
 
 @pytest.mark.parametrize("percent,expected", [("50", "holds"), ("51", "refuted"), ("50.0", "refuted"), ("60", "refuted")])
 def test_roughly_reads_the_printed_precision(tmp_path, percent, expected):
-    # 50 (unit 10): 47.6% and 50.0% round to 50, p = 1 gives 55.0% and 57.1%, within 10 of it.
-    # 50.0 (unit 0.1) and 51 (unit 1) need 47.6% to round to them; 60 needs 55-65% at p = 0.
+    # The rule of betaverify.claims.approximate: "roughly 50" (unit 10) is [45, 55], which holds
+    # 50.0% and 47.6% at p = 0; 50.0 (unit 0.1) and 51 (unit 1) need 47.6% to round to them;
+    # 60 needs 55-65% at p = 0.
     papers = mutated_papers(tmp_path, "bd85.procedures.toml", 'given.percent = "50"', f'given.percent = "{percent}"')
     assert verdict("BD85:cost-50-percent", papers) == expected
 

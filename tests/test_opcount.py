@@ -88,14 +88,14 @@ def test_bezier_primitives_match_definitions():
     assert lft[0] == p[0] and rgt[-1] == p[3] and sympy.expand(lft[-1] - rgt[0]) == 0
 
 
-def test_a_recomputed_named_product_is_reused_until_its_name_or_a_factor_changes():
-    from betaverify.symbolic.opcount import reuse_named_products
+def test_a_recomputed_named_product_is_shared_until_its_name_or_a_factor_changes():
+    from betaverify.symbolic.opcount import cost_procedure
 
     body = ["T21 := tau5*V[2,1]", "x := a + tau5*V[2,1]", "y := tau5*V[2,11] + tau55*V[2,1]"]
-    rewritten, reused = reuse_named_products(body)
-    assert rewritten == ["T21 := tau5*V[2,1]", "x := a + T21", "y := tau5*V[2,11] + tau55*V[2,1]"]
-    assert reused == [("x", "tau5*V[2,1]", "T21")]
-    assert count_procedure(rewritten).mults == count_procedure(body).mults - 1
-    # once a factor or the name is assigned again, the product is recomputed as written
-    assert reuse_named_products(["t := a*b", "a := 1", "z := a*b"]) == (["t := a*b", "a := 1", "z := a*b"], [])
-    assert reuse_named_products(["t := a*b", "t := c", "z := a*b"])[1] == []
+    cost = cost_procedure(body)
+    assert cost.literal == count_procedure(body)
+    assert cost.shared.mults == cost.literal.mults - 1
+    assert [(r.expression, r.uses, r.name) for r in cost.reuses] == [("(tau5 * V[2,1])", 2, "T21")]
+    # once a factor or the name is assigned again, the product is a new value
+    assert cost_procedure(["t := a*b", "a := 1", "z := a*b"]).reuses == ()
+    assert cost_procedure(["t := a*b", "t := c", "z := a*b"]).shared.mults == 1

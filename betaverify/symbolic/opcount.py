@@ -1,4 +1,4 @@
-"""Counting the arithmetic operations of printed procedures, as the papers count them.
+"""Counting the arithmetic operations of printed procedures: as written, and shared.
 
 The papers state costs such as "``4 + 6(p+1)`` additions/subtractions, ``5 + 8(p+1)``
 multiplications and one division" (BD85) or "28 multiplication/divisions and 21
@@ -39,13 +39,37 @@ printed counts transcribed as ``counts`` in ``papers/*.toml``::
     (2*d, d, 0)
     >>> (c * sympy.Symbol("k")).adds
     2*d*k
+
+*Shared count.* :func:`cost_procedure` also counts the procedure as a straight-line program
+that computes each distinct value once (common-subexpression elimination over all its
+statements). Two subexpressions are the same value under these rules, and no others:
+
+1. a statement's target is its value: a later ``tau5*V[2,1]`` after ``T21 := tau5*V[2,1]``
+   is ``T21`` (a reassigned name or operand gives a new value);
+2. ``a + b`` is ``b + a`` and ``a * b`` is ``b * a`` (operands in a canonical order);
+3. constant subexpressions are their exact value (``2*V1`` and ``2.0*V1`` are one value);
+4. a power is its chain of multiplications (``x^2`` is ``x*x``).
+
+Association and distribution are kept as parsed (``(a + b) + c`` and ``a + (b + c)`` are
+different values, so are ``a - b`` and ``-(b - a)``). The shared count is exactly the size of
+the expression DAG under these rules: a cost a straight-line program reaches, and an upper
+bound on the least cost of any program computing the same values (no search over algebraic
+rewritings is made).
+
+*The counts in between.* Each DAG node is one operation of one class on a scalar or a
+``d``-vector. A program may compute node ``N`` any number of times ``1 <= m_N <= n_N``, with
+``n_N`` how often the procedure as written computes it (each copy reads copies of its
+operands computed before it), so, for each class and kind, every integer from the shared to
+the literal count is reached, the classes and kinds independently
+(:meth:`ProcedureCost.reaches`; sums of procedures: :func:`reaches_sum`).
 """
 
 from __future__ import annotations
 
 import re
-from collections.abc import Callable, Collection, Iterable, Mapping
+from collections.abc import Callable, Collection, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from fractions import Fraction
 
 import sympy
 
@@ -57,7 +81,10 @@ __all__ = [
     "count_expression",
     "count_procedure",
     "count_statements",
-    "reuse_named_products",
+    "cost_procedure",
+    "reaches_sum",
+    "ProcedureCost",
+    "Reuse",
 ]
 
 #: The spatial dimension of vector operands, as in the papers' "``7d`` additions".
@@ -153,8 +180,112 @@ class StatementCount:
     count: OpCount
 
 
-# A node's value during counting: (cost, kind) with kind "const" | "scalar" | "vector".
-_Value = tuple[OpCount, str]
+@dataclass(frozen=True)
+class Reuse:
+    """A value the procedure as written computes more than once.
+
+    Attributes:
+        expression: the subexpression, operands shown by the names statements give them.
+        uses: how many times the procedure as written computes it.
+        cost: the cost of computing it once from its operands (its own operation).
+        name: the statement target that names it, or ``""``.
+    """
+
+    expression: str
+    uses: int
+    cost: OpCount
+    name: str = ""
+
+    def describe(self) -> str:
+        named = f" (named `{self.name}`)" if self.name else ""
+        return f"`{self.expression}`{named} computed {self.uses} times as written, once shared"
+
+
+#: The operation classes of a count, in the order :meth:`OpCount.as_dict` gives them.
+_CLASSES = ("adds", "mults", "divs")
+
+
+@dataclass(frozen=True)
+class ProcedureCost:
+    """A procedure's cost as written (:attr:`literal`) and as a straight-line program that
+    computes each distinct subexpression once (:attr:`shared`); see the module docstring.
+
+    Attributes:
+        literal: every operation of every statement, as written.
+        shared: each distinct value (under the module's rewriting rules) computed once.
+        reuses: the values the literal count computes more than once.
+        bounds: ``((class, kind), (shared, literal))`` per operation class (``adds``,
+            ``mults``, ``divs`` or an ``other`` name) and kind (``"scalar"``, ``"vector"``):
+            the operation counts of one call, before scaling by ``d`` or by :attr:`calls`.
+        d: the dimension symbol vector operations are multiplied by.
+        calls: how many independent calls the counts stand for (``cost * k``).
+    """
+
+    literal: OpCount
+    shared: OpCount
+    reuses: tuple[Reuse, ...]
+    bounds: tuple[tuple[tuple[str, str], tuple[int, int]], ...]
+    d: sympy.Expr = D
+    calls: sympy.Expr = sympy.Integer(1)
+
+    def __mul__(self, times) -> ProcedureCost:
+        times = sympy.sympify(times)
+        return ProcedureCost(self.literal * times, self.shared * times, self.reuses, self.bounds, self.d,
+                             sympy.expand(self.calls * times))
+
+    __rmul__ = __mul__
+
+    def reaches(self, part: str, printed) -> str:
+        """How a straight-line program of the procedure reaches the count ``printed`` of ``part``.
+
+        Args:
+            part: ``"adds"``, ``"mults"``, ``"divs"`` or the name of an ``other`` operation.
+            printed: the printed count, an expression in ``d`` (and in the symbols of :attr:`calls`).
+
+        Returns:
+            ``"literal"`` (it is the literal count), ``"shared"`` (the shared count),
+            ``"between"`` (per call ``a d + b`` with ``a`` between the shared and literal
+            vector counts and ``b`` between the scalar counts, each call computing some
+            repeated values once and others as often as written), or ``""`` (none of these).
+        """
+        printed = sympy.expand(sympy.sympify(printed))
+        for label, count in (("literal", self.literal), ("shared", self.shared)):
+            if sympy.expand(printed - _part(count, part)) == 0:
+                return label
+        if not isinstance(self.d, sympy.Symbol):
+            return ""
+        per_call = sympy.cancel(printed / self.calls)
+        if not per_call.free_symbols <= {self.d} or not per_call.is_polynomial(self.d):
+            return ""
+        poly = sympy.Poly(per_call, self.d)
+        if poly.degree() > 1:
+            return ""
+        coeffs = {"vector": poly.coeff_monomial(self.d), "scalar": poly.coeff_monomial(1)}
+        bounds = dict(self.bounds)
+        for kind, value in coeffs.items():
+            low, high = bounds.get((part, kind), (0, 0))
+            if not (value.is_integer and low <= value <= high):
+                return ""
+        return "between"
+
+    def markdown(self) -> str:
+        """Both counts as Markdown (for reports)."""
+        return f"literal {self.literal.markdown()}; shared {self.shared.markdown()}"
+
+
+def _part(count: OpCount, part: str) -> sympy.Expr:
+    return count.as_dict().get(part, sympy.Integer(0))
+
+
+@dataclass(frozen=True, eq=False)
+class _Node:
+    """A parsed formula: ``op`` is ``"num"``, ``"name"``, ``+ - * /``, ``"neg"``, ``"^"`` or a function name."""
+
+    op: str
+    kind: str  # "const" | "scalar" | "vector"
+    args: tuple[_Node, ...] = ()
+    label: str = ""  # the literal's text, the name, or the exponent
+    value: Fraction | None = None  # the exact value of a constant node, when rational
 
 
 def _as_predicate(vectors) -> Callable[[str], bool]:
@@ -177,22 +308,39 @@ def _power_mults(n: int, rule: str) -> int:
     raise ValueError(f"power rule must be 'binary' or 'repeated', got {rule!r}")
 
 
-class _Counter:
-    def __init__(
-        self,
-        text: str,
-        kinds: Mapping[str, str],
-        is_vector: Callable[[str], bool],
-        d: sympy.Expr,
-        power: str,
-        negation: str,
-    ):
+def _fold(op: str, args: tuple[_Node, ...], label: str = "") -> Fraction | None:
+    """The exact value of an operation on constants, when it is rational."""
+    values = [a.value for a in args]
+    if any(v is None for v in values):
+        return None
+    try:
+        if op == "+":
+            return values[0] + values[1]
+        if op == "-":
+            return values[0] - values[1]
+        if op == "*":
+            return values[0] * values[1]
+        if op == "/":
+            return values[0] / values[1]
+        if op == "neg":
+            return -values[0]
+        if op == "^":
+            return values[0] ** int(label)
+        if op == "abs":
+            return abs(values[0])
+    except ZeroDivisionError:
+        return None
+    return None
+
+
+class _Parser:
+    """The grammar of :mod:`betaverify.claims.expr` (its precedence), building :class:`_Node` trees
+    with the kind of each value; operations outside the cost model are rejected here."""
+
+    def __init__(self, text: str, kinds: Mapping[str, str], is_vector: Callable[[str], bool]):
         self.text = text
         self.kinds = kinds
         self.is_vector = is_vector
-        self.d = d
-        self.power = power
-        self.negation = negation
         self.tokens = self._tokenize(text)
         self.i = 0
 
@@ -228,58 +376,47 @@ class _Counter:
         kind, text, pos = self.peek()
         raise OpCountError(f"{message} at column {pos + 1} in {self.text!r}")
 
-    def cost(self, kind: str, **ops) -> OpCount:
-        scale = self.d if kind == "vector" else sympy.Integer(1)
-        return OpCount(*(sympy.Integer(ops.get(k, 0)) * scale for k in ("adds", "mults", "divs")))
-
-    # -- grammar (the precedence of betaverify.claims.expr) ---------------------
-    def expression(self) -> _Value:
+    def expression(self) -> _Node:
         value = self.term()
         while self.at("+", "-"):
             op = self.take()[1]
-            rhs = self.term()
-            value = self.combine(op, value, rhs)
+            value = self.combine(op, value, self.term())
         return value
 
-    def term(self) -> _Value:
+    def term(self) -> _Node:
         value = self.unary()
         while self.at("*", "/"):
             op = self.take()[1]
-            rhs = self.unary()
-            value = self.combine(op, value, rhs)
+            value = self.combine(op, value, self.unary())
         return value
 
-    def unary(self) -> _Value:
+    def unary(self) -> _Node:
         if self.at("-"):
             self.take()
-            cost, kind = self.unary()
-            if kind == "const" or self.negation == "free":
-                return cost, kind
-            return cost + self.cost(kind, adds=1), kind
+            arg = self.unary()
+            return _Node("neg", arg.kind, (arg,), value=_fold("neg", (arg,)))
         if self.at("+"):
             self.take()
             return self.unary()
         return self.power_()
 
-    def power_(self) -> _Value:
+    def power_(self) -> _Node:
         base = self.atom()
         if self.at("^", "**"):
             self.take()
             if not self.peek()[0] == "num" or not self.peek()[1].isdigit() or int(self.peek()[1]) < 1:
                 self.fail("only literal positive integer exponents can be counted")
-            n = int(self.take()[1])
-            cost, kind = base
-            if kind == "const":
-                return cost, kind
-            if kind == "vector":
+            n = str(int(self.take()[1]))
+            if base.kind == "vector":
+                self.i -= 1
                 self.fail("a vector cannot be raised to a power")
-            return cost + self.cost(kind, mults=_power_mults(n, self.power)), kind
+            return _Node("^", base.kind, (base,), n, _fold("^", (base,), n))
         return base
 
-    def atom(self) -> _Value:
+    def atom(self) -> _Node:
         kind, text, _ = self.take()
         if kind == "num":
-            return OpCount(), "const"
+            return _Node("num", "const", label=text, value=Fraction(text))
         if kind == "op" and text == "(":
             value = self.expression()
             if not self.at(")"):
@@ -289,19 +426,17 @@ class _Counter:
         if kind == "name":
             if self.at("(") and text in _FUNCTIONS:
                 self.take()
-                cost, arg_kind = self.expression()
+                arg = self.expression()
                 if not self.at(")"):
                     self.fail("expected ')'")
                 self.take()
-                if arg_kind == "const":
-                    return cost, "const"
-                if arg_kind == "vector":
+                if arg.kind == "vector":
+                    self.i -= 1
                     self.fail(f"{text} of a vector cannot be counted")
-                return cost + OpCount(other=((text, sympy.Integer(1)),)), arg_kind
+                return _Node(text, arg.kind, (arg,), value=_fold(text, (arg,)))
             name = text + self.index_suffix()
-            if name in self.kinds:
-                return OpCount(), self.kinds[name]
-            return OpCount(), "vector" if self.is_vector(name) else "scalar"
+            known = self.kinds.get(name)
+            return _Node("name", known or ("vector" if self.is_vector(name) else "scalar"), label=name)
         self.i -= 1
         self.fail("expected a number, a name or '('")
 
@@ -329,29 +464,167 @@ class _Counter:
             self.fail("expected an integer index")
         return sign + str(int(text))
 
-    def combine(self, op: str, lhs: _Value, rhs: _Value) -> _Value:
-        (lc, lk), (rc, rk) = lhs, rhs
-        total = lc + rc
+    def combine(self, op: str, lhs: _Node, rhs: _Node) -> _Node:
+        lk, rk = lhs.kind, rhs.kind
         if lk == "const" and rk == "const":
-            return total, "const"
-        if op in "+-":
+            kind = "const"
+        elif op in "+-":
             if {lk, rk} == {"vector", "scalar"} or {lk, rk} == {"vector", "const"}:
                 self.fail(f"'{op}' of a vector and a scalar cannot be counted")
             kind = "vector" if "vector" in (lk, rk) else "scalar"
-            return total + self.cost(kind, adds=1), kind
-        if op == "*":
+        elif op == "*":
             if lk == "vector" and rk == "vector":
                 self.fail("a product of two vectors cannot be counted")
             kind = "vector" if "vector" in (lk, rk) else "scalar"
-            return total + self.cost(kind, mults=1), kind
-        if rk == "vector":
-            self.fail("division by a vector cannot be counted")
-        kind = "vector" if lk == "vector" else "scalar"
-        return total + self.cost(kind, divs=1), kind
+        else:
+            if rk == "vector":
+                self.fail("division by a vector cannot be counted")
+            kind = "vector" if lk == "vector" else "scalar"
+        return _Node(op, kind, (lhs, rhs), value=_fold(op, (lhs, rhs)))
 
     def finish(self) -> None:
         if self.peek()[0] != "end":
             self.fail("unexpected text after the formula")
+
+
+@dataclass(frozen=True)
+class _Rules:
+    d: sympy.Expr
+    power: str
+    negation: str
+
+
+def _own_ops(node: _Node, rules: _Rules) -> list[str]:
+    """The operations a node performs itself (its operands already computed), one class each."""
+    if node.kind == "const" or node.op in ("num", "name"):
+        return []
+    if node.op in ("+", "-"):
+        return ["adds"]
+    if node.op == "*":
+        return ["mults"]
+    if node.op == "/":
+        return ["divs"]
+    if node.op == "neg":
+        return [] if rules.negation == "free" else ["adds"]
+    if node.op == "^":
+        return ["mults"] * _power_mults(int(node.label), rules.power)
+    return [node.op]  # sqrt, abs
+
+
+def _as_count(ops: Iterable[tuple[str, str]], d: sympy.Expr) -> OpCount:
+    """The :class:`OpCount` of ``(class, kind)`` operations, a vector one costing ``d``."""
+    totals: dict[str, sympy.Expr] = {}
+    for cls, kind in ops:
+        totals[cls] = totals.get(cls, sympy.Integer(0)) + (d if kind == "vector" else sympy.Integer(1))
+    other = tuple(sorted((name, sympy.expand(n)) for name, n in totals.items() if name not in _CLASSES))
+    return OpCount(*(sympy.expand(totals.get(c, sympy.Integer(0))) for c in _CLASSES), other)
+
+
+def _literal(node: _Node, rules: _Rules) -> list[tuple[str, str]]:
+    ops = [(cls, node.kind) for cls in _own_ops(node, rules)]
+    for arg in node.args:
+        ops += _literal(arg, rules)
+    return ops
+
+
+class _Dag:
+    """The values of a procedure under the shared count's rewriting rules (module docstring):
+    one node per distinct value, with how many times the procedure as written computes it."""
+
+    def __init__(self, rules: _Rules):
+        self.rules = rules
+        self.ids: dict[tuple, int] = {}
+        self.ops: list[list[tuple[str, str]]] = []
+        self.texts: list[str] = []
+        self.names: dict[int, str] = {}
+        self.uses: list[int] = []
+        self.env: dict[str, int] = {}
+
+    def _node(self, key: tuple, ops: list[tuple[str, str]], text: str) -> int:
+        if key in self.ids:
+            i = self.ids[key]
+            self.uses[i] += 1
+            return i
+        self.ids[key] = i = len(self.ops)
+        self.ops.append(ops)
+        self.texts.append(text)
+        self.uses.append(1)
+        return i
+
+    def show(self, i: int) -> str:
+        return self.names.get(i, self.texts[i])
+
+    def value(self, node: _Node) -> int:
+        if node.kind == "const":
+            key = ("const", node.value) if node.value is not None else ("const", _render(node))
+            return self._node(key, [], _render(node))
+        if node.op == "name":
+            if node.label in self.env:
+                return self.env[node.label]
+            return self._node(("input", node.label), [], node.label)
+        args = [self.value(a) for a in node.args]
+        if node.op == "^":
+            return self._power(args[0], int(node.label), node.kind)
+        if node.op in ("+", "*"):
+            key = (node.op, *sorted(args))
+        else:
+            key = (node.op, *args)
+        ops = [(cls, node.kind) for cls in _own_ops(node, self.rules)]
+        shown = [self.show(a) for a in args]
+        text = f"-{shown[0]}" if node.op == "neg" else f"{node.op}({shown[0]})" if len(args) == 1 \
+            else f"({shown[0]} {node.op} {shown[1]})"
+        return self._node(key, ops, text)
+
+    def _times(self, a: int, b: int, kind: str) -> int:
+        return self._node(("*", *sorted((a, b))), [("mults", kind)], f"({self.show(a)} * {self.show(b)})")
+
+    def _power(self, base: int, n: int, kind: str) -> int:
+        """``base^n`` as its chain of multiplications (square-and-multiply or repeated)."""
+        if self.rules.power == "repeated":
+            result = base
+            for _ in range(n - 1):
+                result = self._times(result, base, kind)
+            return result
+        result, square = None, base
+        while n:
+            if n & 1:
+                result = square if result is None else self._times(result, square, kind)
+            n >>= 1
+            if n:
+                square = self._times(square, square, kind)
+        return result
+
+    def assign(self, target: str, node: int) -> None:
+        self.env[target] = node
+        self.names.setdefault(node, target)
+
+
+def _render(node: _Node) -> str:
+    if node.op in ("num", "name"):
+        return node.label
+    if node.op == "neg":
+        return f"-{_render(node.args[0])}"
+    if node.op == "^":
+        return f"{_render(node.args[0])}^{node.label}"
+    if len(node.args) == 1:
+        return f"{node.op}({_render(node.args[0])})"
+    return f"({_render(node.args[0])} {node.op} {_render(node.args[1])})"
+
+
+def _check_rules(power: str, negation: str) -> None:
+    if negation not in ("sub", "free"):
+        raise ValueError(f"negation must be 'sub' or 'free', got {negation!r}")
+    if power not in ("binary", "repeated"):
+        raise ValueError(f"power must be 'binary' or 'repeated', got {power!r}")
+
+
+def _parse(text: str, kinds: Mapping[str, str], is_vector: Callable[[str], bool]) -> _Node:
+    parser = _Parser(text, kinds, is_vector)
+    if parser.peek()[0] == "end":
+        raise OpCountError(f"empty formula {text!r}")
+    node = parser.expression()
+    parser.finish()
+    return node
 
 
 def count_expression(
@@ -363,7 +636,7 @@ def count_expression(
     power: str = "binary",
     negation: str = "sub",
 ) -> tuple[OpCount, bool]:
-    """Count the operations of one formula.
+    """Count the operations of one formula, as written.
 
     Args:
         text: a formula of the restricted grammar, e.g. ``"tau1*(V0 + V2) + tau2*V1"``.
@@ -380,16 +653,26 @@ def count_expression(
     Raises:
         OpCountError: on malformed text or an operation outside the cost model.
     """
-    if negation not in ("sub", "free"):
-        raise ValueError(f"negation must be 'sub' or 'free', got {negation!r}")
-    if power not in ("binary", "repeated"):
-        raise ValueError(f"power must be 'binary' or 'repeated', got {power!r}")
-    counter = _Counter(text, dict(kinds or {}), _as_predicate(vectors), sympy.sympify(d), power, negation)
-    if counter.peek()[0] == "end":
-        raise OpCountError(f"empty formula {text!r}")
-    cost, kind = counter.expression()
-    counter.finish()
-    return cost, kind == "vector"
+    _check_rules(power, negation)
+    rules = _Rules(sympy.sympify(d), power, negation)
+    node = _parse(text, dict(kinds or {}), _as_predicate(vectors))
+    return _as_count(_literal(node, rules), rules.d), node.kind == "vector"
+
+
+def _statements(body: Iterable[str], vectors, rules: _Rules) -> Iterable[tuple[str, str, _Node]]:
+    """``(statement, target, tree)`` per statement; a target takes the kind of its value."""
+    predicate = _as_predicate(vectors)
+    kinds: dict[str, str] = {}
+    for statement in body:
+        head, sep, formula = statement.partition(":=")
+        if not sep:
+            raise OpCountError(f"expected an assignment 'name := formula', got {statement!r}")
+        target = re.sub(r"\s+", "", head)
+        if not re.fullmatch(r"[A-Za-z_][A-Za-z_0-9]*(\[-?\d+(,-?\d+)*\])?", target):
+            raise OpCountError(f"the target of {statement!r} is not a name")
+        node = _parse(formula, kinds, predicate)
+        kinds[target] = "vector" if node.kind == "vector" else "scalar"
+        yield statement, target, node
 
 
 def count_statements(
@@ -400,7 +683,7 @@ def count_statements(
     power: str = "binary",
     negation: str = "sub",
 ) -> list[StatementCount]:
-    """Count each statement ``target := formula`` of a procedure, in order.
+    """Count each statement ``target := formula`` of a procedure as written, in order.
 
     A target takes the kind (vector or scalar) of its value, so later statements
     that read it are charged accordingly.
@@ -408,20 +691,10 @@ def count_statements(
     Raises:
         OpCountError: naming the statement that cannot be counted.
     """
-    predicate = _as_predicate(vectors)
-    kinds: dict[str, str] = {}
-    out = []
-    for statement in body:
-        head, sep, formula = statement.partition(":=")
-        if not sep:
-            raise OpCountError(f"expected an assignment 'name := formula', got {statement!r}")
-        target = re.sub(r"\s+", "", head)
-        if not re.fullmatch(r"[A-Za-z_][A-Za-z_0-9]*(\[-?\d+(,-?\d+)*\])?", target):
-            raise OpCountError(f"the target of {statement!r} is not a name")
-        count, is_vector = count_expression(formula, vectors=predicate, kinds=kinds, d=d, power=power, negation=negation)
-        kinds[target] = "vector" if is_vector else "scalar"
-        out.append(StatementCount(statement, target, is_vector, count))
-    return out
+    _check_rules(power, negation)
+    rules = _Rules(sympy.sympify(d), power, negation)
+    return [StatementCount(statement, target, node.kind == "vector", _as_count(_literal(node, rules), rules.d))
+            for statement, target, node in _statements(body, vectors, rules)]
 
 
 def count_procedure(
@@ -432,7 +705,7 @@ def count_procedure(
     power: str = "binary",
     negation: str = "sub",
 ) -> OpCount:
-    """The total operations of a procedure body (see :func:`count_statements`).
+    """The total operations of a procedure body as written (see :func:`count_statements`).
 
     Args:
         body: the statements, e.g. ``Procedure.body`` of a transcribed procedure.
@@ -448,32 +721,63 @@ def count_procedure(
     return total
 
 
-#: A right-hand side that is one product of two names, ``tau5*V[2,1]``.
-_NAMED_PRODUCT = re.compile(r"^\s*([A-Za-z_]\w*(?:\[[^\]]*\])?)\s*\*\s*([A-Za-z_]\w*(?:\[[^\]]*\])?)\s*$")
+def cost_procedure(
+    body: Iterable[str],
+    *,
+    vectors=None,
+    d: sympy.Expr = D,
+    power: str = "binary",
+    negation: str = "sub",
+) -> ProcedureCost:
+    """The literal and the shared cost of a procedure body (module docstring, *Shared count*).
 
+    Args:
+        body, vectors, d, power, negation: as in :func:`count_procedure`.
 
-def reuse_named_products(body: Iterable[str]) -> tuple[list[str], list[tuple[str, str, str]]]:
-    """The statements with every later occurrence of a product already assigned to a name
-    (``T21 := tau5*V[2,1]``) replaced by that name, and the replacements made as
-    ``(statement target, product, name)``: what a procedure costs when it does not
-    recompute a product it has named. A product is forgotten once its name or one of its
-    factors is assigned again.
+    Returns:
+        A :class:`ProcedureCost`; its ``literal`` is :func:`count_procedure`'s count.
     """
-    named: dict[str, str] = {}
-    out, reused = [], []
-    for statement in body:
-        target, _, formula = (part.strip() for part in statement.partition(":="))
-        for product, name in named.items():
-            pattern = re.compile(r"(?<![\w\]])" + re.escape(product) + r"(?![\w\[])")
-            formula, n = pattern.subn(name, formula)
-            if n:
-                reused.append((target, product, name))
-        out.append(f"{target} := {formula}")
-        named = {p: n for p, n in named.items() if n != target and not re.search(rf"(?<!\w){re.escape(target)}(?![\w\[])", p)}
-        if m := _NAMED_PRODUCT.match(formula):
-            named[f"{m.group(1)}*{m.group(2)}"] = target
-    return out, reused
+    _check_rules(power, negation)
+    rules = _Rules(sympy.sympify(d), power, negation)
+    dag = _Dag(rules)
+    literal_ops: list[tuple[str, str]] = []
+    for _, target, node in _statements(body, vectors, rules):
+        literal_ops += _literal(node, rules)
+        dag.assign(target, dag.value(node))
+    shared_ops = [op for ops in dag.ops for op in ops]
+    bounds: dict[tuple[str, str], list[int]] = {}
+    for ops, uses in zip(dag.ops, dag.uses):
+        for op in ops:
+            low_high = bounds.setdefault(op, [0, 0])
+            low_high[0] += 1
+            low_high[1] += uses
+    reuses = tuple(Reuse(dag.texts[i], dag.uses[i], _as_count([(c, k) for c, k in dag.ops[i]], rules.d),
+                         dag.names.get(i, ""))
+                   for i in range(len(dag.ops)) if dag.uses[i] > 1 and dag.ops[i])
+    literal = _as_count(literal_ops, rules.d)
+    assert _as_count([op for op, (_, hi) in bounds.items() for _ in range(hi)], rules.d) == literal
+    return ProcedureCost(literal, _as_count(shared_ops, rules.d), reuses,
+                         tuple(sorted((op, (lo, hi)) for op, (lo, hi) in bounds.items())), rules.d)
 
 
 def _summary(counts: Collection[StatementCount]) -> str:  # pragma: no cover - debugging aid
     return "\n".join(f"{c.target:>10} {'vec' if c.vector else 'sca'}  {c.count}" for c in counts)
+
+
+def reaches_sum(part: str, printed, costs: Sequence[ProcedureCost]) -> str:
+    """How a sum of independent procedure costs (one program after another) reaches ``printed``.
+
+    ``"literal"`` or ``"shared"`` when ``printed`` is the sum of the summands' literal or shared
+    counts of ``part``; ``"between"`` when at most one summand can be evaluated at more than one
+    cost (its shared and literal counts differ) and ``printed`` minus the others' (fixed) counts
+    is reached by it (:meth:`ProcedureCost.reaches`); ``""`` otherwise.
+    """
+    printed = sympy.expand(sympy.sympify(printed))
+    for label in ("literal", "shared"):
+        if sympy.expand(printed - sum((_part(getattr(c, label), part) for c in costs), sympy.Integer(0))) == 0:
+            return label
+    ranged = [c for c in costs if sympy.expand(_part(c.literal, part) - _part(c.shared, part)) != 0]
+    if len(ranged) != 1:
+        return ""
+    fixed = sum((_part(c.literal, part) for c in costs if c is not ranged[0]), sympy.Integer(0))
+    return "between" if ranged[0].reaches(part, printed - fixed) else ""
