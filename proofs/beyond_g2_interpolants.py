@@ -47,16 +47,25 @@ statements as exact identities, so a wrong statement is refuted with a witness.
 
 from __future__ import annotations
 
+import itertools
 from functools import lru_cache
 
 import sympy
 
-from betaverify.claims import claim, holds, refuted
+from betaverify.claims import claim, holds, refuted, undecided
 from betaverify.symbolic import beta_spline_basis, beta_spline_denominator
+from betaverify.symbolic.certificates import (
+    bernstein_basis,
+    bernstein_coefficients,
+    box_bernstein_coefficients,
+    certified_minimum,
+    has_nonnegative_coefficients,
+    positive_on_interval,
+)
 from betaverify.symbolic.continuous import hermite_interpolant
 from betaverify.symbolic.geometry import jet, joint_coefficient_jets, left_coefficients, right_coefficients
 
-__all__ = ["SUMMARY", "stated_E", "stated_w"]
+__all__ = ["SUMMARY", "in_domain", "segment_validity", "stated_E", "stated_control_values", "stated_w", "window_segment"]
 
 u, beta1, beta2 = sympy.symbols("u beta1 beta2")
 a1, a2 = sympy.symbols("alpha1 alpha2")
@@ -82,8 +91,15 @@ scheme is not translation invariant. We settle all three exactly.
    geometric G2 (some $B_1 > 0$, $B_2$) iff $r - \alpha_1 w = B_1 (p - w)$, $p \ne w$, and
    $r'' = B_1^2 p'' + B_2 (p - w) - E(p, B_1)$ with an explicit quadratic $E$.
 3. **A G2 scheme with nonzero derivatives** ([BEYOND:G2-scheme](#beyond-g2-scheme)): quintic Hermite
-   interpolants with Catmull-Rom slopes on the left and the scaled data above on the right preserve
-   G2 for all alphas and vertices. So the question BB83 leaves open has a positive answer.
+   interpolants with Catmull-Rom slopes on the left and the scaled data above on the right satisfy
+   E13-E15 at every joint, identically in the alphas and vertices. So the question BB83 leaves open has
+   a positive answer *at the joints*. Between joints the interpolants can leave the valid range
+   ([BEYOND:G2-scheme-everywhere](#beyond-g2-scheme-everywhere), refuted: alphas where $\beta_1$ falls to
+   $-18.26$ and $\delta(u)$ has two roots inside a segment). A sufficient domain
+   ([BEYOND:G2-scheme-domain](#beyond-g2-scheme-domain)): a segment is valid ($\beta_1 > 0$, $\delta > 0$ on
+   $[0, 1]$) when the six Bernstein control values of its $\beta_1$, explicit in the alphas of joints
+   $k-1 .. k+2$, are positive and those of $\beta_2$ exceed $-2$; in particular for every curve whose joint
+   alphas lie in $[1/2, 2] \times [0, 2]$. The domain is not necessary; whether a simpler exact one exists is open.
 4. **The exact convex-hull region** ([BEYOND:hull-region](#beyond-hull-region),
    [BEYOND:hull-witnesses](#beyond-hull-witnesses)): all four E17 segments are nonnegative on $[0, 1]$
    iff $\beta_1 \ge 0$ and $\beta_2 \ge F(\beta_1)$, where $F(\beta_1) = -2\sigma^2$ for $\beta_1 \ge 1$ with
@@ -94,9 +110,11 @@ scheme is not translation invariant. We settle all three exactly.
    [BEYOND:naive-bound](#beyond-naive-bound), [BEYOND:naive-bound-both](#beyond-naive-bound-both)):
    $Q(V + t) - Q(V) - t = t\,(\sum_r b_r - 1)$ exactly, so the translation error is $|t|\,|1 - \sum_r b_r|$.
    For alphas within $h$ of the B-spline values, $\sup|1 - \sum_r b_r|$ is enclosed between an exact
-   rational witness value and a rigorous interval bound; it grows like $\kappa h$ with
-   $\kappa = 1/12$ when only $\alpha_2$ varies, $\kappa \approx 0.48$ when only $\alpha_1$ varies and
-   $\kappa \approx 0.56$ when both vary (e.g. tension spread $h = 1/4$: between $0.0208$ and $0.0290$).
+   rational witness value and a rigorous interval bound; it grows like $\kappa h$ with the first-order
+   constant $\kappa = \sup_u \sum_k |\partial S/\partial\alpha_k|$ proved exactly: $1/12$ when only
+   $\alpha_2$ varies, $23/48$ when only $\alpha_1$ varies, $5/9$ when both vary (e.g. tension spread
+   $h = 1/4$: between $0.0208$ and $0.0273$). The upper bound's second-order term is an interval
+   enclosure and is loose at the largest spreads ($U/L$ up to $4.8$); a sharper one is open.
 """
 
 
@@ -398,7 +416,8 @@ def scheme_segment(k: int, alpha1, alpha2):
 
 
 @claim("BEYOND:G2-scheme", section="5", label="G2 scheme with nonzero derivatives", uses=[],
-       title="quintic Hermite interpolants with Catmull-Rom slopes (right data scaled) preserve G2 for all alphas and vertices")
+       title="quintic Hermite interpolants with Catmull-Rom slopes (right data scaled) satisfy E13-E15 at every joint, "
+       "identically in the alphas and vertices (the joints only; between joints see BEYOND:G2-scheme-domain)")
 def g2_scheme(ctx):
     # joints -2..2 -> indices 0..4; left segment from joint -1 (index 1), right from joint 0 (index 2)
     left = scheme_segment(1, A1, A2)
@@ -427,10 +446,255 @@ def g2_scheme(ctx):
         return refuted(method, "the scheme's derivatives vanish at the sample point", witness={"point": str(point)})
     return holds(
         method,
-        "E13, E14, E15 residuals are identically 0 in 10 alphas and 5 vertices; end derivatives are nonzero",
+        "E13, E14, E15 residuals are identically 0 in 10 alphas and 5 vertices at the joint; end derivatives are nonzero",
         derived={"beta1 on the right segment": sympy.collect(right[0], u)},
         evidence={
+            "scope": "a statement about the joints, where $\\alpha_1 > 0$ and $\\delta(\\alpha_1, \\alpha_2) \\ne 0$; it "
+            "does not keep $\\beta_1 > 0$, $\\delta \\ne 0$ between joints (BEYOND:G2-scheme-everywhere is refuted; "
+            "a sufficient domain is BEYOND:G2-scheme-domain)",
             "sample alphas": "alpha1 = (1, 2, 1, 3, 2), alpha2 = (0, 1, 4, 0, 2) at joints i-2..i+2",
             **{f"(beta', beta'') rows beta1, beta2 at {k}": f"${sympy.latex(v)}$" for k, v in derivs.items()},
         },
+    )
+
+
+# ---------------------------------------------------------------------------------------------
+# the scheme between joints: where its shape parameters stay valid
+
+#: alpha1, alpha2 at the four joints k-1 .. k+2 that the segment from joint k to k+1 reads.
+W1 = sympy.symbols("w1_m1 w1_0 w1_1 w1_2")
+W2 = sympy.symbols("w2_m1 w2_0 w2_1 w2_2")
+
+
+def stated_control_values(w1, w2):
+    """The Bernstein (control) values on ``[0, 1]`` of the scheme's ``beta1(u)`` and ``beta2(u)`` on the
+    segment from joint ``k`` to ``k + 1``, in the alphas ``w1``, ``w2`` of joints ``k-1 .. k+2``.
+
+    A quintic with end data ``(f0, f0', f0'')`` and ``(f1, f1', f1'')`` has control values
+    ``f0, f0 + f0'/5, f0 + 2 f0'/5 + f0''/20, f1 - 2 f1'/5 + f1''/20, f1 - f1'/5, f1``; the scheme's
+    end data are those of :func:`scheme_segment` (``f1'' = 0``). With ``a = alpha1_k``,
+    ``t = alpha2_k`` and Catmull-Rom slopes ``m`` (of alpha1) and ``M`` (of alpha2) at joint ``k``,
+    ``n``, ``N`` at joint ``k + 1``: ``beta1'(0) = a m``, ``beta1''(0) = m (t + 2 a (a + 1))``,
+    ``beta2'(0) = a M``, ``beta2''(0) = t M + 2 a m (3 t + 2 - 2 a^2)``, ``beta'(1) = n, N``.
+    """
+    a, b, t, big_b = w1[1], w1[2], w2[1], w2[2]
+    m, n = (w1[2] - w1[0]) / 2, (w1[3] - w1[1]) / 2
+    big_m, big_n = (w2[2] - w2[0]) / 2, (w2[3] - w2[1]) / 2
+
+    def control(f0, d0, s0, f1, d1):
+        return (f0, f0 + d0 / 5, f0 + 2 * d0 / 5 + s0 / 20, f1 - 2 * d1 / 5, f1 - d1 / 5, f1)
+
+    return (control(a, a * m, m * (t + 2 * a * (a + 1)), b, n),
+            control(t, a * big_m, t * big_m + 2 * a * m * (3 * t + 2 - 2 * a**2), big_b, big_n))
+
+
+#: The box of joint alphas of the corollary: alpha1 in [1/2, 2], alpha2 in [0, 2] at every joint.
+DOMAIN_BOX = ((sympy.Rational(1, 2), sympy.Integer(2)), (sympy.Integer(0), sympy.Integer(2)))
+#: The bound the beta2 control values must exceed (delta > beta2 + 2 when beta1 > 0).
+BETA2_FLOOR = sympy.Integer(-2)
+
+
+def _rationals(text):
+    return tuple(sympy.Rational(x) for x in text.split())
+
+
+#: The independent review's alphas at joints i-2 .. i+2 (decimals read exactly).
+REVIEW_ALPHAS = (_rationals("9.1 9.7 0.3 6.0 1.2"), _rationals("4.9 16.3 12.1 2.8 2.4"))
+#: A window (joints k-1 .. k+2) with beta1 = 1 throughout where beta2 falls far below -2 - 4 - 4 - 2.
+BETA2_WITNESS = (_rationals("1 1 1 1"), _rationals("400 0 0 0"))
+#: A window outside the domain (a beta2 control value below -2) on which the segment is valid.
+NOT_NECESSARY = (_rationals("1 1 1 1"), _rationals("40 0 0 0"))
+
+
+def window_segment(w1, w2):
+    """``(beta1(u), beta2(u))`` of the scheme on the segment from joint ``k`` to ``k + 1`` given the
+    alphas of joints ``k-1 .. k+2`` (:func:`scheme_segment` with ``k = 1``)."""
+    return scheme_segment(1, tuple(w1), tuple(w2))
+
+
+def _delta_of(b1, b2):
+    return sympy.expand(beta_spline_denominator().subs({beta1: b1, beta2: b2}, simultaneous=True))
+
+
+def _dec(x, digits=8):
+    return sympy.Float(x, digits)
+
+
+def segment_validity(w1, w2):
+    """Exact facts about one segment of the scheme for rational alphas ``w1``, ``w2`` (joints ``k-1 .. k+2``).
+
+    Returns a dict: ``beta1 min`` (``(lower, upper, at)`` of :func:`certified_minimum`), ``beta2 min``
+    likewise, ``beta1 roots`` and ``delta roots`` (isolating intervals of the real roots in
+    ``[0, 1]`` with multiplicities, exact isolation), and ``valid`` (``beta1 > 0`` and ``delta > 0`` on all of
+    ``[0, 1]``, proved or refuted exactly).
+    """
+    b1, b2 = window_segment(w1, w2)
+    d = _delta_of(b1, b2)
+
+    def roots(expr):
+        poly = sympy.Poly(expr, u, domain="QQ")
+        return [(sympy.Rational(a), sympy.Rational(b), k) for (a, b), k in
+                poly.intervals(inf=0, sup=1, eps=sympy.Rational(1, 10**6))]
+
+    valid = positive_on_interval(b1, u, 0, 1) and positive_on_interval(d, u, 0, 1)
+    return {"beta1 min": certified_minimum(b1, u, 0, 1, digits=12),
+            "beta2 min": certified_minimum(b2, u, 0, 1, digits=12),
+            "beta1 roots": roots(b1), "delta roots": roots(d), "valid": valid,
+            "joints valid": all(x > 0 for x in w1) and all(_delta().subs({a1: x, a2: y}) > 0 for x, y in zip(w1, w2))}
+
+
+def in_domain(w1, w2):
+    """Whether the window's alphas satisfy the stated sufficient condition, and the failing control values."""
+    c1, c2 = stated_control_values(w1, w2)
+    failing = [f"beta1 control {k} = {v}" for k, v in enumerate(c1) if not v > 0]
+    failing += [f"beta2 control {k} = {v}" for k, v in enumerate(c2) if not v > BETA2_FLOOR]
+    return not failing, failing
+
+
+def _interval_text(bounds):
+    lower, upper, at = bounds
+    width = "0" if lower == upper else "10^{-12}"
+    return (f"${sympy.latex(_dec(upper, 12))}$ at $u = {sympy.latex(_dec(at, 10))}$ (exact rational enclosure "
+            f"$[\\mathrm{{lower}}, \\mathrm{{upper}}]$ of width ${width}$, the upper value attained)")
+
+
+def _roots_text(intervals):
+    if not intervals:
+        return "none in $[0, 1]$"
+    return ", ".join(f"$({sympy.latex(_dec(a))}, {sympy.latex(_dec(b))})$" + (f" (multiplicity {k})" if k > 1 else "")
+                     for a, b, k in intervals)
+
+
+def _box_corner_values(expr, variables, box_of):
+    """Values of ``expr`` at the corners of the box (where a tensor Bernstein coefficient is a value)."""
+    for corner in itertools.product(*[box_of(v) for v in variables]):
+        yield dict(zip(variables, corner)), expr.xreplace(dict(zip(variables, corner)))
+
+
+@claim("BEYOND:G2-scheme-domain", section="5", label="G2 scheme: a valid domain", uses=[],
+       title="a segment of the G2 scheme has beta1 > 0 and delta > 0 on all of [0, 1] when the Bernstein control values "
+       "of its beta1 (explicit in the alphas of joints k-1..k+2) are > 0 and those of beta2 are > -2; so every curve "
+       "with joint alphas in [1/2, 2] x [0, 2] is valid (sufficient, not necessary)")
+def g2_scheme_domain(ctx):
+    method = ("Bernstein coefficients of the scheme's quintic interpolants derived exactly and compared with the stated "
+              "control values (identity in 8 alphas); positivity by the Bernstein partition of unity; "
+              "delta - (beta2 + 2) has nonnegative coefficients in beta1; the box by tensor-product Bernstein "
+              "coefficients; witnesses decided by exact real-root counting (Sturm)")
+    b1, b2 = window_segment(W1, W2)
+    derived = (bernstein_coefficients(b1, u, 5), bernstein_coefficients(b2, u, 5))
+    stated = stated_control_values(W1, W2)
+    for name, ds, ss in (("beta1", derived[0], stated[0]), ("beta2", derived[1], stated[1])):
+        for k, (x, y) in enumerate(zip(ds, ss)):
+            if sympy.expand(x - y) != 0:
+                return _refute_identity(f"{name} control value {k}", x - y, method)
+    # Bernstein positivity: sum_k B_{5,k} = 1 with B_{5,k} >= 0 on [0, 1], so p >= min_k c_k there
+    if sympy.expand(sum(bernstein_basis(5, k, u) for k in range(6)) - 1) != 0:
+        return refuted(method, "the Bernstein basis is no partition of unity", witness={"degree": 5})
+    rest = sympy.expand(beta_spline_denominator() - beta2 - 2)
+    if rest.has(beta2) or not has_nonnegative_coefficients(rest, [beta1]) or rest.subs(beta1, 0) != 0:
+        return refuted(method, "delta - (beta2 + 2) is not >= 0 for beta1 >= 0",
+                       witness={"delta - (beta2 + 2)": rest})
+    # the box: every control value on the box of the window's 8 alphas, by tensor Bernstein coefficients
+    (lo1, hi1), (lo2, hi2) = DOMAIN_BOX
+    z = sympy.symbols("z0:8")
+    to_box = {**{W1[i]: lo1 + (hi1 - lo1) * z[i] for i in range(4)},
+              **{W2[i]: lo2 + (hi2 - lo2) * z[4 + i] for i in range(4)}}
+    lows = {}
+    for name, values, floor in (("beta1", stated[0], 0), ("beta2", stated[1], BETA2_FLOOR)):
+        for k, c in enumerate(values):
+            low = min(box_bernstein_coefficients(sympy.expand(c.xreplace(to_box)) - floor, z))
+            lows[(name, k)] = low
+            if low > 0:
+                continue
+            box_of = lambda v: (lo1, hi1) if v in W1 else (lo2, hi2)
+            failing = [corner for corner, value in _box_corner_values(c - floor, [*W1, *W2], box_of) if value <= 0]
+            for corner in failing:  # a corner outside the domain refutes the box only if its segment is invalid
+                facts = segment_validity([corner[x] for x in W1], [corner[x] for x in W2])
+                if not facts["valid"]:
+                    return refuted(method, f"the box holds an invalid segment: a corner where {name} control value {k} "
+                                   "fails and beta1 or delta has a root in [0, 1]",
+                                   witness={**{str(s): v for s, v in corner.items()},
+                                            "roots of beta1": _roots_text(facts["beta1 roots"]),
+                                            "roots of delta": _roots_text(facts["delta roots"])})
+            return undecided(f"the box is not inside the stated domain: the least tensor Bernstein coefficient of {name} "
+                             f"control value {k} on it is {low} <= 0"
+                             + (" and it fails at a corner whose segment is nonetheless valid" if failing else "")
+                             + "; the certificate does not decide the box",
+                             "box not covered by the stated domain")
+    # outside the domain: the review's alphas leave it (and are invalid, BEYOND:G2-scheme-everywhere);
+    # the domain is not necessary: a valid window outside it
+    rw1, rw2 = REVIEW_ALPHAS
+    review_in, review_fail = in_domain(rw1[:4], rw2[:4])
+    nn_in, nn_fail = in_domain(*NOT_NECESSARY)
+    nn = segment_validity(*NOT_NECESSARY)
+    if review_in:
+        return refuted(method, "the review's invalid segment satisfies the stated condition",
+                       witness={"alpha1": str(rw1[:4]), "alpha2": str(rw2[:4])})
+    if nn_in or not nn["valid"]:
+        return undecided("the stated non-necessity witness is not a valid segment outside the domain",
+                         "non-necessity witness fails")
+    return holds(
+        method,
+        "the 12 stated control values are the scheme's Bernstein coefficients exactly; their positivity (beta2: > -2) "
+        "gives beta1 > 0 and delta > beta2 + 2 > 0 on [0, 1]; on the box [1/2, 2] x [0, 2] every control value is "
+        "certified; sufficient, not necessary (witness)",
+        derived={"beta1 control values": sympy.Matrix([list(stated[0])]),
+                 "beta2 control values": sympy.Matrix([list(stated[1])]),
+                 "delta - (beta2 + 2)": rest},
+        evidence={
+            "notation": "window alphas $w_{1}, w_{2}$ at joints $k-1, k, k+1, k+2$ (index $-1, 0, 1, 2$); the segment runs "
+            "from joint $k$ to $k + 1$; the curve is valid when every window satisfies the condition",
+            "why it suffices": "$\\beta(u) = \\sum_k c_k B_{5,k}(u)$ with $B_{5,k} \\ge 0$, $\\sum_k B_{5,k} = 1$ on $[0, 1]$, "
+            "so $\\beta \\ge \\min_k c_k$; then $\\beta_1 > 0$ and $\\delta = (\\beta_2 + 2) + 2\\beta_1^3 + 4\\beta_1^2 + 4\\beta_1 > 0$",
+            "box certificate": "least tensor-product Bernstein coefficient on the box: " + ", ".join(
+                f"{n} {k}: ${sympy.latex(v)}$" for (n, k), v in lows.items()),
+            "review's alphas (outside)": "segment from joint $i-1$ to $i$ fails: " + "; ".join(review_fail)
+            + " (the segment is invalid: BEYOND:G2-scheme-everywhere)",
+            "not necessary": f"$\\alpha_1 = {sympy.latex(NOT_NECESSARY[0])}$, $\\alpha_2 = {sympy.latex(NOT_NECESSARY[1])}$ "
+            f"at joints $k-1..k+2$: {'; '.join(nn_fail)}, yet $\\beta_1 \\equiv 1$ and $\\delta > 0$ on $[0, 1]$ (no real "
+            f"root of $\\delta(u)$ in $[0, 1]$, Sturm); min $\\beta_2$ = " + _interval_text(nn["beta2 min"]),
+            "sharpness": "the exact domain is {alphas : $\\beta_1(u)$ and $\\delta(u)$ have no root in $[0, 1]$}, decided "
+            "exactly per alpha tuple by real-root counting (segment_validity); a closed form of it is open",
+        },
+    )
+
+
+@claim("BEYOND:G2-scheme-everywhere", section="5", label="G2 scheme between joints", uses=[],
+       title="the G2 scheme keeps beta1 > 0 and delta != 0 between joints for all joint alphas with alpha1 > 0, alpha2 >= 0")
+def g2_scheme_everywhere(ctx):
+    method = ("scheme interpolants built exactly for rational alphas; real roots of beta1(u) and delta(beta1(u), beta2(u)) "
+              "in [0, 1] isolated exactly (Sturm/Vincent); minima enclosed by exact rational bounds")
+    rw1, rw2 = REVIEW_ALPHAS
+    cases = {"review's alphas, segment from joint i-1 to i": (rw1[:4], rw2[:4]),
+             "beta2 witness": BETA2_WITNESS}
+    facts = {name: segment_validity(*window) for name, window in cases.items()}
+    counter = [name for name, f in facts.items()
+               if f["joints valid"] and all(y >= 0 for y in cases[name][1]) and not f["valid"]]
+    if not counter:
+        return undecided("none of the stated windows is a counter-example (each is valid or leaves the premise)",
+                         "no counter-example among the stated windows")
+    first = facts[counter[0]]
+    evidence = {}
+    for name in counter:
+        f = facts[name]
+        w1, w2 = cases[name]
+        evidence[f"{name}: alphas"] = f"$\\alpha_1 = {sympy.latex(w1)}$, $\\alpha_2 = {sympy.latex(w2)}$ at joints $k-1..k+2$"
+        evidence[f"{name}: min beta1"] = _interval_text(f["beta1 min"])
+        evidence[f"{name}: min beta2"] = _interval_text(f["beta2 min"])
+        evidence[f"{name}: roots of beta1 in [0, 1]"] = _roots_text(f["beta1 roots"])
+        odd = sum(1 for *_, k in f["delta roots"] if k % 2)
+        evidence[f"{name}: roots of delta in [0, 1]"] = _roots_text(f["delta roots"]) + (
+            f" ({odd} sign changes of $\\delta(u)$: poles of the basis inside the segment)" if odd else "")
+    return refuted(
+        method,
+        f"{len(counter)} exact counter-examples: {counter[0]} has beta1 down to "
+        f"{_dec(first['beta1 min'][1], 5)} and {len(first['delta roots'])} roots of delta inside the segment",
+        witness={"alpha1 (joints i-2..i+2)": sympy.Matrix([list(rw1)]), "alpha2 (joints i-2..i+2)": sympy.Matrix([list(rw2)]),
+                 "segment": "from joint $i-1$ to joint $i$",
+                 "min beta1 on the segment": _interval_text(first["beta1 min"]),
+                 "roots of delta(u) in [0, 1]": _roots_text(first["delta roots"])},
+        evidence={**evidence,
+                  "premise": "every joint has $\\alpha_1 > 0$, $\\alpha_2 \\ge 0$ (so $\\delta(\\alpha_1, \\alpha_2) > 0$); the joint identity "
+                  "(BEYOND:G2-scheme) holds there all the same",
+                  "where it holds": "BEYOND:G2-scheme-domain"},
     )

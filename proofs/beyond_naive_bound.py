@@ -28,8 +28,10 @@ joints ``-2 .. 3``. With ``S(u)`` their sum:
   with ``g_k = dS/dalpha_k`` at ``c`` (exact cubics, bounded exactly on 64 cells of ``u``) and
   the Hessian enclosed by outward-rounded interval arithmetic on a grid of sub-boxes of the
   local box of each basis function. Both are ``~ kappa h`` for small ``h`` with
-  ``kappa = max_u sum_k |g_k(u)|`` (1/12 for tension, about 0.48 for bias, 0.56 for both).
-  The stated constants give the theorem ``c_f h <= sup |1 - S| <= C_f h`` at the listed ``h``.
+  ``kappa = sup_u sum_k |g_k(u)|``, proved exactly (:func:`certified_kappa`): 1/12 for tension,
+  23/48 for bias, 5/9 for both. The stated constants give the theorem
+  ``c_f h <= sup |1 - S| <= C_f h`` at the listed ``h``; at the largest ``h`` the enclosure is
+  loose (``U/L`` up to 4.8, from the interval Hessian), which the claims report.
 """
 
 from __future__ import annotations
@@ -43,8 +45,10 @@ import sympy
 
 from betaverify.claims import claim, holds, refuted
 from betaverify.symbolic import JointRule, basis_system, solve_basis
+from betaverify.symbolic.certificates import certified_maximum
 
-__all__ = ["FAMILIES", "H_VALUES", "STATED_UPPER", "STATED_LOWER", "enclosure", "fast_diff", "segment_sum"]
+__all__ = ["FAMILIES", "H_VALUES", "STATED_KAPPA", "STATED_UPPER", "STATED_LOWER", "certified_kappa", "enclosure", "fast_diff",
+           "segment_sum"]
 
 u = sympy.Symbol("u")
 X = sympy.symbols("x0:3")  # alpha1 at the interior joints c-1, c, c+1
@@ -281,17 +285,56 @@ def _cubic_bound(poly, lo, hi):
     return bound
 
 
+#: The first-order constants of the theorem: kappa_f = sup_{u in [0, 1]} sum_k |g_k(u)|.
+STATED_KAPPA = {"bias": sympy.Rational(23, 48), "tension": sympy.Rational(1, 12), "both": sympy.Rational(5, 9)}
+
+
 @lru_cache(maxsize=None)
-def first_order_constant(family, cells=64):
-    """``(kappa, u_star)``: ``max`` over the ``u``-grid of ``sum_k |g_k(u)|`` (exact values)."""
-    grads = _global_gradient(family)
-    best, u_star = sympy.Integer(0), sympy.Integer(0)
-    for i in range(cells + 1):
-        uu = sympy.Rational(i, cells)
-        val = sum(abs(g.eval(uu)) for g in grads.values())
-        if val > best:
-            best, u_star = val, uu
-    return best, u_star
+def certified_kappa(family):
+    """``(lower, upper, u_star, pieces)`` with ``lower = sum_k |g_k(u_star)| <= kappa <= upper``, exactly.
+
+    ``kappa = sup_{[0, 1]} sum_k |g_k|``. Cut ``[0, 1]`` at the real roots of ``prod_k g_k`` (square-free
+    part, isolated exactly into disjoint rational intervals); between consecutive roots every ``g_k`` has
+    a constant sign ``sigma_k``, read exactly at a rational point strictly between the isolating
+    intervals, and ``sum_k |g_k| = P_sigma = sum_k sigma_k g_k`` there. Since ``sum_k |g_k| >= P_sigma``
+    on all of ``[0, 1]`` for every ``sigma``, ``kappa = max_j max_{[0, 1]} P_{sigma_j}`` over the pieces
+    ``j``; each maximum is a certified interval (:func:`certified_maximum`: the cubic's critical points
+    isolated exactly, the bound proved by exact real-root counting). No sampling decides anything.
+    """
+    grads = list(_global_gradient(family).values())
+    product = sympy.Poly(1, u, domain="QQ")
+    for g in grads:
+        product = product * g
+    for digits in range(2, 40, 4):  # refine until consecutive isolating intervals are apart
+        roots = product.sqf_part().intervals(inf=0, sup=1, eps=sympy.Rational(1, 10**digits))
+        cuts = [sympy.Integer(0)]
+        for (a, b), _ in sorted(roots, key=lambda r: r[0][0]):
+            cuts += [sympy.Rational(a), sympy.Rational(b)]
+        cuts.append(sympy.Integer(1))
+        gaps = list(zip(cuts[0::2], cuts[1::2]))
+        if all(hi > lo or lo in (0, 1) for lo, hi in gaps):
+            break
+    else:
+        raise ArithmeticError("the roots of the gradient could not be separated")
+    # a rational point strictly inside each piece, between the disjoint isolating intervals
+    samples = [(lo + hi) / 2 for lo, hi in gaps if hi > lo]
+    signs = {tuple(1 if g.eval(x) > 0 else -1 for g in grads) for x in samples}
+    lower, upper, u_star = sympy.Integer(0), sympy.Integer(0), sympy.Integer(0)
+    for sigma in sorted(signs):
+        p_sigma = sum((s * g for s, g in zip(sigma, grads)), sympy.Poly(0, u, domain="QQ"))
+        lo_j, hi_j, at = certified_maximum(p_sigma.as_expr(), u, 0, 1)
+        value = sum(abs(g.eval(at)) for g in grads)  # >= P_sigma(at) = lo_j, and attained
+        if value > lower or (value == lower and at < u_star):
+            lower, u_star = value, at
+        upper = max(upper, hi_j)
+    return lower, upper, u_star, len(signs)
+
+
+def first_order_constant(family):
+    """``(kappa, u_star)``: the certified lower end of :func:`certified_kappa`, attained at ``u_star``
+    (equal to the upper end for the three families here)."""
+    lower, _, u_star, _ = certified_kappa(family)
+    return lower, u_star
 
 
 #: sub-boxes per local coordinate for the interval enclosures (3 or 6 local coordinates)
@@ -305,9 +348,10 @@ def _second_derivatives(family):
     return {k: d for k, d in second.items() if k[2] in slots and k[3] in slots}
 
 
-def _local_hulls(family, h):
+def _local_hulls(family, h, per_subbox=False):
     """Enclosures over the local box of half-width ``h`` of every second derivative, as the hull
-    of outward-rounded interval evaluations on a grid of sub-boxes."""
+    of outward-rounded interval evaluations on a grid of sub-boxes (with ``per_subbox``, the
+    arrays of the sub-boxes' intervals instead of their hull)."""
     slots = _slots(family)
     vary1, vary2 = FAMILIES[family]
     n = SUBDIVISION[len(slots)]
@@ -329,7 +373,7 @@ def _local_hulls(family, h):
     hull = {}
     for key, d in _second_derivatives(family).items():
         iv = ieval(d, env, memo)
-        hull[key] = (float(np.min(iv.lo)), float(np.max(iv.hi)))
+        hull[key] = (iv.lo, iv.hi) if per_subbox else (float(np.min(iv.lo)), float(np.max(iv.hi)))
     return hull
 
 
@@ -342,25 +386,32 @@ def upper_bound(family, h, cells=64):
         |1 - S| <= h sum_k |g_k(u)| + (h^2 / 2) sum_{k,l} |H_kl|(box, u-cell).
 
     The first term is bounded exactly on each ``u``-cell (exact cubics, Taylor bound at the cell
-    midpoint). The Hessian of ``S`` in the global alphas sums the local second derivatives of
-    the pieces reading both; each is enclosed over the local box with outward-rounded interval
-    arithmetic on a grid of sub-boxes (:func:`_local_hulls`).
+    midpoint), and by ``h`` times the certified ``kappa`` (:func:`certified_kappa`) where that is less.
+    The Hessian of ``S`` in the global alphas sums the local second derivatives of the pieces
+    reading both; each piece's ``sum_g (d^2 c_{r,g}) u^g`` is enclosed per sub-box of its local box
+    and ``u``-cell with outward-rounded interval arithmetic (:func:`_local_hulls`), then the hull is
+    taken over the sub-boxes (summing the powers of ``u`` inside a sub-box keeps their
+    correlation).
     """
     grads = _global_gradient(family)
-    hull = _local_hulls(family, h)
+    _, kappa_upper, _, _ = certified_kappa(family)
+    arrays = _local_hulls(family, h, per_subbox=True)
     edges_u = np.linspace(0.0, 1.0, cells + 1)  # binary fractions: exact
-    ucell = Interval(edges_u[:-1], edges_u[1:])
+    ucell = Interval(edges_u[None, :-1], edges_u[None, 1:])
     u2 = _mul(ucell, ucell)
-    powers = [Interval(np.ones(cells), np.ones(cells)), ucell, u2, _mul(u2, ucell)]
+    powers = [Interval(np.ones((1, cells)), np.ones((1, cells))), ucell, u2, _mul(u2, ucell)]
+    per_piece = {}
+    for (r, g, si, sj), (lo, hi) in arrays.items():
+        lo, hi = np.atleast_1d(lo)[:, None], np.atleast_1d(hi)[:, None]
+        term = _mul(Interval(lo * np.ones((1, cells)), hi * np.ones((1, cells))), powers[g])
+        per_piece[(r, si, sj)] = term if (r, si, sj) not in per_piece else _add(per_piece[(r, si, sj)], term)
     zero = Interval(np.zeros(cells), np.zeros(cells))
+    centres = dict(PIECES)
     hess = {}
-    for r, c in PIECES:
-        for (rr, g, si, sj), (lo, hi) in hull.items():
-            if rr != r:
-                continue
-            key = ((si[0], c - 1 + si[1]), (sj[0], c - 1 + sj[1]))
-            term = _mul(Interval(np.full(cells, lo), np.full(cells, hi)), powers[g])
-            hess[key] = _add(hess.get(key, zero), term)
+    for (r, si, sj), iv in per_piece.items():
+        c = centres[r]
+        key = ((si[0], c - 1 + si[1]), (sj[0], c - 1 + sj[1]))
+        hess[key] = _add(hess.get(key, zero), Interval(iv.lo.min(axis=0), iv.hi.max(axis=0)))
     remainder = zero
     for (ki, kj), iv in hess.items():
         mag = np.maximum(np.abs(iv.lo), np.abs(iv.hi))
@@ -370,7 +421,7 @@ def upper_bound(family, h, cells=64):
     worst = sympy.Integer(0)
     for i in range(cells):
         lo, hi = sympy.Rational(i, cells), sympy.Rational(i + 1, cells)
-        first = h * sum(_cubic_bound(gk, lo, hi) for gk in grads.values())
+        first = h * min(kappa_upper, sum(_cubic_bound(gk, lo, hi) for gk in grads.values()))
         worst = max(worst, first + sympy.Rational(float(remainder.hi[i])))
     return worst
 
@@ -440,14 +491,27 @@ def naive_translation(ctx):
 
 def _bound_outcome(families):
     method = ("second-order Taylor form about the B-spline alphas: exact gradient (cubics in u bounded exactly on "
-              "64 cells) plus an outward-rounded interval enclosure of the Hessian on sub-boxes; lower bound "
-              "|1 - S| evaluated exactly at a rational corner of the box")
+              "64 cells and by the certified kappa) plus an outward-rounded interval enclosure of the Hessian on "
+              "sub-boxes; lower bound |1 - S| evaluated exactly at a rational corner of the box; kappa = sup_u "
+              "sum_k |g_k(u)| certified exactly (sign pieces between exactly isolated roots, cubic maxima proved by "
+              "real-root counting)")
     rows, evidence = {}, {}
     for family in families:
-        kappa, u_star = first_order_constant(family)
+        k_low, k_up, u_star, pieces = certified_kappa(family)
+        stated = STATED_KAPPA[family]
+        if not k_low <= stated <= k_up:
+            side = "below the attained value" if stated < k_low else "above the proved bound"
+            return refuted(method, f"{family}: the stated first-order constant kappa is {side}",
+                           witness={"family": family, "stated kappa": stated,
+                                    "certified": f"${sympy.latex(k_low)} \\le \\kappa \\le {sympy.latex(k_up)}$",
+                                    "u": u_star, "sum_k |g_k(u)|": k_low})
+        exact = k_low == k_up
         evidence[f"{family}: first-order constant"] = (
-            f"$\\max_u \\sum_k |\\partial S/\\partial\\alpha_k| \\approx {sympy.latex(sympy.Float(kappa, 6))}$"
-            f" (max over the grid $u = i/64$, attained at $u = {sympy.latex(u_star)}$)")
+            f"$\\kappa = \\sup_{{u \\in [0, 1]}} \\sum_k |\\partial S/\\partial\\alpha_k| "
+            + (f"= {sympy.latex(k_low)}$ exactly" if exact else
+               f"\\in [{sympy.latex(k_low)}, {sympy.latex(k_up)}]$")
+            + f", attained at $u = {sympy.latex(u_star)}$ (proved: {pieces} sign pattern(s) of the $g_k$ between their "
+            "exactly isolated roots, each piece's cubic maximised over $[0, 1]$ with an exact certificate)")
         for h in H_VALUES[family]:
             low, up, witness = enclosure(family, h)
             rows[f"{family}, h = {h}"] = (rf"{sympy.Float(low, 5)} \le \sup\,|1 - S| \le {sympy.Float(up, 5)}"
@@ -469,17 +533,27 @@ def _bound_outcome(families):
         evidence={**evidence,
                   "stated": ", ".join(f"{f}: ${STATED_LOWER[f]}\\,h \\le \\sup \\le {STATED_UPPER[f]}\\,h$ at "
                                       f"$h \\in \\{{{', '.join(str(x) for x in H_VALUES[f])}\\}}$" for f in families),
+                  "growth": "by Taylor's theorem $L(h)/h$ and $U(h)/h$ both tend to $\\kappa$ as $h \\to 0$ (the first-order "
+                  "term is exact, the remainders $O(h^2)$): $\\kappa$ is the growth constant (an argument, not a "
+                  "computation; the check decides the listed $h$)",
+                  "gap": "the ratio $U/L$ (listed per $h$) grows with $h$ because the Hessian is enclosed by interval "
+                  "arithmetic over the whole box (dependency between the factored second derivatives), not because "
+                  "of $\\kappa$; it is " + ", ".join(
+                      f"{f} {sympy.Float(max(enclosure(f, h)[1] / enclosure(f, h)[0] for h in H_VALUES[f]), 3)}"
+                      for f in families) + " at the largest $h$; a tighter second-order bound is open",
                   "translation error": "$|Q(V + t) - Q(V) - t| = |t|\\,|1 - S|$, so the same bounds times $|t|$"},
     )
 
 
 @claim("BEYOND:naive-bound", section="6", label="naive deviation bound (bias, tension)", uses=[],
-       title="alpha1 or alpha2 within h of the B-spline values (1, 0), so tensions in [-h, h]: c h <= sup |1 - S| <= C h (stated c, C, listed h)")
+       title="alpha1 or alpha2 within h of the B-spline values (1, 0), so tensions in [-h, h]: c h <= sup |1 - S| <= C h "
+       "(stated c, C, listed h); the first-order constant kappa = sup_u sum_k |dS/dalpha_k| is 23/48 (bias), 1/12 (tension)")
 def naive_bound(ctx):
     return _bound_outcome(("bias", "tension"))
 
 
 @claim("BEYOND:naive-bound-both", section="6", label="naive deviation bound (both)", uses=[],
-       title="alpha1 and alpha2 within h of the B-spline values (1, 0), so tensions in [-h, h]: c h <= sup |1 - S| <= C h (stated c, C, listed h)")
+       title="alpha1 and alpha2 within h of the B-spline values (1, 0), so tensions in [-h, h]: c h <= sup |1 - S| <= C h "
+       "(stated c, C, listed h); the first-order constant kappa = sup_u sum_k |dS/dalpha_k| is 5/9")
 def naive_bound_both(ctx):
     return _bound_outcome(("both",))

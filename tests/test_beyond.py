@@ -22,6 +22,8 @@ EXPECTED = {
     "BEYOND:G2-joint": Verdict.HOLDS,
     "BEYOND:G2-geometric": Verdict.HOLDS,
     "BEYOND:G2-scheme": Verdict.HOLDS,
+    "BEYOND:G2-scheme-domain": Verdict.HOLDS,
+    "BEYOND:G2-scheme-everywhere": Verdict.REFUTED,
     "BEYOND:hull-region": Verdict.HOLDS,
     "BEYOND:hull-witnesses": Verdict.HOLDS,
     "BEYOND:naive-translation": Verdict.HOLDS,
@@ -101,6 +103,112 @@ def test_plain_quintic_hermite_with_nonzero_slopes_is_refuted(monkeypatch):
     outcome = run("BEYOND:G2-scheme")
     assert outcome.verdict is Verdict.REFUTED
     assert "E14" in outcome.summary
+
+
+def test_g2_scheme_claims_only_the_joints():
+    """The joint identity is stated for the joints; validity between joints is a separate claim."""
+    title = CLAIMS["BEYOND:G2-scheme"].title
+    assert "at every joint" in title and "for all alphas and vertices" not in title
+    assert "BEYOND:G2-scheme-domain" in title
+
+
+def test_review_alphas_are_an_exact_counter_example_outside_the_domain():
+    g = module_globals("BEYOND:G2-scheme-domain")
+    a1, a2 = g["REVIEW_ALPHAS"]
+    facts = g["segment_validity"](a1[:4], a2[:4])
+    assert facts["joints valid"] and not facts["valid"]
+    lower, upper, at = facts["beta1 min"]
+    assert lower <= upper < sympy.Rational(-1826, 100) and upper - lower <= sympy.Rational(1, 10**12)
+    assert len(facts["delta roots"]) == 2 and all(0 < a <= b < 1 and k == 1 for a, b, k in facts["delta roots"])
+    inside, failing = g["in_domain"](a1[:4], a2[:4])
+    assert not inside and failing
+    outcome = run("BEYOND:G2-scheme-everywhere")
+    assert outcome.verdict is Verdict.REFUTED
+    assert r"\frac{91}{10}" in dict(outcome.witness)["alpha1 (joints i-2..i+2)"]
+
+
+def test_g2_domain_is_sufficient_and_not_necessary(checked):
+    outcome = checked("BEYOND:G2-scheme-domain")
+    evidence = dict(outcome.evidence)
+    assert "not necessary" in evidence and "box certificate" in evidence
+    g = module_globals("BEYOND:G2-scheme-domain")
+    inside, _ = g["in_domain"](*g["NOT_NECESSARY"])
+    assert not inside and g["segment_validity"](*g["NOT_NECESSARY"])["valid"]
+
+
+def test_wrong_control_value_formula_is_refuted(monkeypatch):
+    """Dropping the second-derivative term of beta1's third control value changes the verdict."""
+    g = module_globals("BEYOND:G2-scheme-domain")
+    right = g["stated_control_values"]
+
+    def wrong(w1, w2):
+        c1, c2 = right(w1, w2)
+        m, t, a = (w1[2] - w1[0]) / 2, w2[1], w1[1]
+        return (c1[:2] + (c1[2] - m * (t + 2 * a * (a + 1)) / 20,) + c1[3:], c2)
+
+    monkeypatch.setitem(g, "stated_control_values", wrong)
+    outcome = run("BEYOND:G2-scheme-domain")
+    assert outcome.verdict is Verdict.REFUTED
+    assert "control value 2" in outcome.summary
+
+
+def test_box_outside_the_domain_is_not_proved(monkeypatch):
+    """alpha2 up to 4: corners leave the stated domain, yet their segments are valid: open, not refuted."""
+    g = module_globals("BEYOND:G2-scheme-domain")
+    monkeypatch.setitem(g, "DOMAIN_BOX", ((sympy.Rational(1, 2), sympy.Integer(2)), (sympy.Integer(0), sympy.Integer(4))))
+    assert run("BEYOND:G2-scheme-domain").verdict is Verdict.OPEN
+
+
+def test_box_with_an_invalid_segment_is_refuted(monkeypatch):
+    g = module_globals("BEYOND:G2-scheme-domain")
+    monkeypatch.setitem(g, "DOMAIN_BOX", ((sympy.Rational(1, 10), sympy.Integer(10)), (sympy.Integer(0), sympy.Integer(20))))
+    outcome = run("BEYOND:G2-scheme-domain")
+    assert outcome.verdict is Verdict.REFUTED
+    assert "invalid segment" in outcome.summary
+
+
+def test_a_valid_window_is_no_counter_example(monkeypatch):
+    g = module_globals("BEYOND:G2-scheme-everywhere")
+    ones = tuple(sympy.Integer(1) for _ in range(5))
+    monkeypatch.setitem(g, "REVIEW_ALPHAS", (ones, tuple(sympy.Integer(0) for _ in range(5))))
+    monkeypatch.setitem(g, "BETA2_WITNESS", g["NOT_NECESSARY"])
+    assert run("BEYOND:G2-scheme-everywhere").verdict is Verdict.OPEN
+
+
+def test_exact_interval_certificates():
+    from betaverify.symbolic.certificates import certified_maximum, certified_minimum, nonnegative_on_interval, positive_on_interval
+
+    u = sympy.Symbol("u")
+    assert nonnegative_on_interval((3 * u - 1) ** 2 * (u + 1), u, 0, 1)
+    assert not positive_on_interval((3 * u - 1) ** 2 * (u + 1), u, 0, 1)
+    assert not nonnegative_on_interval((3 * u - 1) * (u + 1), u, 0, 1)
+    assert certified_maximum(-u**2 / 4 + u / 4 + sympy.Rational(5, 12), u, 0, 1) == (
+        sympy.Rational(23, 48), sympy.Rational(23, 48), sympy.Rational(1, 2))
+    lower, upper, at = certified_minimum(u**3 - 2 * u + 1, u, 0, 1, digits=15)
+    true_min = 1 - 4 * sympy.sqrt(6) / 9  # at u = sqrt(2/3)
+    assert lower <= true_min <= upper and upper - lower <= sympy.Rational(1, 10**15)
+    assert upper == (u**3 - 2 * u + 1).subs(u, at)
+
+
+def test_kappa_is_certified_exactly():
+    """kappa is a proved supremum, not a grid maximum; a fine grid never exceeds it."""
+    g = module_globals("BEYOND:naive-bound")
+    for family, stated in g["STATED_KAPPA"].items():
+        lower, upper, at, _ = g["certified_kappa"](family)
+        assert lower == upper == stated
+        grads = [np.poly1d([float(c) for c in p.all_coeffs()]) for p in g["_global_gradient"](family).values()]
+        grid = np.linspace(0.0, 1.0, 4001)
+        assert max(sum(abs(p(x)) for p in grads) for x in grid) <= float(upper) + 1e-15
+
+
+@pytest.mark.parametrize("wrong", [sympy.Rational(12, 25), sympy.Rational(23, 48) - sympy.Rational(1, 10**9)],
+                         ids=["old approximate 0.48", "just below the attained value"])
+def test_wrong_kappa_is_refuted(monkeypatch, wrong):
+    g = module_globals("BEYOND:naive-bound")
+    monkeypatch.setitem(g["STATED_KAPPA"], "bias", wrong)
+    outcome = run("BEYOND:naive-bound")
+    assert outcome.verdict is Verdict.REFUTED
+    assert "kappa" in outcome.summary
 
 
 def test_wrong_boundary_cubic_is_refuted(monkeypatch):

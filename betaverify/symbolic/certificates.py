@@ -188,3 +188,105 @@ def check_certificate(certificate: BernsteinCertificate, expr: sympy.Expr) -> Ce
 def on_interval(expr: sympy.Expr, var: sympy.Symbol, lo: sympy.Expr, hi: sympy.Expr, new: sympy.Symbol) -> sympy.Expr:
     """``expr`` with ``var = lo + (hi - lo) new``, so ``new`` in ``[0, 1]`` covers ``[lo, hi]``."""
     return sympy.expand(expr.subs(var, lo + (hi - lo) * new))
+
+
+# -- exact sign and extremum certificates for univariate polynomials on an interval ----------------
+
+
+def positive_on_interval(expr: sympy.Expr, var: sympy.Symbol, lo: sympy.Expr, hi: sympy.Expr) -> bool:
+    """Whether the rational polynomial ``expr`` in ``var`` is ``> 0`` on all of ``[lo, hi]``, decided
+    exactly: no real root in the closed interval (Sturm count) and positive at ``lo``.
+
+    Raises:
+        ValueError: if ``expr`` is not a polynomial in ``var`` with rational coefficients, or ``lo > hi``.
+    """
+    lo, hi = sympy.Rational(lo), sympy.Rational(hi)
+    if lo > hi:
+        raise ValueError(f"empty interval [{lo}, {hi}]")
+    poly = sympy.Poly(sympy.expand(expr), var, domain="QQ")
+    if poly.is_zero:
+        return False
+    return poly.count_roots(lo, hi) == 0 and poly.eval(lo) > 0
+
+
+def nonnegative_on_interval(expr: sympy.Expr, var: sympy.Symbol, lo: sympy.Expr, hi: sympy.Expr) -> bool:
+    """Whether the rational polynomial ``expr`` is ``>= 0`` on ``[lo, hi]``, decided exactly: a
+    polynomial changes sign only at a root of odd multiplicity, so it is ``>= 0`` iff no square-free
+    factor of odd multiplicity has a root inside ``(lo, hi)`` and it is ``>= 0`` at a point of the
+    interval that is no root (or it is zero)."""
+    lo, hi = sympy.Rational(lo), sympy.Rational(hi)
+    if lo > hi:
+        raise ValueError(f"empty interval [{lo}, {hi}]")
+    poly = sympy.Poly(sympy.expand(expr), var, domain="QQ")
+    if poly.is_zero:
+        return True
+    if lo == hi:
+        return poly.eval(lo) >= 0
+    for factor, multiplicity in poly.sqf_list()[1]:
+        if multiplicity % 2 == 0:
+            continue
+        inside = factor.count_roots(lo, hi) - (factor.eval(lo) == 0) - (factor.eval(hi) == 0)
+        if inside:
+            return False
+    # no sign change inside: the sign at any non-root interior point decides
+    k = 1
+    while True:
+        point = lo + (hi - lo) * sympy.Rational(1, 2**k)
+        value = poly.eval(point)
+        if value != 0:
+            return value > 0
+        k += 1
+
+
+def certified_minimum(
+    expr: sympy.Expr, var: sympy.Symbol, lo: sympy.Expr, hi: sympy.Expr, digits: int = 30
+) -> tuple[sympy.Rational, sympy.Rational, sympy.Rational]:
+    """``(lower, upper, at)``, rationals with ``lower <= min_{[lo, hi]} expr <= upper = expr(at)``.
+
+    ``upper`` is attained at the rational point ``at`` (the interval end or the rational midpoint of
+    an isolating interval, of width below ``10**-digits``, of a critical point); ``lower`` is
+    ``upper`` when ``expr - upper >= 0`` is proved exactly on the interval
+    (:func:`nonnegative_on_interval`), else ``upper - 10**-digits`` and ``expr - lower > 0`` is proved
+    exactly. Nothing is sampled: both sides are exact statements.
+
+    Raises:
+        ArithmeticError: if neither bound can be proved (the isolation was too coarse).
+    """
+    lo, hi = sympy.Rational(lo), sympy.Rational(hi)
+    poly = sympy.Poly(sympy.expand(expr), var, domain="QQ")
+    eps = sympy.Rational(1, 10**digits)
+    points = [lo, hi]
+    derivative = poly.diff(var)
+    if not derivative.is_zero:
+        for (a, b), _ in derivative.intervals(eps=eps):
+            a, b = sympy.Rational(a), sympy.Rational(b)
+            if b >= lo and a <= hi:
+                points.append(min(max((a + b) / 2, lo), hi))
+    at = min(points, key=poly.eval)
+    upper = sympy.Rational(poly.eval(at))
+    if nonnegative_on_interval(poly.as_expr() - upper, var, lo, hi):
+        return upper, upper, at
+    lower = upper - eps
+    if positive_on_interval(poly.as_expr() - lower, var, lo, hi):
+        return lower, upper, at
+    raise ArithmeticError(f"no certified minimum of {expr} on [{lo}, {hi}] at {digits} digits")
+
+
+def certified_maximum(
+    expr: sympy.Expr, var: sympy.Symbol, lo: sympy.Expr, hi: sympy.Expr, digits: int = 30
+) -> tuple[sympy.Rational, sympy.Rational, sympy.Rational]:
+    """``(lower, upper, at)`` with ``expr(at) = lower <= max_{[lo, hi]} expr <= upper``, both proved
+    exactly (:func:`certified_minimum` of ``-expr``)."""
+    lower, upper, at = certified_minimum(-sympy.sympify(expr), var, lo, hi, digits)
+    return -upper, -lower, at
+
+
+def box_bernstein_coefficients(expr: sympy.Expr, variables: Sequence[sympy.Symbol]) -> list[sympy.Expr]:
+    """Tensor-product Bernstein coefficients of the polynomial ``expr`` on the unit box
+    ``[0, 1]^n`` of ``variables`` (each variable in its own degree). ``expr`` lies between
+    the least and the greatest of them on the box (the tensor Bernstein basis is ``>= 0``
+    there and sums to 1)."""
+    coefficients = [sympy.expand(expr)]
+    for var in variables:
+        coefficients = [c for e in coefficients for c in bernstein_coefficients(e, var)]
+    return coefficients
