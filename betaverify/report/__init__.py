@@ -11,11 +11,20 @@ from pathlib import Path
 
 from ..claims.engine import Context, Result
 from ..claims.lock import lock_json
+from .coverage import PAPERS as COVERAGE_PAPERS
+from .coverage import load_coverage, render_coverage
 from .figures import Figure, collect_figures, render_png, rendering_difference
 from .html import render_html
 from .markdown import PAPER_REPORTS, render_index, render_paper
 
-__all__ = ["collect_figures", "previous_figures", "render_figures", "render_reports", "write_reports"]
+__all__ = [
+    "collect_figures",
+    "previous_figures",
+    "render_coverage_page",
+    "render_figures",
+    "render_reports",
+    "write_reports",
+]
 
 BEYOND_TITLE = "Beyond the papers: new results proved with the same exact machinery"
 
@@ -64,6 +73,10 @@ def render_reports(
             paper, results, transcriptions.get(paper), figures, title=titles.get(paper, ""),
             preamble=_summaries(results, paper),
         )
+    coverage = render_coverage_page(results, context)
+    if coverage is not None:
+        files["coverage.md"] = coverage
+        files["index.md"] += COVERAGE_LINK
     files["claims.json"] = lock_json(results)
     images = render_figures(figures) if images is None else images
     pngs = {fig.file: images[fig.file] for fig in figures}
@@ -71,6 +84,22 @@ def render_reports(
     documents = {name: text for name, text in files.items() if name.endswith(".md")}
     files["index.html"] = render_html(documents, pngs)
     return files
+
+
+COVERAGE_LINK = (
+    "\n## Coverage\n\nEvery printed statement of both papers, mapped to the claims that decide it or to the "
+    "reason it is not a claim: [coverage.md](coverage.md).\n"
+)
+
+
+def render_coverage_page(results: Sequence[Result], context: Context) -> str | None:
+    """``coverage.md`` from ``papers/coverage.<paper>.toml`` (None when the papers folder has no map)."""
+    maps = [load_coverage(context.papers_dir, p) for p in COVERAGE_PAPERS
+            if (Path(context.papers_dir) / f"coverage.{p.lower()}.toml").is_file()]
+    if not maps:
+        return None
+    verdicts = {r.claim.id: r.outcome.verdict.value for r in results if r.outcome}
+    return render_coverage(maps, verdicts)
 
 
 def _summaries(results: Sequence[Result], paper: str) -> str:
