@@ -25,15 +25,16 @@ import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from .claims.engine import Context, Result, run_claims, tty_progress
-from .claims.expr import ExprError
-from .claims.lock import LockError, compare, read_lock
-from .claims.model import Claim
-from .claims.registry import RegistryError, collect, find_project_root
-from .claims.transcription import TranscriptionError
 from .fit import command as fit_command
 from .render import command as render_command
+
+# The claims engine imports SymPy (a third of a second); ``fit`` and ``render`` do not need
+# it, so the commands that do import it where they start.
+if TYPE_CHECKING:
+    from .claims.engine import Context, Result
+    from .claims.model import Claim
 
 __all__ = ["main"]
 
@@ -48,6 +49,9 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _project(args) -> tuple[Path, Context, Path]:
+    from .claims.engine import Context
+    from .claims.registry import find_project_root
+
     root = Path(args.root).resolve() if args.root else find_project_root()
     if not (root / "papers").is_dir() and not args.papers:
         raise UsageError(f"{root} has no papers/ folder; use --root")
@@ -70,10 +74,14 @@ def _select(claims: Sequence[Claim], only: str | None) -> list[Claim]:
 
 
 def _claims(root: Path, only: str | None = None) -> list[Claim]:
+    from .claims.registry import collect
+
     return _select(collect(root), only)
 
 
 def _run(claims: Sequence[Claim], context: Context, jobs: int = 1, root: Path | None = None) -> list[Result]:
+    from .claims.engine import run_claims, tty_progress
+
     if jobs < 1:
         raise UsageError(f"--jobs must be at least 1, got {jobs}")
     results = run_claims(claims, context, tty_progress(), jobs=jobs, root=root)
@@ -83,6 +91,8 @@ def _run(claims: Sequence[Claim], context: Context, jobs: int = 1, root: Path | 
 
 
 def cmd_list(args) -> int:
+    from .claims.lock import LockError, read_lock
+
     root, _, reports = _project(args)
     claims = _claims(root, args.only)
     try:
@@ -97,6 +107,10 @@ def cmd_list(args) -> int:
 
 
 def cmd_show(args) -> int:
+    from .claims.engine import qualifier_problem
+    from .claims.lock import LockError, read_lock
+    from .claims.registry import collect
+
     root, context, reports = _project(args)
     claims = collect(root)
     match = [c for c in claims if c.id == args.id]
@@ -116,6 +130,11 @@ def cmd_show(args) -> int:
         return 1
     o = result.outcome
     print(f"verdict:  {o.verdict.value}   ({result.seconds:.3f} s)")
+    problem = qualifier_problem(result)
+    if problem:
+        print(f"qualifier: INVALID  {problem}")
+    elif result.qualifier is not None:
+        print(f"qualifier: {result.qualifier.value}   ({result.qualifier.reason})")
     if o.method:
         print(f"method:   {o.method}")
     print(f"summary:  {o.summary}")
@@ -136,12 +155,17 @@ def cmd_show(args) -> int:
     elif locked.get("verdict") != o.verdict.value or locked.get("digest") != o.digest:
         print(f"lock:     DRIFT (locked verdict {locked.get('verdict')})")
         return 1
+    elif locked.get("qualifier") != (result.qualifier.value if result.qualifier else None):
+        print(f"lock:     DRIFT (locked qualifier {locked.get('qualifier')})")
+        return 1
     else:
         print("lock:     agrees with reports/claims.json")
-    return 0
+    return 1 if problem else 0
 
 
 def cmd_check(args) -> int:
+    from .claims.lock import compare, read_lock
+
     root, context, reports = _project(args)
     claims = _claims(root, args.only)
     locked = read_lock(reports / "claims.json")
@@ -164,6 +188,7 @@ def cmd_check(args) -> int:
 
 
 def cmd_report(args) -> int:
+    from .claims.registry import collect
     from .report import collect_figures, previous_figures, render_figures, render_reports, write_reports
 
     root, context, reports = _project(args)
@@ -293,6 +318,18 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: The claims engine's input errors (a bad transcription, registry, lock file or formula).
+_INPUT_ERRORS = (("betaverify.claims.transcription", "TranscriptionError"), ("betaverify.claims.registry", "RegistryError"),
+                 ("betaverify.claims.lock", "LockError"), ("betaverify.claims.expr", "ExprError"))
+
+
+def _input_errors() -> tuple[type[BaseException], ...]:
+    """The classes of :data:`_INPUT_ERRORS` whose modules this process imported: an error of
+    a module never imported cannot have been raised, and ``fit`` should not import SymPy
+    to find that out."""
+    return tuple(getattr(sys.modules[m], name) for m, name in _INPUT_ERRORS if m in sys.modules)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     try:
         parser = build_parser()
@@ -302,7 +339,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         # makes this flush fail; at interpreter exit it would print a traceback and exit 120.
         sys.stdout.flush()
         return status
-    except (UsageError, TranscriptionError, RegistryError, LockError, ExprError) as exc:
+    except UsageError as exc:
+        print(f"betaverify: error: {exc}", file=sys.stderr)
+        return 2
+    except _input_errors() as exc:
         print(f"betaverify: error: {exc}", file=sys.stderr)
         return 2
     except ValueError as exc:  # validation errors of the numeric API reached from a command

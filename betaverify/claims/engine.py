@@ -2,16 +2,84 @@
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import time
-from collections.abc import Callable, Sequence
+import tomllib
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from .model import Claim, Outcome
+from .model import _ID, QUALIFIERS, Claim, Outcome, Qualifier, Verdict, single_change
 from .transcription import Entry, Transcription, TranscriptionError, load_paper
 
-__all__ = ["ClaimContext", "Context", "Result", "run_claims", "validate_uses"]
+__all__ = [
+    "ERRATA_FILE",
+    "ClaimContext",
+    "Context",
+    "Result",
+    "load_qualifiers",
+    "qualifier_problem",
+    "qualifier_problems",
+    "run_claims",
+    "validate_uses",
+]
+
+#: The qualifiers of the errata, beside the transcriptions (``papers/errata.toml``).
+ERRATA_FILE = "errata.toml"
+_QUALIFIER_KEYS = {"qualifier", "reason", "unchecked"}
+
+
+def load_qualifiers(papers_dir: Path | str) -> dict[str, Qualifier]:
+    """The erratum qualifiers of ``papers_dir/errata.toml``, by claim id (none if the file
+    is absent: then every erratum is reported as unqualified by :func:`qualifier_problem`).
+
+    One table per claim id: ``["BB83:E35"]`` with ``qualifier`` (one of
+    :data:`~betaverify.claims.model.QUALIFIERS`), ``reason`` (one line) and, for
+    ``likely scan`` only, an optional ``unchecked`` (why
+    :func:`~betaverify.claims.model.single_change` does not apply).
+
+    Raises:
+        TranscriptionError: naming the file, the claim id and the key of a malformed table.
+    """
+    path = Path(papers_dir) / ERRATA_FILE
+    try:
+        text = path.read_bytes().decode("utf-8")
+    except FileNotFoundError:
+        return {}
+    except UnicodeDecodeError:
+        raise TranscriptionError(f"{path}: not UTF-8 text") from None
+    except OSError as exc:
+        raise TranscriptionError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise TranscriptionError(f"{path}: not valid TOML ({exc})") from None
+    out = {}
+    for claim_id, table in data.items():
+        where = f"{path}: [{claim_id!r}]"
+        if not _ID.match(claim_id):
+            raise TranscriptionError(f"{where}: not a claim id (e.g. \"BB83:E35\")")
+        if not isinstance(table, dict):
+            raise TranscriptionError(f"{where}: must be a table with qualifier and reason")
+        unknown = set(table) - _QUALIFIER_KEYS
+        if unknown:
+            raise TranscriptionError(f"{where}: unknown key(s) {', '.join(sorted(unknown))}")
+        for key in ("qualifier", "reason"):
+            if key not in table:
+                raise TranscriptionError(f"{where}: missing {key}")
+        for key, value in table.items():
+            if not isinstance(value, str):
+                raise TranscriptionError(f"{where}: {key} must be a string, got {value!r}")
+        if table["qualifier"] not in QUALIFIERS:
+            raise TranscriptionError(
+                f"{where}: qualifier {table['qualifier']!r} must be one of {', '.join(map(repr, QUALIFIERS))}"
+            )
+        try:
+            out[claim_id] = Qualifier(table["qualifier"], table["reason"].strip(), table.get("unchecked", "").strip())
+        except ValueError as exc:
+            raise TranscriptionError(f"{where}: {exc}") from None
+    return out
 
 
 class Context:
@@ -20,6 +88,13 @@ class Context:
     def __init__(self, papers_dir: Path | str):
         self.papers_dir = Path(papers_dir)
         self._papers: dict[str, Transcription] = {}
+        self._qualifiers: dict[str, Qualifier] | None = None
+
+    def qualifiers(self) -> dict[str, Qualifier]:
+        """The erratum qualifiers (:func:`load_qualifiers`), loaded once."""
+        if self._qualifiers is None:
+            self._qualifiers = load_qualifiers(self.papers_dir)
+        return self._qualifiers
 
     def paper(self, paper: str) -> Transcription:
         if paper not in self._papers:
@@ -66,14 +141,60 @@ class ClaimContext:
 
 @dataclass(frozen=True)
 class Result:
+    """One claim checked.
+
+    Attributes:
+        qualifier: the claim's entry in ``papers/errata.toml``, if it has one
+            (:func:`run_claims` attaches it; an entry on a claim that is not an erratum
+            is kept so that :func:`qualifier_problem` can report it).
+    """
+
     claim: Claim
     outcome: Outcome | None
     seconds: float
     error: str = ""
+    qualifier: Qualifier | None = None
 
     @property
     def verdict(self) -> str:
         return self.outcome.verdict.value if self.outcome else "error"
+
+
+def qualifier_problem(result: Result) -> str:
+    """What is wrong with a result's qualifier, in one line naming the fix; empty if nothing.
+
+    An erratum needs an entry in ``papers/errata.toml``; a claim that is not an erratum
+    must have none; a ``likely scan`` qualifier must pass
+    :func:`~betaverify.claims.model.single_change` where that is decidable, unless its
+    ``unchecked`` says why the comparison does not apply. A failed check has no verdict
+    to qualify.
+    """
+    if result.outcome is None:
+        return ""
+    q, verdict = result.qualifier, result.outcome.verdict
+    if verdict is Verdict.ERRATUM and q is None:
+        return (f"erratum without a qualifier: add a [\"{result.claim.id}\"] table to papers/{ERRATA_FILE} "
+                f"(qualifier = {' | '.join(map(repr, QUALIFIERS))}, reason = ...)")
+    if verdict is not Verdict.ERRATUM and q is not None:
+        return (f"papers/{ERRATA_FILE} qualifies it as {q.value!r}, but its verdict is {verdict.value}: "
+                f"remove its [\"{result.claim.id}\"] table")
+    if q is not None and q.value == "likely scan" and not q.unchecked:
+        ok, detail = single_change(result.outcome)
+        if ok is False:
+            return (f"qualified 'likely scan', but {detail}: choose another qualifier, or say in "
+                    f"'unchecked' why the comparison does not apply")
+    return ""
+
+
+def qualifier_problems(results: Sequence[Result]) -> dict[str, str]:
+    """:func:`qualifier_problem` of each result that has one, by claim id."""
+    return {r.claim.id: p for r in results if (p := qualifier_problem(r))}
+
+
+def with_qualifiers(results: Sequence[Result], qualifiers: Mapping[str, Qualifier]) -> list[Result]:
+    """``results`` with each claim's entry of ``qualifiers`` attached (entries for claims
+    not in ``results`` are not looked at: a partial run cannot tell them from stale ones)."""
+    return [dataclasses.replace(r, qualifier=qualifiers.get(r.claim.id)) for r in results]
 
 
 def validate_uses(claims: Sequence[Claim], context: Context) -> None:
@@ -119,20 +240,24 @@ def run_claims(
     ``jobs``. Workers are started with ``spawn`` and collect the claims again
     from ``root``, which is then required.
 
+    Each result carries the claim's qualifier from ``papers/errata.toml``
+    (:attr:`Result.qualifier`); :func:`qualifier_problem` says whether it fits the verdict.
+
     Raises:
-        TranscriptionError: when the transcription is missing or malformed.
+        TranscriptionError: when the transcription or ``papers/errata.toml`` is missing or malformed.
     """
     validate_uses(claims, context)
+    qualifiers = context.qualifiers()  # before the checks: a malformed file fails at once
     if jobs > 1 and len(claims) > 1:
         if root is None:
             raise ValueError("running claims in parallel needs the project root to collect them in the workers")
-        return _run_parallel(claims, context, progress, jobs, root)
+        return with_qualifiers(_run_parallel(claims, context, progress, jobs, root), qualifiers)
     results = []
     for k, item in enumerate(claims):
         if progress:
             progress(k, len(claims), item)
         results.append(run_one(item, context))
-    return results
+    return with_qualifiers(results, qualifiers)
 
 
 _WORKER: dict = {}

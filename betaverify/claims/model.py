@@ -17,6 +17,7 @@ from __future__ import annotations
 import hashlib
 import json
 import re
+from collections import Counter
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from enum import Enum
@@ -28,13 +29,17 @@ if TYPE_CHECKING:
     from .engine import ClaimContext
 
 __all__ = [
+    "QUALIFIERS",
     "Claim",
     "Outcome",
+    "Qualifier",
     "Verdict",
     "claim",
     "erratum",
     "holds",
     "refuted",
+    "single_change",
+    "token_difference",
     "undecided",
 ]
 
@@ -219,6 +224,89 @@ class Outcome:
         """SHA-256 of the canonical JSON of everything but timing (there is none here)."""
         blob = json.dumps(self.to_json(), sort_keys=True, ensure_ascii=True, separators=(",", ":"))
         return hashlib.sha256(blob.encode()).hexdigest()
+
+
+#: What an erratum's printed form is judged to be (``papers/errata.toml``): the paper's own
+#: error, likely an error of the scan the transcription was made from, or a slip of notation.
+QUALIFIERS = ("paper", "likely scan", "notation")
+
+#: At most this many LaTeX tokens may differ between a printed item and its correction for a
+#: ``likely scan`` qualifier (:func:`single_change`): a symbol, a sign, an index (``-1``) or a
+#: short term, with room for SymPy's reordering of a product.
+SINGLE_CHANGE_TOKENS = 4
+
+_TOKEN = re.compile(r"\\[A-Za-z]+|\d+|[A-Za-z]|\S")
+#: Grouping and spacing tokens: they change with SymPy's layout, not with what is written.
+_LAYOUT = {"{", "}", "(", ")", "[", "]", "\\left", "\\right", "\\", ",", "\\,", "\\;", "\\quad"}
+
+
+def _tokens(latex: str) -> Counter:
+    return Counter(t for t in _TOKEN.findall(latex) if t not in _LAYOUT)
+
+
+def token_difference(printed: str, corrected: str) -> int:
+    """How many LaTeX tokens (commands, numbers, letters, operators; grouping and spacing
+    ignored) one text has that the other lacks, counted with multiplicity."""
+    a, b = _tokens(printed), _tokens(corrected)
+    return sum(((a - b) + (b - a)).values())
+
+
+@dataclass(frozen=True)
+class Qualifier:
+    """What an erratum's printed form is judged to be: data from ``papers/errata.toml``.
+
+    Attributes:
+        value: one of :data:`QUALIFIERS`: ``paper`` (wrong as printed, and the context
+            confirms the print is the paper's), ``likely scan`` (one dropped or changed
+            symbol that the context contradicts), ``notation`` (a transpose, an index
+            convention).
+        reason: one line saying which context supports the judgement.
+        unchecked: for ``likely scan``, why :func:`single_change` does not apply to the
+            claim's printed and corrected items (e.g. the correction is the derived form,
+            not the printed one with the symbol changed); empty when it applies.
+    """
+
+    value: str
+    reason: str
+    unchecked: str = ""
+
+    def __post_init__(self) -> None:
+        if self.value not in QUALIFIERS:
+            raise ValueError(f"qualifier {self.value!r} must be one of {', '.join(map(repr, QUALIFIERS))}")
+        if not self.reason.strip() or "\n" in self.reason:
+            raise ValueError(f"a {self.value!r} qualifier needs a one-line reason")
+        if self.unchecked and self.value != "likely scan":
+            raise ValueError(f"'unchecked' only explains a 'likely scan' qualifier, not {self.value!r}")
+
+    def __str__(self) -> str:
+        return self.value
+
+
+def single_change(outcome: Outcome) -> tuple[bool | None, str]:
+    """Whether the printed and corrected forms of an erratum differ by one symbol, sign or
+    short term, as far as the outcome shows it: ``(None, why)`` when it cannot be decided,
+    else ``(ok, detail)``.
+
+    Decidable only where the outcome gives a printed item and a correction item under the
+    same label, both LaTeX (not prose): then each such pair must differ in at most
+    :data:`SINGLE_CHANGE_TOKENS` tokens (:func:`token_difference`). Outcomes carry LaTeX
+    text, not expressions, so this is a necessary condition on the text, not a proof: a
+    correction given as the derived form in SymPy's layout differs from the print in many
+    tokens even when the print changed one symbol (the qualifier's ``unchecked`` then says
+    so); and a correction given only for parts the outcome does not print (e.g. one weight
+    of a printed sum) cannot be compared at all.
+    """
+    printed = dict(outcome.printed)
+    pairs = [(label, printed[label], text) for label, text in outcome.correction
+             if label in printed and not is_markdown(printed[label]) and not is_markdown(text)]
+    if not pairs:
+        return None, "no printed item has a correction under the same label"
+    sizes = {label: token_difference(p, c) for label, p, c in pairs}
+    wide = {label: n for label, n in sizes.items() if n > SINGLE_CHANGE_TOKENS}
+    if wide:
+        label, n = max(wide.items(), key=lambda kv: kv[1])
+        return False, f"printed and corrected {label!r} differ in {n} tokens (a single change is at most {SINGLE_CHANGE_TOKENS})"
+    return True, ", ".join(f"{label!r}: {n} tokens" for label, n in sizes.items())
 
 
 def holds(

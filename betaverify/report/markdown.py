@@ -11,8 +11,8 @@ import re
 from collections import Counter, defaultdict
 from collections.abc import Mapping, Sequence
 
-from ..claims.engine import Result
-from ..claims.model import Verdict, index_shift_of, is_markdown, split_inline_math
+from ..claims.engine import ERRATA_FILE, Result, qualifier_problem
+from ..claims.model import QUALIFIERS, Verdict, index_shift_of, is_markdown, split_inline_math
 from ..claims.registry import natural_key
 from ..claims.transcription import Transcription
 from .figures import Figure
@@ -54,6 +54,41 @@ def _math(item: str) -> str:
     return f"${item}$" if item else ""
 
 
+#: The index's heading for the errata of each qualifier, and what the qualifier means.
+QUALIFIER_GROUPS = {
+    "paper": ("The paper's errata", "the printed form is wrong, and the context shows the print is the paper's"),
+    "likely scan": ("Likely errors of the scan", "one dropped or changed symbol that the context contradicts: "
+                    "the scan the transcription was made from probably misread the paper"),
+    "notation": ("Slips of notation", "a transpose, or an index convention other than the paper's own elsewhere"),
+}
+assert tuple(QUALIFIER_GROUPS) == QUALIFIERS
+
+
+def verdict_text(result: Result) -> str:
+    """The verdict with an erratum's qualifier: ``erratum (likely scan)``; ``erratum
+    (unqualified)`` for one without a valid qualifier in ``papers/errata.toml``."""
+    assert result.outcome is not None
+    verdict = result.outcome.verdict.value
+    return f"{verdict} ({_kind(result)})" if result.outcome.verdict is Verdict.ERRATUM else verdict
+
+
+def _kind(result: Result) -> str:
+    """``refuted``, or an erratum's qualifier (``unqualified`` without a valid one)."""
+    if result.outcome.verdict is not Verdict.ERRATUM:
+        return result.outcome.verdict.value
+    return result.qualifier.value if result.qualifier and not qualifier_problem(result) else "unqualified"
+
+
+def _qualifier_lines(result: Result) -> list[str]:
+    """The qualifier of an erratum and its reason, or what is wrong with the qualifier."""
+    problem = qualifier_problem(result)
+    if problem:
+        return [f"*Qualifier:* **invalid** ({problem})  "]
+    if result.qualifier is None:
+        return []
+    return [f"*Qualifier:* {result.qualifier.value}: {result.qualifier.reason}  "]
+
+
 def _verdict_counts(results: Sequence[Result]) -> Counter:
     return Counter(r.outcome.verdict for r in results if r.outcome)
 
@@ -67,7 +102,8 @@ def _claim_block(result: Result, transcription: Transcription | None) -> list[st
     claim, outcome = result.claim, result.outcome
     assert outcome is not None
     lines = [f'<a id="{anchor(claim.id)}"></a>', "", f"### {claim.id} — {claim.title}", ""]
-    lines.append(f"**Verdict: {outcome.verdict.value}** · {claim.source}  ")
+    lines.append(f"**Verdict: {verdict_text(result)}** · {claim.source}  ")
+    lines += _qualifier_lines(result)
     if outcome.method:
         lines.append(f"*Method:* {outcome.method}  ")
     lines.append(f"*Evidence:* {outcome.summary}")
@@ -179,7 +215,7 @@ def render_paper(
     errata = [r for r in results if r.outcome.verdict in (Verdict.ERRATUM, Verdict.REFUTED)]
     if errata:
         lines += ["## Errata and refuted statements", ""]
-        lines += [f"- [{r.claim.id}](#{anchor(r.claim.id)}): {r.outcome.summary}" for r in errata]
+        lines += [f"- [{r.claim.id}](#{anchor(r.claim.id)}) ({_kind(r)}): {r.outcome.summary}" for r in errata]
         lines.append("")
     for section in sections:
         lines += [f'<a id="{anchor("sec-" + section)}"></a>', "", f"## §{section}", ""]
@@ -208,6 +244,48 @@ def _shared_index_shifts(errata: Sequence[Result]) -> list[str]:
     ]
 
 
+def _link(r: Result) -> str:
+    return f"[{r.claim.id}]({PAPER_REPORTS[r.claim.paper]}#{anchor(r.claim.id)})"
+
+
+def _errata_section(results: Sequence[Result]) -> list[str]:
+    """The index's errata, grouped by qualifier (``papers/errata.toml``), then the refuted
+    statements; errata whose qualifier is missing or does not fit are listed apart."""
+    errata = [r for r in results if r.outcome and r.outcome.verdict is Verdict.ERRATUM]
+    refuted = [r for r in results if r.outcome and r.outcome.verdict is Verdict.REFUTED]
+    lines = ["## Errata and refuted statements", ""]
+    if not errata and not refuted:
+        return lines + ["None found.", ""]
+    if errata:
+        counts = Counter(r.qualifier.value for r in errata if r.qualifier and not qualifier_problem(r))
+        lines += [
+            "A printed form is what the plain-text transcription of the paper (made from scans) prints, so an "
+            f"erratum may be the paper's or the scan's. Each erratum is qualified in `papers/{ERRATA_FILE}`, with "
+            "the reason from its context: "
+            + ", ".join(f"{counts.get(q, 0)} {q}" for q in QUALIFIERS) + ".",
+            "",
+        ]
+    for qualifier, (heading, meaning) in QUALIFIER_GROUPS.items():
+        group = [r for r in errata if r.qualifier and r.qualifier.value == qualifier and not qualifier_problem(r)]
+        if group:
+            lines += [f"### {heading}", "", f"*{qualifier}*: {meaning}.", ""]
+            lines += [f"- {_link(r)}: {r.outcome.summary} *Why {qualifier}:* {r.qualifier.reason}" for r in group]
+            lines.append("")
+    loose = [r for r in errata if qualifier_problem(r)]
+    if loose:
+        lines += ["### Errata without a valid qualifier", ""]
+        lines += [f"- {_link(r)}: {r.outcome.summary} ({qualifier_problem(r)})" for r in loose]
+        lines.append("")
+    if refuted:
+        lines += ["### Refuted statements", ""]
+        lines += [f"- {_link(r)}: {r.outcome.summary}" for r in refuted]
+        lines.append("")
+    shifts = _shared_index_shifts(errata + refuted)
+    if shifts:
+        lines += ["### Shared index shifts", ""] + shifts + [""]
+    return lines
+
+
 def render_index(results: Sequence[Result], titles: Mapping[str, str], figures: Sequence[Figure] = ()) -> str:
     """``reports/index.md``: verdict counts per paper, errata, and the table of claims."""
     papers = [p for p in PAPER_REPORTS if any(r.claim.paper == p for r in results)]
@@ -229,24 +307,7 @@ def render_index(results: Sequence[Result], titles: Mapping[str, str], figures: 
             + " |"
         )
     lines.append("")
-    errata = [r for r in results if r.outcome and r.outcome.verdict in (Verdict.ERRATUM, Verdict.REFUTED)]
-    lines += ["## Errata and refuted statements", ""]
-    if errata:
-        lines += [
-            "A printed form is what the plain-text transcription of the paper (made from scans) prints. Where "
-            "the printed and the derived form differ in a single symbol, the difference may come from the "
-            "scan rather than from the paper.",
-            "",
-        ]
-        lines += [
-            f"- [{r.claim.id}]({PAPER_REPORTS[r.claim.paper]}#{anchor(r.claim.id)}) ({r.outcome.verdict.value}): "
-            f"{r.outcome.summary}"
-            for r in errata
-        ]
-        lines += _shared_index_shifts(errata)
-    else:
-        lines.append("None found.")
-    lines.append("")
+    lines += _errata_section(results)
     open_claims = [r for r in results if r.outcome and r.outcome.verdict is Verdict.OPEN]
     if open_claims:
         lines += ["## Open claims", ""]
@@ -266,5 +327,5 @@ def render_index(results: Sequence[Result], titles: Mapping[str, str], figures: 
         if r.outcome is None:
             continue
         link = f"[{r.claim.id}]({PAPER_REPORTS[r.claim.paper]}#{anchor(r.claim.id)})"
-        lines.append(f"| {link} | {_cell(r.claim.source)} | {r.outcome.verdict.value} | {_cell(r.outcome.summary)} |")
+        lines.append(f"| {link} | {_cell(r.claim.source)} | {verdict_text(r)} | {_cell(r.outcome.summary)} |")
     return "\n".join(lines).rstrip() + "\n"
