@@ -196,8 +196,8 @@ def local_polygon(ctx):
                  printed={"converges": "yes"},
                  derived={**derived, r"\lim Q_i(u)": r"(1 - t)V_{i-1} + t V_i,\ t = 3u^2 - 2u^3 \in [0, 1]"},
                  evidence={"pointwise, not uniform": f"1 - s(u) = ${sympy.latex(sympy.factor(1 - s))}$ vanishes at $u = 1$: "
-                           "the far end Q_i(1) keeps beta2 = alpha2 of the next joint and does not move, while the limit "
-                           "tends to V_i; the same holds mirrored on Q_{i-1}",
+                           "the far end $Q_i(1)$ keeps $\\beta_2 = \\alpha_2$ of the next joint and does not move, while the limit "
+                           "tends to $V_i$; the same holds mirrored on $Q_{i-1}$",
                            "locally": "only the two segments meeting at the joint depend on its alpha2 (BB83:5.1-alpha-locality)"})
 
 
@@ -212,7 +212,7 @@ def slope_sign(ctx):
     changes = {x for x, m in roots.items() if m % 2 == 1 and 0 <= x <= 1}
     method = "E26 derived from its six end conditions; roots of its u-derivative with multiplicity (sign changes at odd ones)"
     derived = {r"\beta'(u)/(\alpha_i - \alpha_{i-1})": slope,
-               "roots": ", ".join(f"{sympy.latex(x)} (multiplicity {m})" for x, m in sorted(roots.items()))}
+               "roots": r",\ ".join(rf"{sympy.latex(x)}\ \text{{(multiplicity {m})}}" for x, m in sorted(roots.items()))}
     if printed == changes:
         return holds(method, "the slope changes sign exactly where printed", printed={"sign changes": str(sorted(printed))}, derived=derived)
     half = sympy.Rational(1, 2)
@@ -226,8 +226,8 @@ def slope_sign(ctx):
                    printed={"sign changes at": ", ".join(sympy.latex(x) for x in sorted(printed))}, derived=derived,
                    correction={"statement": r"\text{the slope vanishes only at } u = 0, 1 \text{ (double roots) and keeps the sign of } \alpha_i - \alpha_{i-1}"},
                    witness=witness,
-                   evidence={"conclusion unaffected": "beta_i is monotone on [0, 1], so it lies between alpha_{i-1} and "
-                             "alpha_i (BB83:E26-range, BB83:5.4-hermite-nonnegative)"})
+                   evidence={"conclusion unaffected": "$\\beta_i$ is monotone on $[0, 1]$, so it lies between $\\alpha_{i-1}$ "
+                             "and $\\alpha_i$ (BB83:E26-range, BB83:5.4-hermite-nonnegative)"})
 
 
 @claim("BB83:5.5-start-off-polygon", section="5.5", label="§5.5 (start point)", uses=["5.5-start-off-polygon"],
@@ -250,7 +250,7 @@ def start_off_polygon(ctx):
                        printed={"at a vertex": str(at_vertex), "on V_0 V_1": str(on_edge)}, derived=derived,
                        witness={"start": shown})
     return holds(method, "Q_2(0) is off V_0V_1 whenever V_2 is off that line (V_2 has weight 2/delta > 0), and generally not a vertex",
-                 printed={"at a vertex": "not in general", "on V_0 V_1": "not in general"}, derived=derived,
+                 printed={"at a vertex": r"\text{not in general}", "on V_0 V_1": r"\text{not in general}"}, derived=derived,
                  evidence={"example": f"${shown}$: neither a vertex nor on the segment $V_0V_1$"})
 
 
@@ -304,7 +304,7 @@ def distinct_shapes(ctx):
         return refuted(method, "the text's claim about translates fails", printed={"translates": str(printed)},
                        witness={f"b_{r}": rf"\text{{difference}} = {sympy.latex(d)}" for r, d in diffs.items()})
     return holds(method, "with distinct alphas B_3 and B_4 differ in shape (pieces differ); with equal alphas they are translates",
-                 printed={"translates": "not in general"},
+                 printed={"translates": r"\text{not in general}"},
                  evidence={"differences at u = 1/2": "; ".join(f"b_{r}: ${sympy.latex(d)}$" for r, d in differ.items()),
                            "equal alphas": "all pieces agree identically (translates)"})
 
@@ -388,7 +388,7 @@ def not_in_hull(ctx):
         return refuted(method, "the printed hull statement disagrees with the witness computation",
                        printed={"in hull": str(printed)}, witness={"barycentric": rf"{where}:\ ({coords})"})
     return holds(method, "a naive segment point lies outside the convex hull of its four vertices (a barycentric coordinate < 0)",
-                 printed={"in hull": "not necessarily"},
+                 printed={"in hull": r"\text{not necessarily}"},
                  evidence={"sum of the four segments": f"${sympy.latex(total)}$ at the witness",
                            "witness": f"${where}$: barycentric coordinates $({coords})$"})
 

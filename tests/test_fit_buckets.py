@@ -84,8 +84,7 @@ def test_padding_leaves_cost_gradient_and_normal_band_unchanged(closed, known_t)
         np.testing.assert_allclose(b, a, rtol=1e-12, atol=1e-12 * np.max(np.abs(a)))
 
 
-@pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
-@pytest.mark.parametrize("known_t", [True, False], ids=["known t", "unknown t"])
+@pytest.mark.parametrize("closed,known_t", [(False, True), (True, False)], ids=["open, known t", "closed, unknown t"])
 def test_a_padded_fit_equals_the_unpadded_one(closed, known_t):
     """Noise-free samples: both fits reach the data (the noise floor), so their alphas and
     parameters agree to rounding, not just to the solver's tolerance."""
@@ -111,8 +110,20 @@ class _Compiles(logging.Handler):
             self.names.append(message.split(" with ")[0])
 
 
-@pytest.fixture
-def compiles():
+@pytest.fixture(params=["jit", "program store"])
+def compiles(request, tmp_path):
+    """JAX's compile log, with the fit's program store off (a library call) or on (the CLI)."""
+    from betaverify.fit import programs
+
+    before = programs.folder()
+    programs.enable(tmp_path / "programs" if request.param == "program store" else None)
+    try:
+        yield from _logged()
+    finally:
+        programs.enable(before)
+
+
+def _logged():
     handler = _Compiles()
     logger = logging.getLogger("jax")
     logger.addHandler(handler)

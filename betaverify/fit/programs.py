@@ -30,6 +30,7 @@ from pathlib import Path
 from typing import Any
 
 import jax
+import numpy as np
 
 from ..files import write_atomic
 from .problem import Data
@@ -123,6 +124,9 @@ def call(name: str, static: Any, fn: Callable, *args):
             returning arrays.
         args: its arguments.
     """
+    # Host arrays: a result of the previous program (a committed device array) and a NumPy
+    # array of the same shape are different jit cache entries, i.e. a second compile.
+    args = jax.tree.map(np.asarray, args)
     if _FOLDER is None:
         return fn(*args)
     key = program_key(name, static, args)
