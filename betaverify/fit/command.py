@@ -26,6 +26,13 @@ to change; the files are still written), 2 for bad input, raised as
 :class:`~betaverify.fit.FitError` (a ``ValueError``) with a one-line message, before any
 file is written; a fit whose result is not finite is such an error too.
 
+Ctrl-C stops the fit at once (exit 130), however long the solver's current chunk of
+steps runs: the fit runs in a worker thread and the main thread, which receives the
+interrupt, ends the process without waiting for it (nothing has been written yet, so
+no partial file is left). The samples are padded to a size bucket
+(:func:`betaverify.fit.core.sample_bucket`), so a fit of another size in the same
+bucket reuses the compiled programs.
+
 Compiled solvers are cached on disk (``$BETAVERIFY_JAX_CACHE``, default
 ``~/.cache/betaverify/jax``; set it to ``off`` to disable), and so are the traced
 programs (its ``programs/`` folder), so only the first run for a given problem shape
@@ -36,6 +43,7 @@ from __future__ import annotations
 
 import os
 import sys
+import threading
 from pathlib import Path
 
 from ..files import check_destination
@@ -65,6 +73,37 @@ def enable_compilation_cache(path: str | os.PathLike | None = None) -> str | Non
 
     programs.enable(Path(folder) / "programs")
     return str(folder)
+
+
+def _interruptible(work):
+    """``work()`` in a worker thread, the main thread waiting for it; on Ctrl-C the process
+    ends at once with exit code 130 (module docstring). A compiled solver chunk does not
+    return to Python until it is done (minutes on a large fit), so an interrupt raised in
+    the thread that runs it would wait that long; the waiting main thread gets it at once.
+    """
+    outcome: dict = {}
+
+    def target():
+        try:
+            outcome["value"] = work()
+        except BaseException as exc:  # re-raised in the main thread, as if work() ran there
+            outcome["error"] = exc
+
+    worker = threading.Thread(target=target, name="betaverify-fit", daemon=True)
+    worker.start()
+    try:
+        while worker.is_alive():
+            worker.join(0.05)
+    except KeyboardInterrupt:
+        sys.stderr.write(("\r\x1b[K" if sys.stderr.isatty() else "") + "betaverify: interrupted\n")
+        sys.stderr.flush()
+        sys.stdout.flush()
+        # Not a normal exit: interpreter shutdown would wait for, or tear JAX down under, the
+        # chunk still running in the worker. No file has been written at this point.
+        os._exit(130)
+    if "error" in outcome:
+        raise outcome["error"]
+    return outcome["value"]
 
 
 def _count_or_file(text: str) -> int | str:
@@ -145,7 +184,8 @@ def run(args) -> int:
 
     enable_compilation_cache()
     try:
-        result = fit_shape(vertices, samples, params, options=options, progress=progress if tty else None)
+        result = _interruptible(lambda: fit_shape(vertices, samples, params, options=options,
+                                                  progress=progress if tty else None))
     finally:
         if tty:
             sys.stderr.write("\r\x1b[K")
