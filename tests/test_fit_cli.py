@@ -111,3 +111,73 @@ def test_a_fit_that_runs_out_of_steps_while_improving_exits_1_and_says_what_to_c
     captured = capsys.readouterr()
     assert "NOT converged (step-limit" in captured.out and "--max-steps" in captured.err
     assert json.loads(out.read_text())["termination"] == "step-limit"
+
+
+def test_ctrl_c_during_a_fit_exits_130_at_once_and_writes_nothing(circle_file, tmp_path):
+    """SIGINT while the fit runs (here: while it traces and compiles, in a cold cache, when
+    no Python code of the main thread runs for seconds): exit 130 within a second, one
+    line on stderr, no output file."""
+    import signal
+    import time
+
+    out = tmp_path / "fit.json"
+    env = dict(os.environ, BETAVERIFY_JAX_CACHE=str(tmp_path / "cold-cache"))
+    process = subprocess.Popen([sys.executable, "-m", "betaverify", "fit", str(circle_file), "--vertices", "9",
+                                "--closed", "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               text=True, env=env)
+    time.sleep(6.0)  # past the imports (about 2 s) and into the fit
+    assert process.poll() is None, "the fit ended before the interrupt; the test needs a longer fit"
+    sent = time.perf_counter()
+    process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=30)
+    assert time.perf_counter() - sent < 1.0
+    assert process.returncode == 130
+    assert err.strip().splitlines() == ["betaverify: interrupted"]
+    assert not out.exists()
+
+
+def test_many_sample_files_fit_one_curve_each_and_a_bad_file_is_named(tmp_path):
+    """A folder of samples: one result per file in --out-dir, one summary line each; a
+    malformed file stops the run naming it (exit 2, results before it kept), or with
+    --keep-going is skipped (exit 1, every other result written)."""
+    folder = tmp_path / "samples"
+    folder.mkdir()
+    for k, count in enumerate((90, 100, 110)):  # one size bucket: one compile
+        angle = np.linspace(0, 2 * np.pi, count, endpoint=False)
+        np.savetxt(folder / f"c{k}.txt", np.c_[(1 + 0.1 * k) * np.cos(angle), np.sin(angle)])
+    (folder / "c1b.csv").write_text("x,y\n1,2\n3,oops\n")  # between c1 and c2 in name order
+    out = tmp_path / "fits"
+
+    stopped = run_cli("fit", folder, "--vertices", "8", "--closed", "--out-dir", out)
+    assert stopped.returncode == 2, stopped.stderr
+    assert "c1b.csv" in stopped.stderr and stopped.stderr.count("\n") == 1
+    assert sorted(p.name for p in out.iterdir()) == ["c0.txt.fit.json", "c1.txt.fit.json"]
+
+    for p in out.iterdir():
+        p.unlink()
+    kept = run_cli("fit", folder, "--vertices", "8", "--closed", "--out-dir", out, "--keep-going")
+    assert kept.returncode == 1
+    assert "skipped" in kept.stderr and "c1b.csv" in kept.stderr
+    assert sorted(p.name for p in out.iterdir()) == ["c0.txt.fit.json", "c1.txt.fit.json", "c2.txt.fit.json"]
+    lines = kept.stdout.strip().splitlines()
+    assert len(lines) == 4 and lines[-1].startswith("fitted 3 of 4 files")
+    fits = [json.loads((out / f"c{k}.txt.fit.json").read_text()) for k in range(3)]
+    assert all(f["closed"] and f["converged"] and f["rms"] < 1e-2 for f in fits)
+
+
+def test_many_sample_files_refuse_one_file_options(tmp_path):
+    files = []
+    for k in range(2):
+        path = tmp_path / f"s{k}.txt"
+        angle = np.linspace(0, 2 * np.pi, 60, endpoint=False)
+        np.savetxt(path, np.c_[np.cos(angle), np.sin(angle)])
+        files.append(path)
+    for extra, message in ((["--out", tmp_path / "a.json"], "--out takes one file"),
+                           ([], "need --out-dir"),
+                           (["--out-dir", tmp_path / "no" / "such"], "does not exist")):
+        done = run_cli("fit", *files, "--vertices", "6", "--closed", *extra)
+        assert done.returncode == 2 and message in done.stderr and done.stderr.count("\n") == 1, done.stderr
+    single = run_cli("fit", files[0], "--vertices", "6", "--closed", "--out-dir", tmp_path)
+    assert single.returncode == 2 and "for one, use --out" in single.stderr
+    nothing = run_cli("fit", tmp_path / "*.nothing", "--vertices", "6")
+    assert nothing.returncode == 2 and "matches no file" in nothing.stderr

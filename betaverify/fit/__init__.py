@@ -6,7 +6,8 @@ Public API:
   parameters ``t`` given or estimated), :class:`FitError` for bad or
   underdetermined input (raised before solving);
 - :func:`fit_batch` -> :class:`BatchFitResult` (many same-shaped curves, vmapped,
-  sharded over devices);
+  sharded over devices); :func:`fit_many` (curves of any sizes in one process, one
+  compile per size bucket);
 - :func:`chord_length_parameters`, :func:`initial_polygon` (a start from the samples alone);
 - :class:`BandedCholesky`, the lineax solver for the banded normal equations;
 - I/O for the ``fit`` command: :func:`load_points`, :func:`load_params`,
@@ -21,6 +22,7 @@ _HOME = {
     "BandedCholesky": "banded",
     "BatchFitResult": "batch",
     "fit_batch": "batch",
+    "fit_many": "many",
     "FitError": "options",
     "FitOptions": "options",
     "FitResult": "options",
@@ -52,6 +54,7 @@ __all__ = [
     "chord_length_parameters",
     "draw_fit",
     "fit_batch",
+    "fit_many",
     "fit_shape",
     "initial_polygon",
     "load_params",

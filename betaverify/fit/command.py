@@ -3,6 +3,7 @@
     betaverify fit SAMPLES --vertices N|VERTICES [--closed] [--params T]
                    [--uniform | --beta2-only] [--fit-vertices] [--smooth LAMBDA]
                    [--solver lm|gn|dogleg] [--max-steps K] [--out fit.json] [--plot fit.png]
+    betaverify fit SAMPLES... --vertices N --out-dir DIR [--keep-going] [...]
 
 SAMPLES is a table (``.csv``/``.txt``/``.dat``/``.tsv``, ``.json`` or ``.npy``; one point
 per row, ``d >= 1`` coordinates) or an ``.svg`` file with one path, sampled at
@@ -19,6 +20,16 @@ exactly that curve), ``--plot`` a PNG; both are checked before the fit and writt
 whole or not at all (a temporary file renamed into place), before anything is printed,
 so a closed standard output (``| head -1``) loses nothing. Then a summary goes to
 standard output; progress (per chunk of solver steps) goes to stderr on a terminal only.
+
+Many curves. Several SAMPLES, a folder (its table and ``.svg`` files, in name order) or a
+glob pattern (expanded here when the shell did not) fit one curve per file in this one
+process, with the same options (an ``.svg`` path closed by ``Z`` is fitted closed):
+curves in the same size bucket share every compiled program (:mod:`betaverify.fit.many`).
+Each result is written to ``--out-dir`` as ``<file name>.fit.json`` as soon as it is
+fitted (whole or not at all), and one summary line per file is printed. A file that
+cannot be read or fitted stops the run (exit 2, naming the file; the results already
+written stay), or with ``--keep-going`` is reported on stderr and skipped (exit 1 at the
+end).
 
 Exit codes: 0 when the fit met its convergence tests (a remark is printed when the
 step limit was reached with the cost stalled), 1 when it did not (the message says what
@@ -41,6 +52,7 @@ pays for tracing and compiling.
 
 from __future__ import annotations
 
+import glob
 import os
 import sys
 import threading
@@ -73,6 +85,116 @@ def enable_compilation_cache(path: str | os.PathLike | None = None) -> str | Non
 
     programs.enable(Path(folder) / "programs")
     return str(folder)
+
+
+#: The files a folder given as SAMPLES contributes.
+SAMPLE_SUFFIXES = (".csv", ".txt", ".dat", ".tsv", ".json", ".npy", ".svg")
+
+
+def _expand(items: list[str]) -> tuple[list[Path], bool]:
+    """The sample files of SAMPLES and whether they are several (module docstring, "Many
+    curves"): folders give their files of :data:`SAMPLE_SUFFIXES`, a pattern that is not a
+    file name gives its matches, both in name order.
+
+    Raises:
+        FitError: a folder without sample files, a pattern that matches none, or two files
+            whose results would have the same name.
+    """
+    from .options import FitError
+
+    files: list[Path] = []
+    many = len(items) > 1
+    for item in items:
+        path = Path(item)
+        if path.is_dir():
+            found = sorted(f for f in path.iterdir() if f.is_file() and f.suffix.lower() in SAMPLE_SUFFIXES)
+            if not found:
+                raise FitError(f"{item}: no sample files ({', '.join(SAMPLE_SUFFIXES)}) in this folder")
+            files += found
+            many = True
+        elif not path.exists() and any(c in item for c in "*?["):
+            found = sorted(Path(f) for f in glob.glob(item) if Path(f).is_file())
+            if not found:
+                raise FitError(f"{item}: the pattern matches no file")
+            files += found
+            many = True
+        else:
+            files.append(path)
+    seen: dict[str, Path] = {}
+    for f in files:
+        if f.name in seen and seen[f.name].resolve() != f.resolve():
+            raise FitError(f"{seen[f.name]} and {f} would both be written as {f.name}.fit.json; rename one")
+        seen[f.name] = f
+    return files, many
+
+
+def _run_many(args, files: list[Path], anchor: float) -> int:
+    """``betaverify fit`` over several sample files (module docstring, "Many curves")."""
+    from .io import load_points, load_samples, write_json
+    from .many import fit_many
+    from .options import FitError, FitOptions
+
+    for option in ("out", "plot", "params"):
+        if getattr(args, option):
+            raise FitError(f"--{option} takes one file; with several sample files, results go to --out-dir "
+                           "(and parameters are estimated)")
+    if not args.out_dir:
+        raise FitError("several sample files need --out-dir DIR for their results")
+    out_dir = Path(args.out_dir)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise FitError(f"--out-dir {out_dir}: not a folder")
+    if not out_dir.parent.is_dir():
+        raise FitError(f"--out-dir {out_dir}: its folder {out_dir.parent} does not exist")
+    out_dir.mkdir(exist_ok=True)
+    vertices = args.vertices if isinstance(args.vertices, int) else load_points(args.vertices, what="vertices")
+    mode = "uniform" if args.uniform else "beta2" if args.beta2_only else "continuous"
+    base = FitOptions(mode=mode, closed=args.closed, fit_vertices=args.fit_vertices, smooth=args.smooth,
+                      vertex_anchor=anchor, solver=_SOLVERS[args.solver], max_steps=args.max_steps)
+    loaded: list[Path] = []  # the files fit_many is given, in its order
+    skipped: list[str] = []
+
+    def skip(path: Path, error: Exception) -> None:
+        if not args.keep_going:
+            raise FitError(f"{path}: {error}") from None
+        skipped.append(str(path))
+        print(f"betaverify: skipped {path}: {error}", file=sys.stderr)
+
+    def problems():
+        for path in files:
+            try:
+                dim = None if isinstance(vertices, int) else vertices.shape[1]
+                samples, closed_path = load_samples(path, dim=dim, count=args.svg_samples)
+            except (FitError, ValueError) as exc:
+                skip(path, exc)
+                continue
+            loaded.append(path)
+            options = base if not closed_path or base.closed else FitOptions(**{**base.__dict__, "closed": True})
+            yield vertices, samples, None, options
+
+    failed = 0
+
+    def work():
+        nonlocal failed
+        for index, result in fit_many(problems(), errors="keep"):
+            path = loaded[index]
+            if isinstance(result, FitError):
+                skip(path, result)
+                continue
+            try:
+                write_json(out_dir / f"{path.name}.fit.json", result, samples_file=str(path),
+                           **({"vertex_count": vertices} if isinstance(vertices, int) else {"vertices_file": args.vertices}))
+            except OSError as err:
+                raise FitError(f"cannot write {out_dir / (path.name + '.fit.json')}: {err.strerror or err}") from None
+            failed += not result.converged
+            verdict = "converged" if result.converged else "NOT converged"
+            print(f"{path}: {verdict} ({result.termination}); rms {result.rms:.6g}, {result.iterations} iterations",
+                  flush=True)
+
+    enable_compilation_cache()
+    _interruptible(work)
+    print(f"fitted {len(files) - len(skipped)} of {len(files)} files into {out_dir}"
+          + (f"; {failed} not converged" if failed else "") + (f"; {len(skipped)} skipped" if skipped else ""))
+    return 1 if failed or skipped else 0
 
 
 def _interruptible(work):
@@ -121,8 +243,10 @@ def add_parser(subparsers):
         description="Fit a Beta-spline to sampled points: per-joint shape parameters alpha1, alpha2 (BB83 E26), "
                     "or one beta1, beta2, and optionally the control vertices. The start needs no polygon: "
                     "'--vertices 10' begins from a least-squares cubic B-spline of the samples.")
-    p.add_argument("samples", help="sample points: a table (.csv/.txt/.dat/.tsv, .json, .npy; one point per row, "
-                                   "comma, semicolon or whitespace separated) or an .svg file with one path")
+    p.add_argument("samples", nargs="+", metavar="SAMPLES",
+                   help="sample points: a table (.csv/.txt/.dat/.tsv, .json, .npy; one point per row, comma, semicolon "
+                        "or whitespace separated) or an .svg file with one path; several files, folders or glob "
+                        "patterns fit one curve each (with --out-dir)")
     p.add_argument("--vertices", required=True, type=_count_or_file, metavar="N|FILE",
                    help="number of control vertices (start from the samples alone) or a file of vertices")
     p.add_argument("--closed", action="store_true", help="fit a closed curve (the vertices wrap; BB83 5.5); "
@@ -140,6 +264,9 @@ def add_parser(subparsers):
     p.add_argument("--svg-samples", type=int, default=400, metavar="K", help="points taken from an .svg path (default 400)")
     p.add_argument("--out", metavar="FILE", help="write the result as JSON")
     p.add_argument("--plot", metavar="FILE", help="write a PNG of samples, curve, polygon and alphas")
+    p.add_argument("--out-dir", metavar="DIR", help="with several sample files: write DIR/<file name>.fit.json for each")
+    p.add_argument("--keep-going", action="store_true",
+                   help="with several sample files: skip a file that cannot be fitted (named on stderr; exit 1)")
     p.set_defaults(run=run)
     return p
 
@@ -161,6 +288,13 @@ def run(args) -> int:
     anchor = FitOptions.vertex_anchor if args.vertex_anchor is None else args.vertex_anchor
     if not (anchor >= 0) or anchor == float("inf"):
         raise FitError(f"--vertex-anchor must be finite and >= 0; got {anchor}")
+    files, many = _expand(args.samples)
+    if many:
+        return _run_many(args, files, anchor)
+    if args.out_dir or args.keep_going:
+        raise FitError("--out-dir and --keep-going are for several sample files (or a folder, or a pattern); "
+                       "for one, use --out")
+    args.samples = str(files[0])
     # Before the fit, which can take minutes: a wrong folder should not cost the run.
     for option, path, suffixes in (("--out", args.out, (".json",)), ("--plot", args.plot, (".png",))):
         if path:
