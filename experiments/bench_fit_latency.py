@@ -141,11 +141,14 @@ def timed(command: list[str], env: dict) -> float:
     return elapsed
 
 
-def _agreement(ours: Path, theirs: Path) -> float:
-    """Largest difference between our fitted alphas and the scipy script's."""
-    mine = json.loads(ours.read_text())
+def _agreement(ours: Path, theirs: Path, count: int) -> str:
+    """Largest difference between our fitted alphas and the scipy script's, and our rms over
+    theirs (with t estimated the two may settle in different minima: the rms says whose is
+    better)."""
+    mine, other = json.loads(ours.read_text()), json.loads(theirs.read_text())
     a = np.r_[mine["alpha1"], mine["alpha2"]]
-    return float(np.max(np.abs(a - np.asarray(json.loads(theirs.read_text())["alphas"]))))
+    rms_theirs = np.sqrt(2.0 * other["cost"] / count)
+    return f"{float(np.max(np.abs(a - np.asarray(other['alphas'])))):.1e} (rms ours / scipy {mine['rms'] / rms_theirs:.3f})"
 
 
 def main(argv=None) -> int:
@@ -179,7 +182,7 @@ def main(argv=None) -> int:
         for case, (ours, theirs, baseline) in cases.items():
             timed(ours, warm_env)  # primes the cache (not timed)
             timed(theirs, warm_env)
-            agree = None if case.startswith("samples") else _agreement(out["ours"], out["scipy"])
+            agree = None if case.startswith("samples") else _agreement(out["ours"], out["scipy"], 1000)
             best = {"warm": np.inf, "cold": np.inf, "scipy": np.inf}
             for k in range(args.rounds):
                 cold_env = dict(os.environ, BETAVERIFY_JAX_CACHE=str(scratch / f"cold-{case}-{k}"))
@@ -192,13 +195,13 @@ def main(argv=None) -> int:
         f"Workload: 12 vertices (10 joints), 1000 samples, noise sigma = 1e-3; whole processes, best of "
         f"{args.rounds}, alternating; on a shared 2-core machine (compare ratios).",
         "",
-        "| case | baseline | baseline time | ours warm | warm / baseline | ours cold | cold / baseline | alphas agree to |",
+        "| case | baseline | baseline time | ours warm | warm / baseline | ours cold | cold / baseline | alphas differ by |",
         "|---|---|---:|---:|---:|---:|---:|---:|",
     ]
     for case, baseline, best, agree in rows:
         lines.append(f"| {case} | {baseline} | {best['scipy']:.2f} s | {best['warm']:.2f} s | "
                      f"{best['warm'] / best['scipy']:.1f} | {best['cold']:.2f} s | {best['cold'] / best['scipy']:.1f} | "
-                     f"{'-' if agree is None else f'{agree:.1e}'} |")
+                     f"{'-' if agree is None else agree} |")
     table = "\n".join(lines)
     print(table)
     if args.write:

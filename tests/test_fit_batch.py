@@ -53,3 +53,27 @@ def test_batch_input_errors_name_the_problem():
     p[1, 3, 0] = np.nan
     with pytest.raises(FitError, match="batch problem 1: samples must be finite"):
         fit_batch(v + np.arange(6)[None, :, None], p, np.tile(np.linspace(0, 3, 10), (2, 1)))
+
+
+def test_a_batch_of_closed_curves_recovers_every_alpha_including_the_seam():
+    import jax
+
+    from betaverify.fit import FitOptions
+    from betaverify.numeric import closed_curve
+
+    rng = np.random.default_rng(3)
+    batch, n, count = 4, 6, 60
+    angle = 2 * np.pi * np.arange(n) / n
+    vs, ps, ts, a1s, a2s = [], [], [], [], []
+    for _ in range(batch):
+        v = np.stack([np.cos(angle), 0.8 * np.sin(angle)], axis=1) + rng.normal(scale=0.05, size=(n, 2))
+        a1, a2 = np.exp(rng.uniform(-0.3, 0.3, n)), rng.uniform(0.3, 2.0, n)
+        t = np.sort(rng.uniform(0, n, count))
+        with jax.enable_x64(True):
+            ps.append(np.asarray(closed_curve(v, alpha1=a1, alpha2=a2)(t)))
+        vs.append(v), ts.append(t), a1s.append(a1), a2s.append(a2)
+    r = fit_batch(np.stack(vs), np.stack(ps), np.stack(ts), options=FitOptions(closed=True))
+    assert r.alpha1.shape == (batch, n)  # n joints: the seam is one of them
+    np.testing.assert_allclose(r.alpha1, np.stack(a1s), atol=1e-7)
+    np.testing.assert_allclose(r.alpha2, np.stack(a2s), atol=1e-7)
+    assert np.all(r.rms < 1e-9)

@@ -1,7 +1,7 @@
 """Fit many independent curves of the same shape in one call.
 
 A batch is ``B`` problems with the same ``n`` (vertices), ``N`` (samples), ``d`` and
-options, parameters ``t`` known. The single-problem solve of
+options (open or closed curves), parameters ``t`` known. The single-problem solve of
 :mod:`betaverify.fit.core` (Levenberg-Marquardt with the banded normal-equation
 solver) is ``jax.vmap``-ed over the batch, so one compile serves every curve and
 XLA runs them as one vectorised program (a batched ``while_loop`` runs until the
@@ -40,7 +40,7 @@ import numpy as np
 import optimistix as optx
 from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
-from .core import _check_determined, _locate, _solver, _start, _validate
+from .core import _check_determined, _solver, _start, _validate
 from .options import FitError, FitOptions
 from .problem import Data, Problem, positions
 
@@ -92,7 +92,7 @@ def fit_batch(vertices, samples, params, *, weights=None, options: FitOptions | 
     Args:
         vertices: ``(B, n, d)``.
         samples: ``(B, N, d)``.
-        params: ``(B, N)`` in ``[0, n - 3]``.
+        params: ``(B, N)`` in ``[0, n - 3]`` (closed: ``[0, n]``).
         weights: ``(B, N)`` or ``None``.
         options: :class:`FitOptions` (``fit_vertices`` is supported; ``t`` must be given).
         devices: devices to shard over (default ``jax.devices()``).
@@ -112,19 +112,17 @@ def fit_batch(vertices, samples, params, *, weights=None, options: FitOptions | 
     if w.shape != t.shape:
         raise FitError(f"weights must have shape {t.shape}; got {w.shape}")
     b, n, d = v.shape
+    problem = Problem(opts.mode, opts.fit_vertices, n, d, closed=opts.closed)
     segments, us = [], []
     for i in range(b):
         try:
             _validate(v[i], p[i], t[i], w[i], opts)
-            seg, u = _locate(t[i], n - 3)
+            seg, u = problem.locate(t[i])
             _check_determined(opts, n, d, seg, p[i].size)
         except FitError as exc:
             raise FitError(f"batch problem {i}: {exc}") from None
         segments.append(seg)
         us.append(u)
-    if opts.closed:
-        raise FitError("fit_batch fits open curves; fit closed ones with fit_shape")
-    problem = Problem(opts.mode, opts.fit_vertices, n, d)
     devices = list(devices if devices is not None else jax.devices())
     k = len(devices)
     pad = (-b) % k

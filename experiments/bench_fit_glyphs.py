@@ -1,0 +1,144 @@
+"""Benchmark (#29 goal 4): every closed contour of the printable ASCII glyphs of DejaVu Sans.
+
+Workload: the glyphs ``!`` .. ``~`` of DejaVu Sans (shipped with matplotlib) through
+``matplotlib.textpath.TextPath``; every contour (``to_polygons``) resampled at ``--samples``
+points of equal arc length, fitted as a *closed* continuously-shaped Beta-spline with
+``--vertices`` cyclic control vertices: the start polygon is the least-squares closed cubic
+B-spline (:func:`betaverify.fit.initial_polygon`) at chord-length parameters, and both
+sides then fit the per-joint alphas on those vertices and parameters (known t), so they
+solve the same problem:
+
+* ours, one by one: :func:`betaverify.fit.fit_many` over all contours in one process (one
+  compile per size bucket, then a solve each, with the active set and standard errors),
+  timed with the compilation included ("first") and again warm;
+* ours, batched: :func:`betaverify.fit.fit_batch`, all contours (one shape) vmapped into
+  one program (no active set: a tension settling towards its bound 0 runs to
+  ``max_steps``, so "converged" counts only the others);
+* scipy: a loop of ``least_squares(method="trf", jac="2-point")`` on the closed curve typed
+  in NumPy from BB83 (E17, E26; the vertices wrap), with bounds ``alpha1 > 0, alpha2 >= 0``,
+  one contour after another in one process.
+
+Reported: contours, total time each, the ratio, and how far the two sides' rms differ.
+
+    python experiments/bench_fit_glyphs.py [--samples 120] [--vertices 10] [--write]
+"""
+
+from __future__ import annotations
+
+import argparse
+import string
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from matplotlib.font_manager import FontProperties
+from matplotlib.textpath import TextPath
+from scipy.optimize import least_squares
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from betaverify.fit import FitOptions, fit_batch, initial_polygon  # noqa: E402
+from betaverify.fit.many import fit_many  # noqa: E402
+from experiments.bench_sections import write_section  # noqa: E402
+
+GLYPHS = [c for c in string.printable if c.isprintable() and not c.isspace()]
+
+
+def contours(count: int) -> list[tuple[str, np.ndarray]]:
+    """``(glyph, (count, 2) samples)`` of every contour of every glyph, at equal arc length."""
+    out = []
+    font = FontProperties(family="DejaVu Sans")
+    for char in GLYPHS:
+        for polygon in TextPath((0, 0), char, size=10.0, prop=font).to_polygons():
+            closed = np.vstack([polygon, polygon[:1]]) if not np.allclose(polygon[0], polygon[-1]) else polygon
+            steps = np.linalg.norm(np.diff(closed, axis=0), axis=1)
+            s = np.concatenate([[0.0], np.cumsum(steps)])
+            if s[-1] <= 0:
+                continue
+            target = np.linspace(0.0, s[-1], count, endpoint=False)
+            out.append((char, np.stack([np.interp(target, s, closed[:, k]) for k in range(2)], axis=1)))
+    return out
+
+
+def scipy_closed_alpha_fit(v: np.ndarray, p: np.ndarray, t: np.ndarray):
+    """A user's closed-curve alpha fit: BB83's basis typed in NumPy, vertices wrapping."""
+    n = len(v)
+
+    def curve(a):
+        a1, a2 = a[:n], a[n:]
+        s = np.minimum(np.floor(t).astype(int), n - 1)
+        u = t - s
+        e = (s + 1) % n
+        h = u**3 * (10 - 15 * u + 6 * u**2)
+        b1 = a1[s] + (a1[e] - a1[s]) * h
+        b2 = a2[s] + (a2[e] - a2[s]) * h
+        d = 2 * b1**3 + 4 * b1**2 + 4 * b1 + b2 + 2
+        w = np.stack([2 * b1**3 * (1 - u)**3,
+                      2 * b1**3 * u * (u**2 - 3 * u + 3) + 2 * b1**2 * (u**3 - 3 * u**2 + 2)
+                      + 2 * b1 * (u**3 - 3 * u + 2) + b2 * (2 * u**3 - 3 * u**2 + 1),
+                      2 * b1**2 * u**2 * (3 - u) + 2 * b1 * u * (3 - u**2) + b2 * u**2 * (3 - 2 * u) + 2 * (1 - u**3),
+                      2 * u**3], axis=1) / d[:, None]
+        return np.einsum("kr,krx->kx", w, v[(s[:, None] + np.arange(4)) % n])
+
+    sol = least_squares(lambda a: (curve(a) - p).ravel(), np.ones(2 * n), method="trf", jac="2-point",
+                        bounds=(np.r_[np.full(n, 1e-9), np.zeros(n)], np.inf))
+    return float(np.sqrt(np.mean(np.sum((curve(sol.x) - p) ** 2, axis=1))))
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--samples", type=int, default=120)
+    ap.add_argument("--vertices", type=int, default=10)
+    ap.add_argument("--write", action="store_true", help="replace the Fit many curves section of reports/bench.md")
+    args = ap.parse_args(argv)
+    shapes = contours(args.samples)
+    starts = [initial_polygon(p, args.vertices, closed=True) for _, p in shapes]
+    options = FitOptions(closed=True)
+    problems = [(v, p, t) for (_, p), (v, t) in zip(shapes, starts)]
+
+    timings, results = {}, None
+    for run in ("first", "warm"):
+        start = time.perf_counter()
+        results = [r for _, r in fit_many(problems, options=options, errors="keep")]
+        timings[run] = time.perf_counter() - start
+    stacked = [np.stack(x) for x in zip(*problems)]
+    for run in ("batch first", "batch warm"):
+        start = time.perf_counter()
+        batch = fit_batch(*stacked, options=options)
+        timings[run] = time.perf_counter() - start
+    start = time.perf_counter()
+    theirs = [scipy_closed_alpha_fit(v, p, t) for v, p, t in problems]
+    timings["scipy"] = time.perf_counter() - start
+    ours = [r.rms if not isinstance(r, Exception) else np.nan for r in results]
+    failed = sum(isinstance(r, Exception) for r in results)
+    ratio = np.array(ours) / np.array(theirs)
+    batch_ratio = batch.rms / np.array(theirs)
+    lines = [
+        f"Workload: every contour of the {len(GLYPHS)} printable ASCII glyphs of DejaVu Sans ({len(shapes)} contours), "
+        f"{args.samples} samples each, closed, {args.vertices} vertices from the least-squares closed B-spline, "
+        "chord-length t; both sides fit the alphas on the same vertices and t. One process each, on a shared 2-core "
+        "machine (compare ratios).",
+        "",
+        "| ours | contours | first (with compiles) | warm | scipy loop (trf, 2-point) | scipy / ours first | scipy / ours warm | rms ours / scipy (median, max) | converged |",
+        "|---|---:|---:|---:|---:|---:|---:|---|---|",
+        f"| one by one (fit_many) | {len(shapes)} | {timings['first']:.1f} s | {timings['warm']:.1f} s | {timings['scipy']:.1f} s | "
+        f"{timings['scipy'] / timings['first']:.1f} | {timings['scipy'] / timings['warm']:.1f} | "
+        f"{np.nanmedian(ratio):.3f}, {np.nanmax(ratio):.3f} | "
+        f"{sum(not isinstance(r, Exception) and r.converged for r in results)} ({failed} not fitted) |",
+        f"| batched (fit_batch, vmap) | {len(shapes)} | {timings['batch first']:.1f} s | {timings['batch warm']:.1f} s | "
+        f"{timings['scipy']:.1f} s | {timings['scipy'] / timings['batch first']:.1f} | "
+        f"{timings['scipy'] / timings['batch warm']:.1f} | {np.median(batch_ratio):.3f}, {np.max(batch_ratio):.3f} | "
+        f"{int(batch.converged.sum())} |",
+    ]
+    table = "\n".join(lines)
+    print(table)
+    if args.write:
+        write_section(ROOT / "reports" / "bench.md", table + "\n", title="Fit many curves", script="bench_fit_glyphs.py",
+                      notes="fit many curves")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
