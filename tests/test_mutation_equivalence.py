@@ -136,3 +136,12 @@ def test_report_lists_equivalent_mutants_with_their_proof():
     section = text.split("## Equivalent mutants", 1)[1]
     assert f"- `{m.label}`: **Proof:** renaming of a free variable: D1 renamed D2" in section
     assert "1 equivalent, 0 survived of 1 (100.0%)" in text
+
+
+def test_a_truth_value_has_no_reading_proof():
+    """A mutated item that evaluates to a truth value (an equation whose sides became equal)
+    is not proved equivalent, and does not stop the run (it crashed ``betaverify mutate``)."""
+    import sympy
+
+    assert reading_proof(sympy.true, sympy.false, [], "E1", "x") is None
+    assert reading_proof(sympy.Symbol("x"), sympy.true, [], "E1", "x") is None

@@ -271,6 +271,8 @@ def reading_proof(
     if before is None or after is None:
         return None
     before, after = sympy.sympify(before), sympy.sympify(after)
+    if not (isinstance(before, sympy.Expr) and isinstance(after, sympy.Expr)):
+        return None  # a truth value or a relation (e.g. an equation that evaluates): no difference to take
     printed_diff = sympy.expand(sympy.together(after - before))
     read_as = []
     for c in users:
