@@ -111,7 +111,11 @@ json.dump({"coefficients": np.asarray(tck[1]).tolist()}, open(sys.argv[3], "w"))
 '''
 
 
-def write_problem(folder: Path, joints: int = 10, samples: int = 1000, seed: int = 0) -> dict[str, Path]:
+#: The workload's size (#29): 10 joints, 1000 samples.
+JOINTS, SAMPLES = 10, 1000
+
+
+def write_problem(folder: Path, joints: int = JOINTS, samples: int = SAMPLES, seed: int = 0) -> dict[str, Path]:
     """The workload's files: samples, vertices and parameters (CSV / text), and the true alphas."""
     import jax
 
@@ -182,7 +186,7 @@ def main(argv=None) -> int:
         for case, (ours, theirs, baseline) in cases.items():
             timed(ours, warm_env)  # primes the cache (not timed)
             timed(theirs, warm_env)
-            agree = None if case.startswith("samples") else _agreement(out["ours"], out["scipy"], 1000)
+            agree = None if case.startswith("samples") else _agreement(out["ours"], out["scipy"], SAMPLES)
             best = {"warm": np.inf, "cold": np.inf, "scipy": np.inf}
             for k in range(args.rounds):
                 cold_env = dict(os.environ, BETAVERIFY_JAX_CACHE=str(scratch / f"cold-{case}-{k}"))
@@ -192,7 +196,7 @@ def main(argv=None) -> int:
             rows.append((case, baseline, best, agree))
             print(case, best, agree, flush=True)
     lines = [
-        f"Workload: 12 vertices (10 joints), 1000 samples, noise sigma = 1e-3; whole processes, best of "
+        f"Workload: {JOINTS + 2} vertices ({JOINTS} joints), {SAMPLES} samples, noise sigma = 1e-3; whole processes, best of "
         f"{args.rounds}, alternating; on a shared 2-core machine (compare ratios).",
         "",
         "| case | baseline | baseline time | ours warm | warm / baseline | ours cold | cold / baseline | alphas differ by |",

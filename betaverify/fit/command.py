@@ -52,6 +52,7 @@ pays for tracing and compiling.
 
 from __future__ import annotations
 
+import dataclasses
 import glob
 import os
 import sys
@@ -168,7 +169,7 @@ def _run_many(args, files: list[Path], anchor: float) -> int:
                 skip(path, exc)
                 continue
             loaded.append(path)
-            options = base if not closed_path or base.closed else FitOptions(**{**base.__dict__, "closed": True})
+            options = base if not closed_path or base.closed else dataclasses.replace(base, closed=True)
             yield vertices, samples, None, options
 
     failed = 0
