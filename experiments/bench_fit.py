@@ -44,7 +44,7 @@ sys.path.insert(0, str(ROOT))
 
 from betaverify.fit import FitOptions, fit_shape  # noqa: E402
 from betaverify.fit import core as fit_core  # noqa: E402
-from betaverify.fit.problem import Data  # noqa: E402
+from betaverify.fit.problem import Data, Problem  # noqa: E402
 from betaverify.numeric import ContinuousBetaSpline  # noqa: E402
 from experiments.bench_sections import write_section  # noqa: E402
 
@@ -76,7 +76,7 @@ def ours(v, p, t):
 
 def scipy_fit(v, p, t, sparse: bool, max_seconds: float):
     n, d = v.shape
-    prob = fit_core._Problem("continuous", False, n, d)
+    prob = Problem("continuous", False, n, d)
     seg, u = fit_core._locate(t, n - 3)
     with jax.enable_x64(True):
         args = Data(jnp.asarray(v), jnp.asarray(p), jnp.asarray(seg), jnp.asarray(u), jnp.ones(len(t)),

@@ -15,6 +15,8 @@ import pytest
 
 from betaverify.fit import BandedCholesky, FitError, FitOptions, fit_shape
 from betaverify.fit import core as fit_core
+from betaverify.fit.bounds import BOUND_TOL, bound_test
+from betaverify.fit.problem import Problem, softplus_inverse
 from betaverify.fit.problem import Data
 from betaverify.numeric import ContinuousBetaSpline, UniformBetaSpline
 
@@ -110,7 +112,7 @@ def test_sparse_jacobian_matches_autodiff_through_the_numeric_curve():
     n, count = 7, 30
     v = rng.normal(size=(n, 2))
     for mode, fit_v, num_t in [("continuous", False, 0), ("continuous", True, count), ("beta2", True, 0), ("uniform", True, count)]:
-        problem = fit_core._Problem(mode, fit_v, n, 2, num_t=num_t)
+        problem = Problem(mode, fit_v, n, 2, num_t=num_t)
         with jax.enable_x64(True):
             t = np.sort(rng.uniform(0, n - 3, count))
             y = jnp.asarray(np.concatenate([rng.normal(size=problem.num_shape) * 0.3, t if num_t else []]))
@@ -233,11 +235,11 @@ def test_bound_test_kkt_sign_frees_a_tension_wrongly_fixed():
     # Joint 2 has true alpha2 > 0: fixed at 0, its Newton step points into the domain (KKT fails),
     # while a joint whose true alpha2 is 0 shows no such step.
     v, p, t, a1, a2 = synthetic_with_zero_tensions(8)
-    problem = fit_core._Problem("continuous", False, N_VERTICES, 2)
+    problem = Problem("continuous", False, N_VERTICES, 2)
     seg, u = fit_core._locate(t, N_VERTICES - 3)
     with jax.enable_x64(True):
         z1 = np.log(a1)
-        z2 = np.array([fit_core._softplus_inverse(a) if a > 0 else 0.0 for a in a2])
+        z2 = np.array([softplus_inverse(a) if a > 0 else 0.0 for a in a2])
         y = jnp.asarray(problem.pack(z1, z2, v))
         for joint, should_free in ((2, True), (AT_ZERO[0], False)):
             fixed = np.zeros(N_VERTICES - 2)
@@ -245,6 +247,6 @@ def test_bound_test_kkt_sign_frees_a_tension_wrongly_fixed():
             fixed[joint] = 1.0
             args = Data(jnp.asarray(v), jnp.asarray(p), jnp.asarray(seg), jnp.asarray(u), jnp.ones(len(t)),
                         jnp.asarray(0.0), jnp.ones(len(t)), jnp.zeros(0), jnp.asarray(fixed), jnp.asarray(0.0), jnp.asarray(0.0))
-            a2_now, newton, step = (np.asarray(x) for x in fit_core._bound_test(problem, y, args))
+            a2_now, newton, step = (np.asarray(x) for x in bound_test(problem, y, args))
             assert a2_now[joint] == 0.0 and newton[joint] == 0.0
-            assert (step[joint] > fit_core.BOUND_TOL) == should_free, step
+            assert (step[joint] > BOUND_TOL) == should_free, step

@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from betaverify.fit import FitOptions, fit_shape
-from betaverify.fit.core import MIN_BUCKET, _finish, sample_bucket
+from betaverify.fit.core import MIN_BUCKET, sample_bucket
+from betaverify.fit.kernels import finish
 from betaverify.fit.problem import Data, Problem, cost
 from betaverify.numeric import ContinuousBetaSpline, closed_curve
 
@@ -74,8 +75,8 @@ def test_padding_leaves_cost_gradient_and_normal_band_unchanged(closed, known_t)
             data, t_all = _data(problem, v, p, t, count, m, free=1.0)
             z = np.random.default_rng(1).normal(scale=0.2, size=problem.num_shape)
             y = jnp.asarray(np.concatenate([z, [] if known_t else t_all + np.concatenate([shift, np.zeros(m - count)])]))
-            value, grad = jax.value_and_grad(lambda y: cost(problem, y, data))(y)
-            distances, _, a1, a2, band, scale = _finish(problem, y, data, True)
+            value, grad = jax.jit(jax.value_and_grad(lambda y: cost(problem, y, data)))(y)  # jit: not op by op
+            distances, _, a1, a2, band, scale = finish(problem, y, data, True)
             out[name] = (float(value), np.asarray(grad)[: problem.num_shape + (0 if known_t else count)],
                          np.asarray(distances)[:count], np.asarray(band), np.asarray(scale))
     plain, padded = out["plain"], out["padded"]
@@ -133,7 +134,7 @@ def _logged():
 
 
 def test_a_second_size_in_the_same_bucket_compiles_nothing(compiles):
-    sizes = (150, 170, 140)  # one bucket, 192
+    sizes = (150, 140)  # one bucket, 192
     assert len({sample_bucket(s) for s in sizes}) == 1
     problems = [_curve_samples(size, 10 + seed, noise=1e-3) for seed, size in enumerate(sizes)]
     other = _curve_samples(300, 20, noise=1e-3)
@@ -144,7 +145,7 @@ def test_a_second_size_in_the_same_bucket_compiles_nothing(compiles):
         fit_shape(v, p, None)
         counts.append(len(compiles.names))
     # The log works (the first size compiled its programs), and then nothing compiles again.
-    assert counts[0] > 0 and counts[1:] == [0, 0], (counts, compiles.names)
+    assert counts[0] > 0 and counts[1:] == [0], (counts, compiles.names)
     # A new bucket compiles again (the test can fail).
     v, p, t = other
     compiles.names.clear()

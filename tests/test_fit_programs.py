@@ -3,6 +3,8 @@ back by a later process without tracing, keys that change with what shapes the p
 
 from __future__ import annotations
 
+import json
+
 import jax
 import numpy as np
 import pytest
@@ -66,3 +68,43 @@ def test_keys_change_with_static_choices_shapes_and_source(monkeypatch):
     assert programs.program_key("solve", ("a", 1), (np.zeros(3, dtype=np.float32),)) != base
     monkeypatch.setattr(programs, "_SOURCE_DIGEST", "another version of the code")
     assert programs.program_key("solve", ("a", 1), (x,)) != base
+
+
+#: What a warm ``betaverify fit`` process must not import: the programs come from the store,
+#: so neither the solver (optimistix, lineax) nor the exact side (SymPy) is needed.
+NOT_IN_A_WARM_FIT = ("optimistix", "lineax", "sympy")
+
+_FIT_AND_LIST_IMPORTS = """
+import json, sys
+from betaverify.cli import main
+code = main(sys.argv[1:])
+print(json.dumps([name for name in {names!r} if name in sys.modules]))
+sys.exit(code)
+"""
+
+
+def test_a_warm_fit_process_imports_neither_the_solver_nor_sympy(tmp_path):
+    """The first process traces and stores the programs (and imports optimistix to do so); a
+    second one runs the same fit from the store alone. That is what makes a warm fit fast."""
+    import os
+    import subprocess
+    import sys
+
+    v, p, t, _, _ = synthetic(0)
+    files = {"samples": tmp_path / "samples.csv", "vertices": tmp_path / "vertices.csv", "params": tmp_path / "t.txt"}
+    np.savetxt(files["samples"], p, delimiter=",")
+    np.savetxt(files["vertices"], v, delimiter=",")
+    np.savetxt(files["params"], t)
+    env = dict(os.environ, BETAVERIFY_JAX_CACHE=str(tmp_path / "cache"))
+    code = _FIT_AND_LIST_IMPORTS.format(names=NOT_IN_A_WARM_FIT)
+    imported = []
+    for run in range(2):
+        out = tmp_path / f"fit{run}.json"
+        done = subprocess.run([sys.executable, "-c", code, "fit", str(files["samples"]), "--vertices",
+                               str(files["vertices"]), "--params", str(files["params"]), "--out", str(out)],
+                              capture_output=True, text=True, env=env, timeout=600)
+        assert done.returncode == 0, done.stderr
+        imported.append(json.loads(done.stdout.strip().splitlines()[-1]))
+    assert "optimistix" in imported[0]  # the cold process traced the solver: the test can see an import
+    assert imported[1] == []
+    assert (tmp_path / "fit0.json").read_text() == (tmp_path / "fit1.json").read_text()

@@ -40,7 +40,8 @@ import numpy as np
 import optimistix as optx
 from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
-from .core import _check_determined, _solver, _start, _validate
+from .core import _check_determined, _start, _validate
+from .kernels import solver
 from .options import FitError, FitOptions
 from .problem import Data, Problem, positions
 
@@ -147,7 +148,7 @@ def fit_batch(vertices, samples, params, *, weights=None, options: FitOptions | 
         else:
             data = Data(*(jnp.asarray(a) for a in host))
             y = jnp.asarray(host_y)
-        a1, a2, dist, cost, steps, ok = _batched(problem, _solver(opts, problem), y, data, int(opts.max_steps))
+        a1, a2, dist, cost, steps, ok = _batched(problem, solver((opts.solver, opts.rtol, opts.atol), problem), y, data, int(opts.max_steps))
         a1, a2, dist, cost, steps, ok = (np.asarray(x)[:b] for x in (a1, a2, dist, cost, steps, ok))
     return BatchFitResult(
         alpha1=a1,

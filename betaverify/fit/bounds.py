@@ -21,7 +21,6 @@ from __future__ import annotations
 import equinox as eqx
 import jax
 import jax.numpy as jnp
-import lineax as lx
 
 from .problem import Data, Problem, cost
 
@@ -51,6 +50,8 @@ def bound_test(problem: Problem, y, data: Data):
     ``h_j`` sums the squared sample Jacobian entries of the joint's column (from
     :meth:`Problem.local`) and the smoothness rows' ``lambda`` per neighbour.
     """
+    import lineax as lx  # at trace time only: a warm fit reads this program from the store
+
     z2 = jnp.asarray(problem.tension_index())
     fixed = data.at_bound
     probe = y.at[z2].set(jnp.where(fixed > 0, -40.0, y[z2]))

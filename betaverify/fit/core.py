@@ -79,28 +79,21 @@ and parameters are reported for the real samples only.
 
 from __future__ import annotations
 
-import equinox as eqx
 import jax
-import jax.numpy as jnp
 import numpy as np
-import optimistix as optx
 
 from ..numeric._util import check_integer
 from . import programs
-from .banded import recover_band
 from .bounds import BOUND_CAPTURE, BOUND_ROUNDS, BOUND_TOL, bound_test
-from .options import TERMINATIONS, FitError, FitOptions, FitResult, as_fit_error, finite_array
-from .problem import Data, Problem, cost, positions, softplus_inverse
+from .options import (SOLVER_RESULTS, SOLVERS, TERMINATIONS, FitError, FitOptions, FitResult, as_fit_error,
+                      finite_array)
+from .problem import Data, Problem, softplus_inverse
 from .start import chord_length_parameters, initial_polygon, min_vertices
 from .uncertainty import COVARIANCE_LIMIT, standard_errors
 
 __all__ = ["FitError", "FitOptions", "FitResult", "chord_length_parameters", "fit_shape", "initial_polygon",
            "sample_bucket"]
 
-# Names the tests and the benchmarks reach for (the pieces moved to their own modules).
-_Problem, _softplus_inverse, _bound_test = Problem, softplus_inverse, bound_test
-
-SOLVERS = ("levenberg-marquardt", "gauss-newton", "dogleg")
 #: optimistix steps per compiled call; the convergence tests run between chunks.
 CHUNK_STEPS = 20
 #: Solver steps per alternation round (the joint solve gets ``max_steps``).
@@ -127,8 +120,15 @@ def sample_bucket(count: int) -> int:
 
 
 def _message(code: int) -> str:
-    """optimistix's termination message for a result code of :func:`_solve`."""
-    return _RESULTS[code].replace("_", " ") if code < len(_RESULTS) else "solver did not report success"
+    """optimistix's termination message for a result code of a chunk of solver steps."""
+    return SOLVER_RESULTS[code].replace("_", " ") if code < len(SOLVER_RESULTS) else "solver did not report success"
+
+
+def _kernels():
+    """:mod:`betaverify.fit.kernels`, imported when a program is traced (it imports optimistix)."""
+    from . import kernels
+
+    return kernels
 
 
 def _unknowns(opts: FitOptions, n: int, d: int) -> int:
@@ -165,139 +165,6 @@ def _check_determined(opts: FitOptions, n: int, d: int, segments: np.ndarray, re
             touching = segments_of(vertex - 3, vertex)
             if not any(counts[s] for s in touching):
                 raise FitError(f"underdetermined: vertex {vertex} weights segments {touching}, which have no samples")
-
-
-def _solver(opts: FitOptions, problem: Problem):
-    linear = problem.linear_solver()
-    if opts.solver == "levenberg-marquardt":
-        return optx.LevenbergMarquardt(rtol=opts.rtol, atol=opts.atol, linear_solver=linear)
-    if opts.solver == "gauss-newton":
-        return optx.GaussNewton(rtol=opts.rtol, atol=opts.atol, linear_solver=linear)
-    if opts.solver == "dogleg":
-        return optx.Dogleg(rtol=opts.rtol, atol=opts.atol, linear_solver=linear)
-    raise FitError(f"unknown solver {opts.solver!r}; choose one of {', '.join(SOLVERS)}")
-
-
-def _scaled_gradient(problem: Problem, y, data: Data):
-    """MINPACK's gradient test ``max_j |J_j . r| / (|J_j| |r|)`` over the unknowns with a
-    nonzero column (0 for a zero residual).
-
-    ``J^T r`` is the cost's gradient; the squared column norms sum the sample rows'
-    local Jacobians (:meth:`Problem.local`) and the rows of the penalties and pins
-    (smoothness ``lambda`` per neighbour in the natural scale, vertex anchor ``rho``,
-    pinned ``t`` and tensions 1).
-    """
-    r = problem.residuals(y, data)
-    g = jax.grad(lambda x: cost(problem, x, data))(y)
-    x = problem.effective(y, data)
-    _, jac, idx = problem.local(x, data, with_jacobian=True)
-    size = y.shape[0]
-    column = jnp.zeros(size).at[idx].add(jnp.sum(jac * jac, axis=1) * (data.sqrt_w * data.sqrt_w)[:, None])
-    if problem.mode != "uniform":
-        scale = problem.natural_scale(x)
-        lay = problem.layout()
-        for key in ("z1", "z2"):
-            if key in lay:
-                column = column.at[lay[key]].add(2.0 * data.sqrt_smooth**2 * scale[lay[key]] ** 2)
-    if problem.fit_vertices:
-        column = column.at[problem.layout()["v"].ravel()].add(data.sqrt_anchor**2)
-    if problem.num_t:
-        t = y[problem.num_shape :]
-        outside = (t < 0) | (t > problem.num_segments) if not problem.closed else jnp.zeros_like(t, dtype=bool)
-        column = column.at[problem.num_shape :].add(1.0 - data.free + jnp.where(outside, (data.end_weight * data.sqrt_w) ** 2, 0.0))
-    column = column.at[problem.tension_index()].add(data.at_bound)
-    norm_r = jnp.sqrt(jnp.sum(r * r))
-    cosine = jnp.abs(g) / jnp.sqrt(jnp.where(column > 0, column, 1.0))
-    cosine = jnp.where(column > 0, cosine, 0.0)
-    return jnp.where(norm_r > 0, jnp.max(cosine) / jnp.where(norm_r > 0, norm_r, 1.0), 0.0)
-
-
-#: ``_solve``'s result codes: optimistix's results, as integers (a program's outputs are arrays).
-_RESULTS = ("successful", "nonlinear_max_steps_reached", "nonlinear_divergence", "singular")
-
-
-@eqx.filter_jit
-def _solve(problem: Problem, solver, y0, data: Data, max_steps: int):
-    """One chunk of optimistix least-squares steps: ``(y, result code, steps, cost before,
-    cost after, scaled gradient, rms of the sample distances)``; the code indexes
-    :data:`_RESULTS` (``len(_RESULTS)`` for any other result)."""
-    sol = optx.least_squares(problem.residuals, solver, y0, data, max_steps=max_steps, throw=False)
-    code = jnp.asarray(len(_RESULTS), dtype=jnp.int32)
-    for index in reversed(range(len(_RESULTS))):
-        code = jnp.where(sol.result == getattr(optx.RESULTS, _RESULTS[index]), index, code)
-    y = sol.value
-    q = positions(problem, problem.effective(y, data), data)
-    real = data.sqrt_w > 0  # a size bucket's padding has weight 0 (:func:`sample_bucket`)
-    rms = jnp.sqrt(jnp.sum(jnp.where(real, jnp.sum((q - data.samples) ** 2, axis=-1), 0.0)) / jnp.sum(real))
-    return (y, code, sol.stats["num_steps"], cost(problem, y0, data), cost(problem, y, data),
-            _scaled_gradient(problem, y, data), rms)
-
-
-@eqx.filter_jit
-def _foot_points(problem: Problem, y, data: Data, guess, window, per_segment: int = 32, iterations: int = 8):
-    """Parameters of the points of the current curve nearest to the samples.
-
-    First the nearest of ``per_segment`` grid points per segment among those
-    within ``window`` of ``guess`` (chord length the first time, the previous
-    ``t`` after an alternation round; cyclic distance on a closed curve), then Newton
-    steps on ``|Q(t) - P_k|^2``, clipped to ``[0, n - 3]`` (open) or wrapped to
-    ``[0, n)`` (closed). Chord length ignores how the vertices space the curve's
-    parameter, the curve knows it; the window keeps a sample from jumping to another
-    branch of a curve that passes close to itself.
-    """
-    curve = problem.curve(y, data.vertices)
-    upper = float(problem.num_segments)
-    grid = jnp.linspace(0.0, upper, per_segment * problem.num_segments + 1)
-    points = curve(grid, check=False)
-
-    def nearest(pg):
-        p, g = pg
-        dist = jnp.sum((points - p) ** 2, axis=-1)
-        gap = jnp.abs(grid - g)
-        if problem.closed:
-            gap = jnp.minimum(gap, upper - gap)
-        dist = jnp.where(gap <= window, dist, jnp.inf)
-        return grid[jnp.argmin(dist)]
-
-    t = jax.lax.map(nearest, (data.samples, guess), batch_size=256)
-
-    def step(t, _):
-        q, d1, d2 = curve.derivatives(t, 2, check=False)
-        diff = q - data.samples
-        g = jnp.sum(diff * d1, axis=-1)
-        h = jnp.sum(d1 * d1, axis=-1) + jnp.sum(diff * d2, axis=-1)
-        h = jnp.where(h > 1e-14, h, jnp.sum(d1 * d1, axis=-1) + 1e-14)
-        t = t - g / h
-        return (jnp.mod(t, upper) if problem.closed else jnp.clip(t, 0.0, upper)), None
-
-    t, _ = jax.lax.scan(step, t, None, length=iterations)
-    return t
-
-
-@eqx.filter_jit
-def _finish(problem: Problem, y, data: Data, with_normal: bool):
-    """Distances ``|Q(t_k) - P_k|``, the cost, the natural alphas and (``with_normal``) the
-    band of ``J^T J`` over the sample rows (Schur-complemented over ``t``) with the
-    ``d(natural)/dz`` scale, in one compiled call."""
-    x = problem.effective(y, data)
-    q = positions(problem, x, data)
-    a1, a2 = problem.alphas(x)
-    out = (jnp.linalg.norm(q - data.samples, axis=-1), cost(problem, y, data), a1, a2)
-    if not with_normal:
-        return out
-    rows = data.samples.size
-
-    def fn(x):
-        return problem.residuals(x, data)[:rows]
-
-    if problem.banded:
-        _, jvp = jax.linearize(fn, y)
-        vjp = jax.linear_transpose(jvp, y)
-        band, _ = recover_band(lambda v: vjp(jvp(v))[0], problem.num_shape, problem.bandwidth(), problem.num_t)
-    else:
-        jac = jax.jacfwd(fn)(y)
-        band = jac.T @ jac
-    return (*out, band, problem.natural_scale(y))
 
 
 def _continuation(v: np.ndarray, w: np.ndarray, opts: FitOptions, stages: int) -> list[float]:
@@ -394,7 +261,7 @@ class _Solves:
 
     def __init__(self, problem: Problem, opts: FitOptions, extent: float, progress):
         self.problem, self.opts, self.extent, self.progress = problem, opts, extent, progress
-        self.solver = _solver(opts, problem)
+        self.choice = (opts.solver, float(opts.rtol), float(opts.atol))
         self.iterations = 0
         self.termination, self.detail = "solver-tolerance", ""
 
@@ -404,9 +271,10 @@ class _Solves:
         opts, remaining, change, now = self.opts, int(steps_cap), np.inf, np.inf
         while remaining > 0:
             chunk = min(CHUNK_STEPS, remaining)
-            problem, solver = self.problem, self.solver
+            problem, choice = self.problem, self.choice
             y, code, steps, before, now, gradient, rms = programs.call(
-                "solve", (problem, solver, chunk), lambda y, data: _solve(problem, solver, y, data, chunk), y, data)
+                "solve", (problem, choice, chunk), lambda y, data: _kernels().solve_chunk(problem, choice, y, data, chunk),
+                y, data)
             code = int(code)
             self.iterations += int(steps)
             remaining -= chunk
@@ -414,9 +282,9 @@ class _Solves:
             change = (before - now) / before if before > 0 else 0.0
             if self.progress:
                 self.progress(stage, now)
-            if code == _RESULTS.index("successful"):
+            if code == SOLVER_RESULTS.index("successful"):
                 return self._end(y, now, "solver-tolerance", "")
-            if code != _RESULTS.index("nonlinear_max_steps_reached"):
+            if code != SOLVER_RESULTS.index("nonlinear_max_steps_reached"):
                 return self._end(y, now, "diverged", _message(code))
             if float(rms) <= NOISE_FLOOR * self.extent:
                 return self._end(y, now, "noise-floor", f"rms {float(rms):.3g}")
@@ -532,7 +400,7 @@ def fit_shape(
             return y, value
 
         def foot_points(*args):
-            return programs.call("foot_points", problem, lambda *a: _foot_points(problem, *a), *args)
+            return programs.call("foot_points", problem, lambda *a: _kernels().foot_points(problem, *a), *args)
 
         if given_params:
             rounds = 1
@@ -566,7 +434,7 @@ def fit_shape(
         want_normal = p.size > problem.num_shape + problem.num_t and problem.num_shape <= COVARIANCE_LIMIT
         if want_normal and not problem.banded and p.size * (problem.num_shape + problem.num_t) > 5e7:
             want_normal = False
-        finished = programs.call("finish", (problem, want_normal), lambda y, data: _finish(problem, y, data, want_normal),
+        finished = programs.call("finish", (problem, want_normal), lambda y, data: _kernels().finish(problem, y, data, want_normal),
                                  y, final)
         distances, value, a1, a2 = (np.asarray(x) for x in finished[:4])
         distances, t = distances[:count], t[:count]

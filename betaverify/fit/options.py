@@ -10,9 +10,16 @@ import numpy as np
 
 from ..numeric._util import check_finite, check_real_dtype
 
-__all__ = ["FitError", "FitOptions", "FitResult", "TERMINATIONS", "as_fit_error", "finite_array"]
+__all__ = ["FitError", "FitOptions", "FitResult", "SOLVERS", "SOLVER_RESULTS", "TERMINATIONS", "as_fit_error",
+           "finite_array"]
 
 Mode = Literal["continuous", "uniform", "beta2"]
+#: ``FitOptions.solver``: the optimistix least-squares solvers a fit can use.
+SOLVERS = ("levenberg-marquardt", "gauss-newton", "dogleg")
+#: A solver as plain data, ``(FitOptions.solver, rtol, atol)``: part of a program's store key.
+SolverChoice = tuple[str, float, float]
+#: optimistix's results a chunk of solver steps reports, as the integer codes of a program's output.
+SOLVER_RESULTS = ("successful", "nonlinear_max_steps_reached", "nonlinear_divergence", "singular")
 
 #: ``FitResult.termination`` -> what ended the last solve, and whether that is convergence.
 TERMINATIONS = {

@@ -27,12 +27,10 @@ from typing import NamedTuple
 import equinox as eqx
 import jax
 import jax.numpy as jnp
-import lineax as lx
 import numpy as np
 
 from ..numeric import basis as _basis
 from ..numeric.end_conditions import shaped_curve
-from .banded import BandedCholesky
 
 __all__ = ["Data", "Problem", "positions", "softplus_inverse", "cost", "DENSE_LIMIT"]
 
@@ -337,6 +335,12 @@ class Problem(eqx.Module):
         return jnp.concatenate(pieces)
 
     def linear_solver(self):
+        """The lineax solver of the Gauss-Newton systems (module docstring); imported here, at
+        trace time, so that a fit whose programs come from the store never imports lineax."""
+        import lineax as lx
+
+        from .banded import BandedCholesky
+
         if self.banded:
             return lx.Normal(BandedCholesky(self.num_shape, self.bandwidth(), self.num_t))
         if self.num_shape + self.num_t <= DENSE_LIMIT:
