@@ -142,20 +142,22 @@ def test_many_sample_files_fit_one_curve_each_and_a_bad_file_is_named(tmp_path):
     --keep-going is skipped (exit 1, every other result written)."""
     folder = tmp_path / "samples"
     folder.mkdir()
-    for k, count in enumerate((90, 100, 110)):  # one size bucket: one compile
+    # One size bucket (128), and the shapes of circle_file's fit (10 closed vertices, 120 samples), so
+    # the programs come from the test run's cache when that test ran first.
+    for k, count in enumerate((100, 110, 120)):
         angle = np.linspace(0, 2 * np.pi, count, endpoint=False)
-        np.savetxt(folder / f"c{k}.txt", np.c_[(1 + 0.1 * k) * np.cos(angle), np.sin(angle)])
+        np.savetxt(folder / f"c{k}.txt", (1 + 0.1 * k) * np.c_[np.cos(angle + 0.3 * k), np.sin(angle + 0.3 * k)])
     (folder / "c1b.csv").write_text("x,y\n1,2\n3,oops\n")  # between c1 and c2 in name order
     out = tmp_path / "fits"
 
-    stopped = run_cli("fit", folder, "--vertices", "8", "--closed", "--out-dir", out)
+    stopped = run_cli("fit", folder, "--vertices", "10", "--closed", "--out-dir", out)
     assert stopped.returncode == 2, stopped.stderr
     assert "c1b.csv" in stopped.stderr and stopped.stderr.count("\n") == 1
     assert sorted(p.name for p in out.iterdir()) == ["c0.txt.fit.json", "c1.txt.fit.json"]
 
     for p in out.iterdir():
         p.unlink()
-    kept = run_cli("fit", folder, "--vertices", "8", "--closed", "--out-dir", out, "--keep-going")
+    kept = run_cli("fit", folder, "--vertices", "10", "--closed", "--out-dir", out, "--keep-going")
     assert kept.returncode == 1
     assert "skipped" in kept.stderr and "c1b.csv" in kept.stderr
     assert sorted(p.name for p in out.iterdir()) == ["c0.txt.fit.json", "c1.txt.fit.json", "c2.txt.fit.json"]

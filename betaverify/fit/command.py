@@ -3,7 +3,7 @@
     betaverify fit SAMPLES --vertices N|VERTICES [--closed] [--params T]
                    [--uniform | --beta2-only] [--fit-vertices] [--smooth LAMBDA]
                    [--solver lm|gn|dogleg] [--max-steps K] [--out fit.json] [--plot fit.png]
-    betaverify fit SAMPLES... --vertices N --out-dir DIR [--keep-going] [...]
+    betaverify fit SAMPLES... --vertices N --out-dir DIR [--keep-going] [--scheduler ADDRESS] [...]
 
 SAMPLES is a table (``.csv``/``.txt``/``.dat``/``.tsv``, ``.json`` or ``.npy``; one point
 per row, ``d >= 1`` coordinates) or an ``.svg`` file with one path, sampled at
@@ -29,7 +29,9 @@ Each result is written to ``--out-dir`` as ``<file name>.fit.json`` as soon as i
 fitted (whole or not at all), and one summary line per file is printed. A file that
 cannot be read or fitted stops the run (exit 2, naming the file; the results already
 written stay), or with ``--keep-going`` is reported on stderr and skipped (exit 1 at the
-end).
+end). ``--scheduler ADDRESS`` fits them on a Dask cluster instead, one task per size bucket
+(:mod:`betaverify.fit.distributed`; ``local:N`` starts ``N`` worker processes on this
+machine); the results are written in the order the tasks finish.
 
 Exit codes: 0 when the fit met its convergence tests (a remark is printed when the
 step limit was reached with the cost stalled), 1 when it did not (the message says what
@@ -174,9 +176,16 @@ def _run_many(args, files: list[Path], anchor: float) -> int:
 
     failed = 0
 
+    def fitted():
+        if not args.scheduler:
+            return fit_many(problems(), errors="keep")
+        from .distributed import fit_distributed
+
+        return fit_distributed(problems(), scheduler=args.scheduler, errors="keep")
+
     def work():
         nonlocal failed
-        for index, result in fit_many(problems(), errors="keep"):
+        for index, result in fitted():
             path = loaded[index]
             if isinstance(result, FitError):
                 skip(path, result)
@@ -266,6 +275,9 @@ def add_parser(subparsers):
     p.add_argument("--out", metavar="FILE", help="write the result as JSON")
     p.add_argument("--plot", metavar="FILE", help="write a PNG of samples, curve, polygon and alphas")
     p.add_argument("--out-dir", metavar="DIR", help="with several sample files: write DIR/<file name>.fit.json for each")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="with several sample files: fit them on a Dask cluster, one task per size bucket "
+                        "(tcp://host:8786, or local[:N] for N worker processes here; needs betaverify[dask])")
     p.add_argument("--keep-going", action="store_true",
                    help="with several sample files: skip a file that cannot be fitted (named on stderr; exit 1)")
     p.set_defaults(run=run)
@@ -292,9 +304,9 @@ def run(args) -> int:
     files, many = _expand(args.samples)
     if many:
         return _run_many(args, files, anchor)
-    if args.out_dir or args.keep_going:
-        raise FitError("--out-dir and --keep-going are for several sample files (or a folder, or a pattern); "
-                       "for one, use --out")
+    if args.out_dir or args.keep_going or args.scheduler:
+        raise FitError("--out-dir, --keep-going and --scheduler are for several sample files (or a folder, or a "
+                       "pattern); for one, use --out")
     args.samples = str(files[0])
     # Before the fit, which can take minutes: a wrong folder should not cost the run.
     for option, path, suffixes in (("--out", args.out, (".json",)), ("--plot", args.plot, (".png",))):
