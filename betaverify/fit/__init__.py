@@ -7,7 +7,8 @@ Public API:
   underdetermined input (raised before solving);
 - :func:`fit_batch` -> :class:`BatchFitResult` (many same-shaped curves, vmapped,
   sharded over devices); :func:`fit_many` (curves of any sizes in one process, one
-  compile per size bucket);
+  compile per size bucket); :func:`fit_distributed` (the same on a Dask cluster, one task
+  per bucket-batch; the optional extra ``betaverify[dask]``);
 - :func:`chord_length_parameters`, :func:`initial_polygon` (a start from the samples alone);
 - :class:`BandedCholesky`, the lineax solver for the banded normal equations;
 - I/O for the ``fit`` command: :func:`load_points`, :func:`load_params`,
@@ -23,6 +24,7 @@ _HOME = {
     "BatchFitResult": "batch",
     "fit_batch": "batch",
     "fit_many": "many",
+    "fit_distributed": "distributed",
     "FitError": "options",
     "FitOptions": "options",
     "FitResult": "options",
@@ -54,6 +56,7 @@ __all__ = [
     "chord_length_parameters",
     "draw_fit",
     "fit_batch",
+    "fit_distributed",
     "fit_many",
     "fit_shape",
     "initial_polygon",
