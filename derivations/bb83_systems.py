@@ -70,6 +70,13 @@ def _zero_in_domain(factor: sympy.Expr, domains) -> dict[sympy.Symbol, sympy.Rat
     return None
 
 
+def normalisation_agrees(printed: sympy.Expr, joint_equations: list[sympy.Expr], params) -> bool:
+    """Whether the printed normalisation (``lhs - rhs``) equals E16's modulo the joint
+    equations: the difference adds no rank to the joint rows, over ``Q(params)``."""
+    rows = [linear_form(e) for e in joint_equations]
+    return _rank(rows + [linear_form(printed - NORMALISATION)], params) == _rank(rows, params)
+
+
 def compare_system(ctx, key: str, rule: JointRule, segments, norm_name: str = "norm", witness_point=None):
     """Decide a printed 15+1 system against the one generated from ``rule``."""
     entry = ctx.entry(key)
@@ -101,12 +108,10 @@ def compare_system(ctx, key: str, rule: JointRule, segments, norm_name: str = "n
             matches[pname] = hit
             del unmatched_generated[hit[0]]
 
-    # Normalisation modulo the joint equations: adding it to the joint rows must
-    # not raise the rank beyond the joint rows plus the generated normalisation.
-    joint_rows = [linear_form(e) for _, e in generated]
-    norm_ok = _rank(joint_rows + [linear_form(printed_norm - NORMALISATION)], params) == _rank(joint_rows, params)
+    norm_ok = normalisation_agrees(printed_norm, [e for _, e in generated], params)
     chain_ok = True
     if "norm_chain" in entry.equations:
+        joint_rows = [linear_form(e) for _, e in generated]
         chain_ok = _rank(joint_rows + [linear_form(entry.equation("norm_chain"))], params) == _rank(joint_rows, params)
 
     values = end_values(segments)

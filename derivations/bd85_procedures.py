@@ -17,7 +17,7 @@ point); the 2D and 3D figures must give the same basis cost (checked).
 
 import sympy
 
-from betaverify.claims import claim, erratum, holds, refuted, undecided
+from betaverify.claims import ExprError, claim, erratum, holds, refuted, undecided
 from betaverify.claims import approximate
 from betaverify.symbolic import SEGMENTS, beta2_basis, compare_forms, find_witness, format_point, is_zero
 from betaverify.symbolic.opcount import cost_procedure, reaches_sum
@@ -51,13 +51,18 @@ def compute_c(ctx):
 def compute_b(ctx):
     proc = ctx.entry("compute_b").procedure("compute_b")
     coefficients = derived_coefficients()
-    out = proc.run({"u": u, **{n: coefficients[n] for n in proc.inputs if n.startswith("c[")}})
     basis = beta2_basis()
     names = [f"b[{s}]" for s in SEGMENTS]
+    method = ("procedure executed exactly with the derived coefficients as inputs (b_0 relies on the unity of the "
+              "sum); outputs compared with the derived basis")
+    try:
+        out = proc.run({"u": u, **{n: coefficients[n] for n in proc.inputs if n.startswith("c[")}})
+    except ExprError as error:  # a statement reads a name that is neither an input nor assigned before
+        return erratum(method, f"compute_b as printed cannot run: {error}",
+                       correction={n: sympy.latex(basis[s]) for n, s in zip(names, SEGMENTS)},
+                       witness={"undefined name": str(error), "inputs": ", ".join(proc.inputs)})
     return compare_forms({n: out[n] for n in names}, {f"b[{s}]": basis[s] for s in SEGMENTS},
-                         domains={"beta2": "nonnegative", "u": "real"},
-                         method="procedure executed exactly with the derived coefficients as inputs (b_0 relies on "
-                         "the unity of the sum); outputs compared with the derived basis", what="compute_b",
+                         domains={"beta2": "nonnegative", "u": "real"}, method=method, what="compute_b",
                          avoid=[beta2 + 12])
 
 

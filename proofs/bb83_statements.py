@@ -433,12 +433,21 @@ def p6(ctx):
         else:
             matched[name] = hit
             del free[hit[0]]
+    systems = _sibling("derivations", "bb83_systems.py")
+    alphas = sorted({*naive.A1.values(), *naive.A2.values()}, key=str)
+    norm_ok = systems.normalisation_agrees(entry.equation("norm"), list(generated.values()), alphas)
     method = ("P6's names read by its comment (cc centre, mK/pK K knots left/right); each equation matched to one "
-              "generated from JointRule(alpha1[k], alpha2[k]) at its joint, as linear forms up to a nonzero factor")
-    if unmatched or free:
-        return erratum(method, f"P6: {', '.join(unmatched)} not the G2 rule at its joint",
-                       correction={g: sympy.latex(sympy.Eq(e, 0)) for g, e in sorted(free.items())} or {"count": "15"},
-                       witness={n: sympy.latex(sympy.Eq(printed[n], 0)) for n in unmatched} or {"count": str(len(printed))},
+              "generated from JointRule(alpha1[k], alpha2[k]) at its joint, as linear forms up to a nonzero factor; "
+              "the normalisation equal to E16's modulo the joint equations (rank over Q(alphas))")
+    if unmatched or free or not norm_ok:
+        correction = {g: sympy.latex(sympy.Eq(e, 0)) for g, e in sorted(free.items())}
+        witness = {n: sympy.latex(sympy.Eq(printed[n], 0)) for n in unmatched}
+        if not norm_ok:
+            correction["norm"] = sympy.latex(sympy.Eq(systems.NORMALISATION, 0))
+            witness["norm"] = rf"{sympy.latex(sympy.Eq(entry.equation('norm'), 0))}\ \text{{is not E16's modulo the joint equations}}"
+        return erratum(method, f"P6: {', '.join(unmatched + ['norm'] * (not norm_ok))} not the G2 rule or the normalisation",
+                       correction=correction or {"count": "15"},
+                       witness=witness or {"count": str(len(printed))},
                        printed={n: sympy.latex(sympy.Eq(e, 0)) for n, e in sorted(printed.items())})
     return holds(method, "P6's 15 joint equations are the G2 rule at each joint with its own alphas (confirms E34's reading)",
                  evidence={"factors": ", ".join(f"{p}~{g}: {sympy.latex(lam)}" for p, (g, lam) in matched.items()),

@@ -224,6 +224,8 @@ def test_statement_claim_verdict_on_the_transcription(claim_id):
     ("BB83:5.5-double-vertex-index", "bb83.statements.toml", '"5.5-double-vertex-index"', 'given.segment = "i"', 'given.segment = "1"', "holds"),
     ("BB83:P2", "bb83.statements.toml", "P2", 'equations.eq7 = "beta1*b[-1,1,1]', 'equations.eq7 = "beta2*b[-1,1,1]', "erratum"),
     ("BB83:P6", "bb83.statements.toml", "P6", 'equations.eq8 = "alcc*', 'equations.eq8 = "alp1*', "erratum"),
+    ("BB83:P6", "bb83.statements.toml", "P6", "b[-2,0,0] + b[-1,0,0] + b[0,0,0]", "b[-2,0,0] + b[0,0,0]", "erratum"),
+    ("BB83:P6", "bb83.statements.toml", "P6", "b[-2,0,0] + b[-1,0,0] + b[0,0,0]", "b[-2,0,0] - b[-1,0,0] + b[0,0,0]", "erratum"),
     ("BD85:local-control", "bd85.statements.toml", '"local-control"', 'counts.segments = "4"', 'counts.segments = "3"', "refuted"),
     ("BD85:E30-reference", "bd85.statements.toml", '"E30-reference"', 'given.reference = "30"', 'given.reference = "29"', "holds"),
     ("BD85:unity-necessary", "bd85.statements.toml", '"unity-necessary"', 'flags.sufficient = "0"', 'flags.sufficient = "1"', "refuted"),
