@@ -18,9 +18,10 @@ from functools import lru_cache
 
 import sympy
 
-from betaverify.claims import claim, erratum, holds, undecided
-from betaverify.claims.expr import ExprError, parse_expr, parse_name
+from betaverify.claims import claim, erratum, holds, refuted, undecided
+from betaverify.claims.expr import ExprError, parse_assignment, parse_expr, parse_name
 from betaverify.claims.model import Verdict
+from betaverify.claims.transcription import Procedure
 from betaverify.symbolic.identity import CANDIDATES, sides_at
 from betaverify.symbolic import SEGMENTS, beta2_basis, coefficient_matrix, compare_forms, find_witness, format_point, is_zero
 from betaverify.symbolic.bezier import bernstein, power_matrix, split_matrices, to_bernstein, to_bernstein_2d
@@ -520,6 +521,83 @@ def map_surface(ctx):
         if repair is not None and repair.edits:
             outcome = dataclasses.replace(outcome, evidence=outcome.evidence + repair_evidence(repair))
     return outcome
+
+
+_UNKNOWN = re.compile(r"unknown symbol '([^']+)'")
+
+
+def unbound_names(body, inputs) -> list[tuple[int, str]]:
+    """``(statement index, name)`` of each name a procedure reads that is neither one of its
+    ``inputs`` nor assigned by an earlier statement (each is then bound to a free symbol, so the
+    later statements are read too)."""
+    scope, found = dict(inputs), []
+    for k, statement in enumerate(body):
+        while True:
+            try:
+                target, value = parse_assignment(statement, scope)
+                break
+            except ExprError as error:
+                hit = _UNKNOWN.search(str(error))
+                if hit is None:
+                    raise
+                found.append((k, hit.group(1)))
+                scope[hit.group(1)] = sympy.Symbol(hit.group(1))
+        scope[target] = value
+    return found
+
+
+@claim("BD85:Map_Beta2_Surface_To_Bezier-gamma", section="Subdivision of Beta2-spline surfaces",
+       label="Map_Beta2_Surface_To_Bezier (gamma)", uses=["Map_Beta2_Surface_To_Bezier", "E13"],
+       title="the procedure Map_Beta2_Surface_To_Bezier as printed computes everything it reads from its parameters "
+             "V and beta2")
+def map_surface_gamma(ctx):
+    """The printed listing run on its printed parameters alone: a name read before it is a
+    parameter or assigned has no value there. A name E13 defines (gamma) is corrected by computing
+    it first from E13; the corrected listing must give what the transcription's reading gives (the
+    procedure run with where.gamma supplied)."""
+    entry = ctx.entry("Map_Beta2_Surface_To_Bezier")
+    proc = entry.procedure("Map_Beta2_Surface_To_Bezier")
+    inputs = {n: sympy.Symbol(n) for n in proc.inputs}
+    method = ("the printed statements executed in order on the printed parameters only (beta2 and the sixteen V[r,s]): "
+              "a name must be a parameter or assigned by an earlier statement; a name E13 defines is corrected by "
+              "computing it first, and the corrected listing run exactly against the reading (gamma supplied)")
+    unbound = unbound_names(proc.body, inputs)
+    if not unbound:
+        return holds(method, "every name the printed procedure reads is a parameter or assigned before it is read",
+                     evidence={"statements": str(len(proc.body)), "parameters": ", ".join(proc.inputs)})
+    e13 = ctx.entry("E13")
+    defined = {"gamma": (e13.raw["exprs"]["gamma"], e13.expr("gamma"))}
+    first = {}
+    for k, name in unbound:
+        first.setdefault(name, k)
+    witness = {name: f"statement {k + 1} `{proc.body[k]}` reads ${sympy.latex(sympy.Symbol(name))}$, which is neither "
+                     f"a parameter (`{proc.inputs[0]}`, `{proc.inputs[1]}`, ..., `{proc.inputs[-1]}`) nor assigned by an "
+                     "earlier statement"
+               for name, k in first.items()}
+    undefined = sorted(n for n in first if n not in defined)
+    if undefined:
+        return refuted(method, f"the printed procedure reads {', '.join(undefined)}, which neither it nor E13 defines",
+                       witness=witness)
+    prelude = [f"{name} := {defined[name][0]}" for name in first]
+    out = Procedure(proc.name, proc.inputs, tuple(prelude) + proc.body).run(inputs)
+    reading_is_e13 = {n: "yes" if n in entry.where and is_zero(entry.where[n] - defined[n][1]) else "no" for n in first}
+    evidence = {f"where.{n} equal to E13's {n}": ok for n, ok in reading_is_e13.items()}
+    same, outputs = [], []
+    if all(n in entry.where for n in first):
+        reading = proc.run({**inputs, **{n: entry.where[n] for n in first}})
+        outputs = [n for n in reading if n.startswith("W[")]
+        same = [n for n in outputs if is_zero(out[n] - reading[n])]
+        evidence["corrected outputs equal to the reading's"] = f"{len(same)} of {len(outputs)}"
+    if len(same) != len(outputs):
+        differ = ", ".join(sorted(set(outputs) - set(same)))
+        return refuted(method, "with the E13 definitions computed first, the procedure does not give what the "
+                       "transcription's reading gives", witness={**witness, "outputs": differ}, evidence=evidence)
+    return erratum(method, f"as printed the procedure reads {', '.join(first)} and never computes "
+                   f"{'it' if len(first) == 1 else 'them'} (not a parameter, not assigned); computed first from E13 "
+                   f"the listing runs{' and gives exactly what the reading (where) gives' if outputs else ''}",
+                   correction={"before statement 1": "; ".join(f"`{s}`" for s in prelude) + " (E13: " + ", ".join(
+                       f"${sympy.latex(sympy.Symbol(n))} = {sympy.latex(defined[n][1])}$" for n in first) + ")"},
+                   witness=witness, evidence=evidence)
 
 
 def _split_graph(entry, proc) -> tuple[sympy.Matrix, sympy.Matrix]:

@@ -59,7 +59,7 @@ import sympy
 from betaverify.claims import approximate, claim, erratum, holds, undecided
 from betaverify.claims.expr import parse_assignment
 from betaverify.claims.transcription import Procedure
-from betaverify.symbolic import beta_spline_basis, is_zero
+from betaverify.symbolic import beta_spline_basis, find_witness, is_zero
 from betaverify.symbolic.identity import sides_at
 from betaverify.symbolic.continuous import quintic_hermite
 from betaverify.symbolic.opcount import D, OpCount, count_expression, count_procedure
@@ -498,6 +498,50 @@ def hermite_cost(ctx):
                        witness={k: sides_at("", printed[k], counted[k], other_name="counted") for k in wrong})
     return holds(method, "one H: 6 mult, 4 add/sub; both betas sharing the bracket: 7 mult, 6 add/sub",
                  printed=printed, derived=counted)
+
+
+@claim("BB83:5.6-hermite-calls", section="5.6", label="§5.6 (both interpolations)", uses=["5.6-hermite-cost"],
+       title="the two interpolations §5.6 evaluates, H(alpha_{i-1}, alpha_i, u) and H(alpha_{i-1}, alpha_{i+1}, u) as "
+             "printed, are both E26 on the segment Q_i")
+def hermite_calls(ctx):
+    """Both betas of a point of ``Q_i`` are interpolated on ``Q_i`` (E26: ``beta_i(u)`` runs from the
+    joint value at its start, ``alpha_{i-1}``, to the one at its end, ``alpha_i``, with zero first and
+    second derivatives there); footnote 5 lets ``alpha`` stand for either family. Each printed call
+    (the printed nested ``H`` with the printed arguments) must be that quintic; a wrong one is
+    corrected by giving its ends the derived end values (checked to give the quintic exactly)."""
+    entry = ctx.entry("5.6-hermite-cost")
+    start, end = sympy.Symbol("alpha_im1"), sympy.Symbol("alpha_i")
+    derived = quintic_hermite(start, end, u)
+    ends = {0: start, 1: end}
+    method = ("each printed call is the printed nested H with the printed arguments, compared exactly with the quintic "
+              "Hermite on Q_i solved from E26's six end conditions (alpha_{i-1} at u = 0, alpha_i at u = 1, zero first "
+              "and second derivatives); footnote 5: alpha stands for alpha1 or alpha2, the segment is the same")
+    names = ("printed_first", "printed_second")
+    printed = {n: entry.latex(n) for n in names}
+    wrong, correction, witness = [], {}, {}
+    for name in names:
+        value = entry.expr(name)
+        if is_zero(value - derived):
+            continue
+        wrong.append(name)
+        at = {x: sympy.expand(value.subs(u, x)) for x in (0, 1)}
+        bad = [x for x in (0, 1) if not is_zero(at[x] - ends[x])]
+        swap = {at[x]: ends[x] for x in bad if isinstance(at[x], sympy.Symbol)}
+        repaired = entry.display[name].xreplace(swap) if len(swap) == len(bad) else None
+        if repaired is not None and bad and is_zero(repaired.subs(entry.where) - derived):
+            correction[name] = sympy.latex(repaired)
+        else:
+            correction[name] = sympy.latex(sympy.factor(derived))
+        point = {u: bad[0]} if bad else find_witness(value, derived, ctx.domains())
+        witness[name] = (sides_at(point, sympy.expand(value.subs(point)), sympy.expand(derived.subs(point))) if point
+                         else r"\text{differs as a polynomial}")
+    if not wrong:
+        return holds(method, "both printed calls interpolate alpha_{i-1} to alpha_i on Q_i (E26)", printed=printed,
+                     derived={"H on Q_i": sympy.latex(sympy.factor(derived))})
+    ended = ", ".join(f"{n} is {sympy.expand(entry.expr(n).subs(u, 1))} at u = 1" for n in wrong)
+    return erratum(method, f"as printed, {ended}: the beta of Q_i interpolates alpha_(i-1) to alpha_i (E26) and must "
+                   "end at alpha_i", printed=printed, correction=correction, witness=witness,
+                   derived={"H on Q_i": sympy.latex(sympy.factor(derived))})
 
 
 @claim("BB83:5.6-overhead", section="5.6", label="§5.6 (interpolation overhead)",

@@ -46,12 +46,14 @@ from __future__ import annotations
 import dataclasses
 import functools
 import random
+import re
 from functools import lru_cache
 
 import sympy
 
 from betaverify.claims import claim, erratum, holds, refuted, undecided
-from betaverify.symbolic import beta_spline_basis, beta_spline_denominator, compare_forms, format_point, is_zero, sides_at
+from betaverify.symbolic import (beta_spline_basis, beta_spline_denominator, compare_forms, find_witness, format_point,
+                                 is_zero, sides_at)
 from betaverify.symbolic.continuous import quintic_hermite
 
 u, v = sympy.symbols("u v")
@@ -391,6 +393,65 @@ def e28_properties(ctx):
                    witness={k: f"${t}$" for k, t in failures.items()})
 
 
+def _vertex_indices(symbol: sympy.Symbol) -> tuple[int, ...]:
+    """The integer indices of a vertex symbol ``V[a,b]``."""
+    match = re.fullmatch(r"V\[(-?\d+),(-?\d+)\]", symbol.name)
+    if match is None:
+        raise ValueError(f"{symbol} is not a vertex V[a,b]")
+    return tuple(int(g) for g in match.groups())
+
+
+def _constant_positions(symbols) -> set[int]:
+    """The index positions (0: first, 1: second) that are the same for every vertex of ``symbols``."""
+    indices = [_vertex_indices(s) for s in symbols]
+    return {p for p in (0, 1) if len({ix[p] for ix in indices}) == 1}
+
+
+@claim("BB83:E28-boundary-name", section="5.7", label="E28 (properties: the boundary v = 0, 1)", uses=["E28-properties"],
+       title="the borders v = 0 and v = 1, across which the v-partials of E28 vanish, are printed as a vertical patch boundary")
+def e28_boundary_name(ctx):
+    """Which way a border v = const runs on the paper's own layout: in E20, ``Q_{i,j} = sum V_{i+r,j+s}
+    b_r(u) b_s(v)``, so ``v`` goes with the vertex index that is fixed in the coefficient of one ``b_s(v)``;
+    a border ``v = const`` runs along the printed mesh rows if that index is constant along every printed
+    row (horizontal), along its columns if it is constant down every printed column (vertical)."""
+    entry = ctx.entry("E28-properties")
+    mesh = entry.matrix("mesh")
+    coefficient = sympy.diff(e20(0, 0), bv(SEGMENTS[0]))
+    v_positions = _constant_positions(coefficient.free_symbols - {bu(r) for r in SEGMENTS})
+    if len(v_positions) != 1:
+        raise AssertionError(f"E20 does not fix one vertex index per b_s(v): {v_positions}")
+    (v_index,) = v_positions
+    rows = [mesh.row(k) for k in range(mesh.rows)]
+    columns = [mesh.col(k) for k in range(mesh.cols)]
+    along_rows = all(v_index in _constant_positions(row) for row in rows)
+    along_columns = all(v_index in _constant_positions(col) for col in columns)
+    which = "first" if v_index == 0 else "second"
+    method = (f"E20: v goes with the {which} vertex index (fixed in the coefficient of each b_s(v)); the printed mesh "
+              "read row by row: a border v = const lies along the printed rows (horizontal) when that index is constant "
+              "along each row, along the columns (vertical) when it is constant down each column")
+    if along_rows == along_columns:
+        return undecided("the printed mesh does not lay the v index along its rows or its columns only, so it does "
+                         "not say which way a border v = const runs", evidence={"v index": which})
+    derived = "horizontal" if along_rows else "vertical"
+    printed = "vertical" if entry.flag("v_border_vertical") else "horizontal"
+    line = rows[0] if along_rows else columns[0]
+    shown = r"\ ".join("V_{%d,%d}" % _vertex_indices(s) for s in line)
+    evidence = {f"printed mesh, first {'row' if along_rows else 'column'}": f"${shown}$: the {which} index "
+                f"(v's) is constant along it"}
+    if printed == derived:
+        return holds(method, f"the borders v = 0, 1 are {derived} on the printed mesh, as printed",
+                     printed={"v_border": rf"\text{{{printed}}}"}, derived={"v_border": rf"\text{{{derived}}}"},
+                     evidence=evidence)
+    return erratum(method, f"the borders v = 0, 1 are printed as {printed}, but on the paper's mesh a border "
+                   f"v = const runs along the printed {'rows' if along_rows else 'columns'}: {derived}",
+                   printed={"v_border": rf"\text{{{printed}}}"}, derived={"v_border": rf"\text{{{derived}}}"},
+                   correction={"v_border": f"{derived}: the partials in $v$ at $v = 0, 1$ vanish across a {derived} "
+                               "patch boundary"},
+                   witness={"v_border": f"${shown}$ (printed {'row' if along_rows else 'column'}): v's index is constant "
+                            f"along it, so v = const is a {derived} line"},
+                   evidence=evidence)
+
+
 def _difference_witness(difference: sympy.Expr) -> dict[str, str]:
     """A seeded rational point (:func:`_random_data`) and the value of ``difference`` there."""
     point = _random_data(random.Random(SEED), difference.free_symbols)
@@ -442,6 +503,61 @@ def shared_edge_value(ctx):
             outcome, summary=f"the common border value is H({a}, {b}; u), the interpolant of the corners of the shared edge; "
             "the printed indices do not name those corners")
     return outcome
+
+
+_BETA = re.compile(r"beta\[(-?\d+),(-?\d+)\]")
+
+
+@claim("BB83:5.7-shared-edge-printed", section="5.7", label="§5.7 (common border, as printed)",
+       uses=["5.7-shared-edge-value"],
+       title="as printed, the common border value of Q_{2,3} and Q_{2,2} is H(beta_{2,1}, beta_{2,2}; u)")
+def shared_edge_printed(ctx):
+    """The printed operands are betas, not the corner alphas. A beta_{a,b} without arguments is read
+    as the value E28's beta_{a,b} takes at the corner of the corner-value mesh its subscripts name,
+    the (u, v) = (1, 1) corner of patch (a, b): derived from E28 (the same formula moved to patch
+    (a, b)), not assumed. The printed H is then compared with the derived border value; a wrong
+    operand is corrected by the beta whose corner value the border needs."""
+    entry = ctx.entry("5.7-shared-edge-value")
+    i, jt, jb = (int(entry.parameter(k)) for k in ("i", "j_top", "j_bot"))
+    border = sympy.expand(derived_e28(i, jb).subs(v, 1))
+    if not is_zero(border - sympy.expand(derived_e28(i, jt).subs(v, 0))):
+        return refuted("derived E28 of the two printed patches on Q_{i,j_top}'s v = 0 and Q_{i,j_bot}'s v = 1",
+                       f"Q_{{{i},{jt}}} and Q_{{{i},{jb}}} share no border along u", witness=_difference_witness(
+                           border - sympy.expand(derived_e28(i, jt).subs(v, 0))))
+    shown = entry.display["printed_edge"]
+    betas = {s: tuple(int(g) for g in m.groups()) for s in shown.free_symbols if (m := _BETA.fullmatch(s.name))}
+    corner = {s: sympy.expand(derived_e28(a, b).subs({u: 1, v: 1})) for s, (a, b) in betas.items()}
+    printed = sympy.expand(entry.expr("printed_edge").xreplace(corner))
+    method = ("each printed beta_{a,b} read as the value of E28's beta_{a,b} at the corner (u, v) = (1, 1) of patch "
+              "(a, b), with E28 derived from H (solved from its end conditions); the printed H(.,.; u) = (1 - s) a + s b "
+              f"compared exactly with the derived border value of Q_{{{i},{jb}}} at v = 1 (= Q_{{{i},{jt}}} at v = 0)")
+    evidence = {f"beta_{{{a},{b}}} at its corner": f"${sympy.latex(corner[sym])}$"
+                for sym, (a, b) in sorted(betas.items(), key=lambda kv: kv[1])}
+    printed_items = {"printed_edge": sympy.latex(shown)}
+    if is_zero(printed - border):
+        return holds(method, "as printed (betas read at their corners), the border value is the derived one",
+                     printed=printed_items, derived={"edge": sympy.latex(sympy.factor(border))}, evidence=evidence)
+    s = sympy.Symbol("s")
+    need = {0: alpha(i - 1, jb), 1: alpha(i, jb)}  # the border's value at u = 0 and u = 1
+    repaired, ends = shown, {x: sympy.expand(shown.subs(s, x)) for x in (0, 1)}
+    for x, operand in ends.items():
+        if operand in betas and corner[operand] != need[x]:
+            repaired = repaired.xreplace({operand: sympy.Symbol(f"beta[{need[x].name[6:-1]}]")})
+    fixed = {sym: sympy.expand(derived_e28(*(int(g) for g in m.groups())).subs({u: 1, v: 1}))
+             for sym in repaired.free_symbols if (m := _BETA.fullmatch(sym.name))}
+    value = sympy.expand(repaired.xreplace(fixed).subs(entry.where))
+    correction = (sympy.latex(repaired) if is_zero(value - border)
+                  else sympy.latex((1 - s) * need[0] + s * need[1]))
+    point = find_witness(printed, border, ctx.domains())
+    witness = (sides_at(point, printed.subs(point), border.subs(point)) if point
+               else r"\text{differs as a polynomial}")
+    runs = [corner.get(ends[x], ends[x]) for x in (0, 1)]
+    at_corners = ", ".join(f"beta_{{{a},{b}}} = {corner[sym]}" for sym, (a, b) in sorted(betas.items(), key=lambda kv: kv[1]))
+    read = f" (betas read at their corners: {at_corners})" if betas else ""
+    return erratum(method, f"as printed H runs from {runs[0]} to {runs[1]}{read}; the border of Q_{{{i},{jb}}} and "
+                   f"Q_{{{i},{jt}}} interpolates {need[0]} and {need[1]}",
+                   printed=printed_items, derived={"edge": sympy.latex(sympy.factor(border))},
+                   correction={"printed_edge": correction}, witness={"printed_edge": witness}, evidence=evidence)
 
 
 # ---------------------------------------------------------------------------

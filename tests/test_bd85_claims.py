@@ -21,6 +21,7 @@ def verdict(claim_id: str, papers: Path) -> str:
 
 EXPECTED = {
     "BD85:E8-E10": "holds", "BD85:unity-redundant": "holds", "BD85:beta2-zero": "holds", "BD85:symmetry": "holds",
+    "BD85:Map_Beta2_Surface_To_Bezier-gamma": "erratum",
     "BD85:compute_c": "holds", "BD85:compute_b": "holds", "BD85:evaluation-count": "holds",
     "BD85:cost-50-percent": "holds", "BD85:E18": "holds", "BD85:E20": "holds", "BD85:E21": "holds",
     "BD85:E22": "holds", "BD85:E23": "holds", "BD85:Map_Beta2_Curve_To_Bezier": "erratum",
@@ -71,6 +72,8 @@ MUTATIONS = [
     ("bd85.derivation.toml", 'equations.E10 = "Qn[2] = Q[2] + beta2*Q[1]"', 'equations.E10 = "Qn[2] = 2*Q[2] + beta2*Q[1]"', "BD85:E10-curvature"),
     ("bd85.procedures.toml", '"c[-1,2] := -3*gamma*(beta2 + 4)"', '"c[-1,2] := -3*gamma*(beta2 + 5)"', "BD85:compute_c"),
     ("bd85.procedures.toml", '"b[-1] := c[-1,0] + u_squared*(c[-1,2] + u*c[-1,3])"', '"b[-1] := c[-1,0] + u*(c[-1,2] + u*c[-1,3])"', "BD85:compute_b"),
+    # mutation-run check failure: a statement reading a coefficient that is not an input raised; now an erratum
+    ("bd85.procedures.toml", '"b[-1] := c[-1,0] + u_squared*(c[-1,2] + u*c[-1,3])"', '"b[-1] := c[-1,0] + u_squared*(c[-1,2] + u*c[-2,3])"', "BD85:compute_b"),
     ("bd85.procedures.toml", 'counts.mults = "5 + 8*(p + 1)"', 'counts.mults = "5 + 7*(p + 1)"', "BD85:evaluation-count"),
     ("bd85.procedures.toml", 'counts.basis_multdiv = "28"', 'counts.basis_multdiv = "14"', "BD85:cost-50-percent"),
     # issue #8 survivor: "roughly 51 percent" asks for 50.5-51.5% at p = 0, where add/sub is 10/21 = 47.6%
