@@ -14,6 +14,9 @@ solve the same problem:
 * ours, batched: :func:`betaverify.fit.fit_batch`, all contours (one shape) vmapped into
   one program (no active set: a tension settling towards its bound 0 runs to
   ``max_steps``, so "converged" counts only the others);
+* ours, on Dask: :func:`betaverify.fit.distributed.fit_distributed` on a ``LocalCluster`` of two
+  single-threaded worker processes (this machine has two cores), the contours in two tasks;
+  "first" includes each worker compiling into an empty cache, "warm" is a second call;
 * scipy: a loop of ``least_squares(method="trf", jac="2-point")`` on the closed curve typed
   in NumPy from BB83 (E17, E26; the vertices wrap), with bounds ``alpha1 > 0, alpha2 >= 0``,
   one contour after another in one process.
@@ -28,18 +31,21 @@ from __future__ import annotations
 import argparse
 import string
 import sys
+import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 from matplotlib.font_manager import FontProperties
 from matplotlib.textpath import TextPath
+from distributed import Client, LocalCluster
 from scipy.optimize import least_squares
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from betaverify.fit import FitOptions, fit_batch, initial_polygon  # noqa: E402
+from betaverify.fit.distributed import fit_distributed  # noqa: E402
 from betaverify.fit.many import fit_many  # noqa: E402
 from experiments.bench_sections import write_section  # noqa: E402
 
@@ -108,6 +114,17 @@ def main(argv=None) -> int:
         start = time.perf_counter()
         batch = fit_batch(*stacked, options=options)
         timings[run] = time.perf_counter() - start
+    # Dask: two single-threaded worker processes on loopback, the contours split into two tasks of
+    # their one bucket; "first" compiles in each worker (a fresh compilation cache), "warm" reuses them.
+    with tempfile.TemporaryDirectory() as cache, LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None) as cluster, \
+            Client(cluster) as client:
+        for run in ("dask first", "dask warm"):
+            start = time.perf_counter()
+            spread = dict(fit_distributed(problems, scheduler=client, options=options, errors="keep",
+                                          batch_size=-(-len(problems) // 2), cache=cache))
+            timings[run] = time.perf_counter() - start
+    distributed_results = [spread[i] for i in range(len(problems))]
     start = time.perf_counter()
     theirs = [scipy_closed_alpha_fit(v, p, t) for v, p, t in problems]
     timings["scipy"] = time.perf_counter() - start
@@ -115,6 +132,7 @@ def main(argv=None) -> int:
     failed = sum(isinstance(r, Exception) for r in results)
     ratio = np.array(ours) / np.array(theirs)
     batch_ratio = batch.rms / np.array(theirs)
+    spread_ratio = np.array([r.rms if not isinstance(r, Exception) else np.nan for r in distributed_results]) / np.array(theirs)
     lines = [
         f"Workload: every contour of the {len(GLYPHS)} printable ASCII glyphs of DejaVu Sans ({len(shapes)} contours), "
         f"{args.samples} samples each, closed, {args.vertices} vertices from the least-squares closed B-spline, "
@@ -131,6 +149,10 @@ def main(argv=None) -> int:
         f"{timings['scipy']:.1f} s | {timings['scipy'] / timings['batch first']:.1f} | "
         f"{timings['scipy'] / timings['batch warm']:.1f} | {np.median(batch_ratio):.3f}, {np.max(batch_ratio):.3f} | "
         f"{int(batch.converged.sum())} |",
+        f"| Dask, 2 local workers (fit_distributed, 2 tasks) | {len(shapes)} | {timings['dask first']:.1f} s | "
+        f"{timings['dask warm']:.1f} s | {timings['scipy']:.1f} s | {timings['scipy'] / timings['dask first']:.1f} | "
+        f"{timings['scipy'] / timings['dask warm']:.1f} | {np.nanmedian(spread_ratio):.3f}, {np.nanmax(spread_ratio):.3f} | "
+        f"{sum(not isinstance(r, Exception) and r.converged for r in distributed_results)} |",
     ]
     table = "\n".join(lines)
     print(table)
