@@ -79,15 +79,22 @@ def mutated_papers(tmp_path: Path, file: str, old: str, new: str, *, entry: str 
     if entry is None:
         replace_once(path, old, new)
         return target
+    replace_in_entry(path, entry, old, new)
+    return target
+
+
+def replace_in_entry(path: Path, entry: str, old: str, new: str, *, count: int | None = 1) -> None:
+    """Replace ``old`` by ``new`` inside the table ``[entry.<entry>]`` of ``path`` (exactly
+    ``count`` occurrences there; ``None``: at least one)."""
     text = path.read_text()
     header = f"[entry.{entry}]"
     start = text.index(header)
     end = text.find("\n[entry.", start + len(header))
     end = len(text) if end < 0 else end
     segment = text[start:end]
-    assert segment.count(old) == 1, f"{old!r} must occur once in {header}"
+    found = segment.count(old)
+    assert found == count if count is not None else found > 0, f"{old!r} occurs {found} times in {header}"
     path.write_text(text[:start] + segment.replace(old, new) + text[end:])
-    return target
 
 
 def claims_of(*modules: str) -> dict:

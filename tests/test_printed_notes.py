@@ -13,7 +13,7 @@ import pytest
 from betaverify.claims import Context
 from betaverify.claims.engine import load_qualifiers, qualifier_problem, run_one, with_qualifiers
 
-from .conftest import ROOT, claims_of, mutated_papers, outcome_of
+from .conftest import ROOT, claims_of, mutated_papers, outcome_of, replace_in_entry
 
 CLAIMS = claims_of("proofs/bb83_evaluation_cost.py", "derivations/bb83_naive.py",
                    "proofs/bb83_surfaces_continuous.py", "derivations/bd85_subdivision.py")
@@ -27,18 +27,8 @@ def copy_papers(tmp_path: Path) -> Path:
 
 
 def edit(papers: Path, file: str, entry: str, old: str, new: str, *, count: int | None = 1) -> None:
-    """Replace ``old`` by ``new`` inside the table ``[entry.<entry>]`` of ``papers/<file>``
-    (exactly ``count`` occurrences there; ``None``: at least one)."""
-    path = papers / file
-    text = path.read_text()
-    header = f"[entry.{entry}]"
-    start = text.index(header)
-    end = text.find("\n[entry.", start + len(header))
-    end = len(text) if end < 0 else end
-    segment = text[start:end]
-    found = segment.count(old)
-    assert found == count if count is not None else found > 0, f"{old!r} occurs {found} times in {header}"
-    path.write_text(text[:start] + segment.replace(old, new) + text[end:])
+    """Replace ``old`` by ``new`` inside the table ``[entry.<entry>]`` of ``papers/<file>``."""
+    replace_in_entry(papers / file, entry, old, new, count=count)
 
 
 def declare(papers: Path, file: str, after: str, line: str) -> None:
