@@ -29,15 +29,12 @@ Reported: contours, total time each, the ratio, and how far the two sides' rms d
 from __future__ import annotations
 
 import argparse
-import string
 import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
-from matplotlib.font_manager import FontProperties
-from matplotlib.textpath import TextPath
 from distributed import Client, LocalCluster
 from scipy.optimize import least_squares
 
@@ -48,25 +45,7 @@ from betaverify.fit import FitOptions, fit_batch, initial_polygon  # noqa: E402
 from betaverify.fit.distributed import fit_distributed  # noqa: E402
 from betaverify.fit.many import fit_many  # noqa: E402
 from experiments.bench_sections import write_section  # noqa: E402
-
-GLYPHS = [c for c in string.printable if c.isprintable() and not c.isspace()]
-
-
-def contours(count: int) -> list[tuple[str, np.ndarray]]:
-    """``(glyph, (count, 2) samples)`` of every contour of every glyph, at equal arc length."""
-    out = []
-    font = FontProperties(family="DejaVu Sans")
-    for char in GLYPHS:
-        for polygon in TextPath((0, 0), char, size=10.0, prop=font).to_polygons():
-            closed = np.vstack([polygon, polygon[:1]]) if not np.allclose(polygon[0], polygon[-1]) else polygon
-            steps = np.linalg.norm(np.diff(closed, axis=0), axis=1)
-            s = np.concatenate([[0.0], np.cumsum(steps)])
-            if s[-1] <= 0:
-                continue
-            target = np.linspace(0.0, s[-1], count, endpoint=False)
-            out.append((char, np.stack([np.interp(target, s, closed[:, k]) for k in range(2)], axis=1)))
-    return out
-
+from experiments.figures_fit import PRINTABLE, glyph_contours  # noqa: E402
 
 def scipy_closed_alpha_fit(v: np.ndarray, p: np.ndarray, t: np.ndarray):
     """A user's closed-curve alpha fit: BB83's basis typed in NumPy, vertices wrapping."""
@@ -99,7 +78,7 @@ def main(argv=None) -> int:
     ap.add_argument("--vertices", type=int, default=10)
     ap.add_argument("--write", action="store_true", help="replace the Fit many curves section of reports/bench.md")
     args = ap.parse_args(argv)
-    shapes = contours(args.samples)
+    shapes = glyph_contours(PRINTABLE, args.samples)
     starts = [initial_polygon(p, args.vertices, closed=True) for _, p in shapes]
     options = FitOptions(closed=True)
     problems = [(v, p, t) for (_, p), (v, t) in zip(shapes, starts)]
@@ -134,7 +113,7 @@ def main(argv=None) -> int:
     batch_ratio = batch.rms / np.array(theirs)
     spread_ratio = np.array([r.rms if not isinstance(r, Exception) else np.nan for r in distributed_results]) / np.array(theirs)
     lines = [
-        f"Workload: every contour of the {len(GLYPHS)} printable ASCII glyphs of DejaVu Sans ({len(shapes)} contours), "
+        f"Workload: every contour of the {len(PRINTABLE)} printable ASCII glyphs of DejaVu Sans ({len(shapes)} contours), "
         f"{args.samples} samples each, closed, {args.vertices} vertices from the least-squares closed B-spline, "
         "chord-length t; both sides fit the alphas on the same vertices and t. One process each, on a shared 2-core "
         "machine (compare ratios).",

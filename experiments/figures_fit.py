@@ -1,4 +1,4 @@
-"""Report figure: a continuously-shaped Beta-spline fitted to a real glyph outline.
+"""Report figures: continuously-shaped Beta-splines fitted to real glyph outlines and to samples alone.
 
 The outer contour of the letter "S" of DejaVu Sans (shipped with matplotlib) is
 taken from ``matplotlib.textpath.TextPath`` (its quadratic Béziers flattened to a
@@ -14,11 +14,13 @@ font and sizes.
 
 from __future__ import annotations
 
+import string
+
 import numpy as np
 from matplotlib.font_manager import FontProperties
 from matplotlib.textpath import TextPath
 
-from betaverify.fit import FitOptions, draw_fit, fit_shape, initial_polygon
+from betaverify.fit import FitOptions, draw_fit, fit_many, fit_shape, initial_polygon
 from betaverify.report.figures import figure
 
 GLYPH, SAMPLES, VERTICES = "S", 240, 22
@@ -32,6 +34,71 @@ def glyph_outline(char: str = GLYPH, count: int = SAMPLES) -> np.ndarray:
     s = np.concatenate([[0.0], np.cumsum(steps)])
     target = np.linspace(0.0, s[-1], count)
     return np.stack([np.interp(target, s, contour[:, k]) for k in range(2)], axis=1)
+
+
+#: The printable ASCII glyphs but the space (the workload of ``experiments/bench_fit_glyphs.py``).
+PRINTABLE = "".join(c for c in string.printable if c.isprintable() and not c.isspace())
+#: The glyph sheet's glyphs, its samples per contour and cyclic vertices per contour.
+SHEET, SHEET_SAMPLES, SHEET_VERTICES = string.ascii_uppercase + string.digits, 120, 10
+
+
+def glyph_contours(chars: str, count: int) -> list[tuple[str, np.ndarray]]:
+    """``(glyph, (count, 2) samples)`` of every contour of every glyph of ``chars`` (DejaVu Sans),
+    at equal arc length around the closed contour."""
+    out = []
+    font = FontProperties(family="DejaVu Sans")
+    for char in chars:
+        for polygon in TextPath((0, 0), char, size=10.0, prop=font).to_polygons():
+            closed = np.vstack([polygon, polygon[:1]]) if not np.allclose(polygon[0], polygon[-1]) else polygon
+            steps = np.linalg.norm(np.diff(closed, axis=0), axis=1)
+            s = np.concatenate([[0.0], np.cumsum(steps)])
+            if s[-1] <= 0:
+                continue
+            target = np.linspace(0.0, s[-1], count, endpoint=False)
+            out.append((char, np.stack([np.interp(target, s, closed[:, k]) for k in range(2)], axis=1)))
+    return out
+
+
+@figure(
+    "fit-glyph-sheet",
+    paper="BB83",
+    section="5.5",
+    caption=(
+        f"Paper: §5.5 closes a curve by wrapping its vertex list. Here: every contour of the glyphs A-Z, 0-9 "
+        f"of DejaVu Sans (matplotlib.textpath), {SHEET_SAMPLES} samples at equal arc length each, fitted as closed "
+        f"continuously-shaped Beta-splines with {SHEET_VERTICES} cyclic vertices (the least-squares closed cubic "
+        "B-spline at chord-length parameters), then the per-joint alphas on those vertices and parameters, all "
+        "contours in one process (betaverify.fit.fit_many: one compile for the size bucket); samples grey, fitted "
+        "curves blue; a contour that did not converge is drawn red."
+    ),
+)
+def glyph_sheet_figure():
+    import matplotlib.pyplot as plt
+
+    shapes = glyph_contours(SHEET, SHEET_SAMPLES)
+    starts = [initial_polygon(p, SHEET_VERTICES, closed=True) for _, p in shapes]
+    problems = [(v, p, t) for (_, p), (v, t) in zip(shapes, starts)]
+    results = [r for _, r in fit_many(problems, options=FitOptions(closed=True))]
+    fig, ax = plt.subplots(figsize=(12, 3.6))
+    columns, pitch = 12, (9.0, 12.0)
+    for glyph_index, char in enumerate(SHEET):
+        offset = np.array([glyph_index % columns * pitch[0], -(glyph_index // columns) * pitch[1]])
+        for (owner, samples), result in zip(shapes, results):
+            if owner != char:
+                continue
+            curve = result.curve()
+            t = np.linspace(0.0, curve.num_segments, 24 * curve.num_segments + 1)
+            q = np.asarray(curve(t)) + offset
+            ax.plot(*(samples + offset).T, ".", color="0.65", ms=1.0)
+            ax.plot(*q.T, "-", color="tab:blue" if result.converged else "tab:red", lw=0.9)
+    ax.set_aspect("equal")
+    ax.set_axis_off()
+    rms = np.array([r.rms for r in results])
+    converged = sum(r.converged for r in results)
+    ax.set_title(f"{len(results)} contours of {len(SHEET)} glyphs: {converged} converged; RMS median {np.median(rms):.1e}, "
+                 f"max {rms.max():.1e} (font units, glyph height about 7)", fontsize=9)
+    fig.tight_layout()
+    return fig
 
 
 def fit_glyph():
