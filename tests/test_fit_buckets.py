@@ -85,12 +85,17 @@ def test_padding_leaves_cost_gradient_and_normal_band_unchanged(closed, known_t)
         np.testing.assert_allclose(b, a, rtol=1e-12, atol=1e-12 * np.max(np.abs(a)))
 
 
-@pytest.mark.parametrize("closed,known_t", [(False, True), (True, False)], ids=["open, known t", "closed, unknown t"])
-def test_a_padded_fit_equals_the_unpadded_one(closed, known_t):
-    """Noise-free samples: both fits reach the data (the noise floor), so their alphas and
-    parameters agree to rounding, not just to the solver's tolerance."""
-    v, p, t = _curve_samples(150, 5, closed=closed)
-    fits = [fit_shape(v, p, t if known_t else None, options=FitOptions(closed=closed, bucket=b)) for b in (False, True)]
+@pytest.mark.parametrize("closed,known_t,mode", [(False, True, "continuous"), (True, False, "continuous"),
+                                                  (False, False, "uniform")],
+                         ids=["open, known t", "closed, unknown t", "uniform, unknown t"])
+def test_a_padded_fit_equals_the_unpadded_one(closed, known_t, mode):
+    """Noise-free samples (small noise for the uniform fit, whose one beta pair cannot reach
+    the curve's per-joint shape anyway): both fits end at the same point, so their alphas,
+    parameters (and, with noise, standard errors) agree to rounding, not just to the solver's tolerance.
+    (Uniform mode is the dense path: its padding t_k once made J^T J singular.)"""
+    v, p, t = _curve_samples(150, 5, noise=1e-3 if mode == "uniform" else 0.0, closed=closed)
+    fits = [fit_shape(v, p, t if known_t else None, options=FitOptions(mode=mode, closed=closed, bucket=b))
+            for b in (False, True)]
     plain, padded = fits
     assert plain.converged and padded.converged
     assert padded.params.shape == plain.params.shape == (150,)
@@ -98,6 +103,11 @@ def test_a_padded_fit_equals_the_unpadded_one(closed, known_t):
     np.testing.assert_allclose(padded.alpha2, plain.alpha2, rtol=0, atol=1e-10)
     np.testing.assert_allclose(padded.params, plain.params, rtol=0, atol=1e-10)
     assert padded.rms == pytest.approx(plain.rms, abs=1e-12)
+    assert (padded.standard_errors is None) == (plain.standard_errors is None), padded.standard_error_note
+    if mode == "uniform":  # noisy: the errors are the noise's, not the rounding's (~1e-14 when noise-free)
+        assert padded.standard_errors is not None, padded.standard_error_note
+        for name, errors in plain.standard_errors.items():
+            np.testing.assert_allclose(padded.standard_errors[name], errors, rtol=1e-6)
 
 
 class _Compiles(logging.Handler):

@@ -80,7 +80,9 @@ def standard_errors(problem: Problem, finished, weights: np.ndarray, opts: FitOp
     if problem.banded:
         jtj = _band_to_dense(band, problem.num_shape, problem.bandwidth())[np.ix_(kept, kept)]
     else:
-        band = band[np.ix_(*[np.setdiff1d(np.arange(band.shape[0]), fixed)] * 2)]
+        # The real samples' t_k only: a size bucket's padding t_k have zero columns in the sample rows.
+        rows = np.concatenate([kept, problem.num_shape + np.arange(weights.size if problem.num_t else 0)])
+        band = band[np.ix_(rows, rows)]
         try:
             jtj = np.linalg.inv(np.linalg.inv(band)[: kept.size, : kept.size]) if problem.num_t else band
         except np.linalg.LinAlgError:
