@@ -116,9 +116,13 @@ def cmd_show(args) -> int:
     match = [c for c in claims if c.id == args.id]
     if not match:
         ids = [c.id for c in claims]
-        close = [i for i in ids if i.lower() == args.id.lower()] or difflib.get_close_matches(args.id, ids, n=3, cutoff=0.8)
+        # Ids that extend the one given first (BB83:P5 -> BB83:P5-control, ...), then near spellings.
+        extending = [i for i in ids if i.lower().startswith(args.id.lower())]
+        close = [i for i in ids if i.lower() == args.id.lower()] or extending[:6] or \
+            difflib.get_close_matches(args.id, ids, n=3, cutoff=0.8)
+        more = f" ({len(extending)} ids start with {args.id!r})" if len(extending) > 6 else ""
         near = [i for i in ids if i.lower().startswith(args.id.lower().split(":")[0])][:5]
-        hint = (f"; did you mean {' or '.join(close)}?" if close
+        hint = (f"; did you mean {' or '.join(close)}?{more}" if close
                 else f"; known ids include {', '.join(near)}" if near else "; see 'betaverify list'")
         raise UsageError(f"unknown claim id {args.id!r}{hint}")
     (result,) = _run(match, context)

@@ -203,7 +203,8 @@ def test_show_hints_at_known_ids_of_the_same_paper(capsys):
     assert_one_line_error(code, err, "known ids include BB83:")
 
 
-@pytest.mark.parametrize("typed, meant", [("bb83:e17", "BB83:E17"), ("BB83:E7777", "BB83:E7"), ("BB83:5.4-hul", "BB83:5.4-hull")])
+@pytest.mark.parametrize("typed, meant", [("bb83:e17", "BB83:E17"), ("BB83:E7777", "BB83:E7"), ("BB83:5.4-hul", "BB83:5.4-hull"),
+                                          ("BB83:P5", "BB83:P5-control or BB83:P5-control-tangents")])
 def test_show_suggests_the_id_meant(capsys, typed, meant):
     code, _, err = run(capsys, "--root", ROOT, "show", typed)
     assert_one_line_error(code, err, f"unknown claim id {typed!r}; did you mean {meant}")

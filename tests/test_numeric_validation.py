@@ -18,8 +18,8 @@ A1, A2 = np.ones(4), np.zeros(4)
         (lambda: bn.UniformBetaSpline(np.where(np.arange(12).reshape(6, 2) == 3, np.inf, V)), "finite"),
         (lambda: bn.UniformBetaSpline(V, 1.0, -(2 + 4 + 4 + 2)), "delta"),
         (lambda: bn.UniformBetaSpline(V, 2.0, -(2 * 8 + 4 * 4 + 4 * 2 + 2)), "delta"),
-        (lambda: bn.UniformBetaSpline(V, 0.0, 1.0), "beta1 > 0"),
-        (lambda: bn.UniformBetaSpline(V, -1.0, 1.0), "beta1 > 0"),
+        (lambda: bn.UniformBetaSpline(V, 0.0, 1.0), "beta1 must be > 0"),
+        (lambda: bn.UniformBetaSpline(V, -1.0, 1.0), "beta1 must be > 0"),
         (lambda: bn.UniformBetaSpline(V, np.nan, 1.0), "finite"),
         (lambda: bn.UniformBetaSpline(V[:3]), "at least 4"),
         (lambda: bn.UniformBetaSpline(V[:, :0]), "d >= 1"),
@@ -172,7 +172,7 @@ def test_explicit_patch_and_segment_indices_are_checked():
 
 
 @pytest.mark.parametrize("call, match", [
-    (lambda: bn.uniform_basis(-1.0, 0.0, 0.5), r"^beta1 must be > 0"),
+    (lambda: bn.uniform_basis(-1.0, 0.0, 0.5), r"^beta1 must be > 0; got -1.0$"),  # said once, no "(beta1 > 0 rule)"
     (lambda: bn.uniform_basis(1.0, -12.0, 0.5), r"^the basis: delta\(beta1, beta2\) = .* must not vanish"),
     (lambda: bn.uniform_basis(1.0, 0.0, 1.5), r"^u must lie in the parameter domain \[0, 1.0\]"),
     (lambda: bn.uniform_basis(1.0, np.nan, 0.5), "^beta2 must be finite"),

@@ -213,7 +213,8 @@ def check_positive(name: str, x: jax.Array) -> None:
         if bad.any():
             where = tuple(int(i) for i in np.argwhere(np.atleast_1d(bad))[0]) if arr.ndim else ()
             value = arr[where] if arr.ndim else arr
-            raise ValueError(f"{name} must be > 0 (beta1 > 0 rule); got {value}" + (f" at index {where}" if where else ""))
+            why = "" if name == "beta1" else " (each is a joint's beta1, which must be > 0)"
+            raise ValueError(f"{name} must be > 0{why}; got {value}" + (f" at index {where}" if where else ""))
 
 
 def check_index(name: str, index: Any, count: int, check: bool = True) -> jax.Array:

@@ -250,6 +250,10 @@ class AbstractBetaSpline(eqx.Module):
     def curvature_vector(self, t: Float[Array, "*b"], *, check: bool = True) -> Float[Array, "*b d"]:
         """``K = (Q' x Q'') x Q' / |Q'|^4`` (E12), computed in any dimension ``d >= 2``.
 
+        Where ``Q'(t) = 0`` (a cusp: e.g. beta1 -> 0, or coincident vertices) the curvature is
+        undefined and the result is NaN there, without an error; test ``jnp.isnan`` if the
+        curve may have one.
+
         Raises:
             ValueError: for a 1-D (functional) spline.
         """
@@ -259,7 +263,7 @@ class AbstractBetaSpline(eqx.Module):
 
     @x64
     def curvature(self, t: Float[Array, "*b"], *, check: bool = True) -> Float[Array, "*b"]:
-        """``kappa = |K|``."""
+        """``kappa = |K|`` (NaN at a cusp, where ``Q' = 0``: see :meth:`curvature_vector`)."""
         return jnp.linalg.norm(self.curvature_vector(t, check=check), axis=-1)
 
     @x64
@@ -952,7 +956,7 @@ class ContinuousBetaSpline(AbstractBetaSpline):
         b1, d = np.asarray(b1), np.asarray(_basis.delta(b1, b2))
         if not (b1 > 0).all():
             s, k = np.argwhere(~(b1 > 0))[0]
-            raise ValueError(f"beta1(u) must stay > 0 (beta1 > 0 rule); it is {b1[s, k]} on segment {s} at u={k / 256}")
+            raise ValueError(f"beta1(u) must stay > 0; it is {b1[s, k]} on segment {s} at u={k / 256}")
         sign = np.sign(d[:, :1])
         bad = (np.abs(d) <= 1e-12) | (np.sign(d) != sign)
         if bad.any():

@@ -415,7 +415,7 @@ class ContinuousBetaSplineSurface(AbstractBetaSplineSurface):
         if is_concrete((a1, a2)):
             beta1_not_positive, delta_vanishes = _patch_grid_violations(self.interpolant, a1, a2)
             if beta1_not_positive:
-                raise ValueError("beta1(u, v) must stay > 0 inside every patch (beta1 > 0 rule)")
+                raise ValueError("beta1(u, v) must stay > 0 inside every patch")
             if delta_vanishes:
                 raise ValueError("delta(beta1(u, v), beta2(u, v)) must not vanish inside a patch")
 
