@@ -338,6 +338,8 @@ def test_bad_surface_file_exits_2(capsys, tmp_path, name, content, message):
     pytest.param(["--eps", "0.1", "--max-depth", "-1"], "max_depth must be an integer in [0, 48]", id="negative depth"),
     pytest.param(["--eps", "0.1", "--max-depth", "99"], "max_depth must be an integer in [0, 48]", id="depth too large"),
     pytest.param(["--eps", "1e-9", "--max-depth", "1"], "max_depth=1", id="depth cap reached"),
+    pytest.param(["--eps", "1e-9", "--max-pieces", "4"], "would exceed max_pieces=4", id="piece cap reached"),
+    pytest.param(["--eps", "0.1", "--max-pieces", "0"], "max_pieces must be a positive integer", id="no pieces"),
     pytest.param(["--eps", "0.1", "--flatness", "line"], "invalid choice: 'line'", id="unknown flatness"),
     pytest.param(["--out", "x.csv"], "the following arguments are required: --eps", id="no eps"),
 ])

@@ -111,6 +111,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--center", choices=CENTERS, default="surface",
                    help="centre vertex of each flat surface piece: a surface point or the paper's corner average")
     p.add_argument("--max-depth", type=int, default=40, help="subdivision depth cap (default 40)")
+    p.add_argument("--max-pieces", type=int, default=None, metavar="N",
+                   help="cap on the pieces of the subdivision (default 1000000 for a curve, 200000 for a surface)")
     p.add_argument("--control", action="store_true", help="SVG: also draw the control polygon")
     p.set_defaults(run=run)
     return p
@@ -250,13 +252,19 @@ def load_fit(path: str | Path) -> FitShape | None:
     return FitShape(path=str(path), vertices=vertices, alpha1=a1, alpha2=a2, closed=closed, mode=mode)
 
 
+def _limits(args) -> dict:
+    """The subdivision limits the options give (``--max-pieces`` only when set: the curve and
+    surface routines have their own defaults)."""
+    return {"max_depth": args.max_depth, **({"max_pieces": args.max_pieces} if args.max_pieces is not None else {})}
+
+
 def _render_fit(shape: FitShape, args):
     """The polyline of a fit result's curve."""
     betas = shape.betas
     if betas is not None and betas[0] == 1.0 and not shape.closed and shape.vertices.shape[1] in (2, 3):
         # The Beta2-spline: the same route, and output, as rendering the vertices with --beta2.
-        return render_curve(shape.vertices, betas[1], args.eps, flatness=args.flatness, max_depth=args.max_depth)
-    return render_spline(shape.curve(), args.eps, flatness=args.flatness, max_depth=args.max_depth)
+        return render_curve(shape.vertices, betas[1], args.eps, flatness=args.flatness, **_limits(args))
+    return render_spline(shape.curve(), args.eps, flatness=args.flatness, **_limits(args))
 
 
 def run(args) -> int:
@@ -290,7 +298,7 @@ def run(args) -> int:
     beta2 = 0.0 if args.beta2 is None else args.beta2
     control = None
     if args.surface:
-        result = render_surface(vertices, beta2, args.eps, center=args.center, max_depth=args.max_depth)
+        result = render_surface(vertices, beta2, args.eps, center=args.center, **_limits(args))
         summary = f"{len(result.triangles)} triangles, {len(result.vertices)} vertices"
     else:
         # Vertices rendered as a Beta2-spline print what they always printed; else say what was drawn.
@@ -298,13 +306,13 @@ def run(args) -> int:
         if shape is not None:
             result = _render_fit(shape, args)
         elif plain:
-            result = render_curve(vertices, beta2, args.eps, flatness=args.flatness, max_depth=args.max_depth)
+            result = render_curve(vertices, beta2, args.eps, flatness=args.flatness, **_limits(args))
         else:
             from betaverify.numeric import UniformBetaSpline
 
             check_beta2(beta2)  # the renderer's rule, before the numeric package's own checks
             result = render_spline(UniformBetaSpline(vertices, 1.0 if beta1 is None else beta1, beta2), args.eps, flatness=args.flatness,
-                                   max_depth=args.max_depth)
+                                   **_limits(args))
         summary = f"{result.segments} segments" if plain else f"{curve_title(result)}, {result.segments} segments"
         if args.control and suffix == ".svg":
             if result.graph:
