@@ -166,6 +166,18 @@ def test_many_sample_files_fit_one_curve_each_and_a_bad_file_is_named(tmp_path):
     fits = [json.loads((out / f"c{k}.txt.fit.json").read_text()) for k in range(3)]
     assert all(f["closed"] and f["converged"] and f["rms"] < 1e-2 for f in fits)
 
+    # `| true`: a closed standard output stops the summary lines, not the fits.
+    for p in out.iterdir():
+        p.unlink()
+    reader = subprocess.Popen(["true"], stdin=subprocess.PIPE)
+    reader.wait()
+    piped = subprocess.run([sys.executable, "-m", "betaverify", "fit", str(folder), "--vertices", "10", "--closed",
+                            "--out-dir", str(out), "--keep-going"], stdout=reader.stdin, stderr=subprocess.PIPE,
+                           text=True, timeout=600)
+    reader.stdin.close()
+    assert piped.returncode == 1 and "Traceback" not in piped.stderr, piped.stderr
+    assert sorted(p.name for p in out.iterdir()) == ["c0.txt.fit.json", "c1.txt.fit.json", "c2.txt.fit.json"]
+
 
 def test_many_sample_files_refuse_one_file_options(tmp_path):
     files = []

@@ -29,9 +29,11 @@ Each result is written to ``--out-dir`` as ``<file name>.fit.json`` as soon as i
 fitted (whole or not at all), and one summary line per file is printed. A file that
 cannot be read or fitted stops the run (exit 2, naming the file; the results already
 written stay), or with ``--keep-going`` is reported on stderr and skipped (exit 1 at the
-end). ``--scheduler ADDRESS`` fits them on a Dask cluster instead, one task per size bucket
+end). A closed standard output stops the summary lines, not the fits. ``--scheduler
+ADDRESS`` fits them on a Dask cluster instead, one task per size bucket
 (:mod:`betaverify.fit.distributed`; ``local:N`` starts ``N`` worker processes on this
-machine); the results are written in the order the tasks finish.
+machine); the results are written in the order the tasks finish, and every file is read
+before the first task is sent (so a bad file stops the run before any fit).
 
 Exit codes: 0 when the fit met its convergence tests (a remark is printed when the
 step limit was reached with the cost stalled), 1 when it did not (the message says what
@@ -175,6 +177,18 @@ def _run_many(args, files: list[Path], anchor: float) -> int:
             yield vertices, samples, None, options
 
     failed = 0
+    stdout_open = True
+
+    def say(line: str) -> None:
+        """A summary line; a closed standard output (``| head -1``) stops the lines, not the fits."""
+        nonlocal stdout_open
+        if not stdout_open:
+            return
+        try:
+            print(line, flush=True)
+        except BrokenPipeError:
+            stdout_open = False
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
 
     def fitted():
         if not args.scheduler:
@@ -197,13 +211,12 @@ def _run_many(args, files: list[Path], anchor: float) -> int:
                 raise FitError(f"cannot write {out_dir / (path.name + '.fit.json')}: {err.strerror or err}") from None
             failed += not result.converged
             verdict = "converged" if result.converged else "NOT converged"
-            print(f"{path}: {verdict} ({result.termination}); rms {result.rms:.6g}, {result.iterations} iterations",
-                  flush=True)
+            say(f"{path}: {verdict} ({result.termination}); rms {result.rms:.6g}, {result.iterations} iterations")
 
     enable_compilation_cache()
     _interruptible(work)
-    print(f"fitted {len(files) - len(skipped)} of {len(files)} files into {out_dir}"
-          + (f"; {failed} not converged" if failed else "") + (f"; {len(skipped)} skipped" if skipped else ""))
+    say(f"fitted {len(files) - len(skipped)} of {len(files)} files into {out_dir}"
+        + (f"; {failed} not converged" if failed else "") + (f"; {len(skipped)} skipped" if skipped else ""))
     return 1 if failed or skipped else 0
 
 
