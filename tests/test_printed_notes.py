@@ -5,7 +5,6 @@ deserves; a transcription changed to the reading, or to another wrong form, chan
 claim that checks the reading keeps its verdict."""
 
 import re
-import shutil
 from pathlib import Path
 
 import pytest
@@ -17,13 +16,6 @@ from .conftest import ROOT, claims_of, mutated_papers, outcome_of, replace_in_en
 
 CLAIMS = claims_of("proofs/bb83_evaluation_cost.py", "derivations/bb83_naive.py",
                    "proofs/bb83_surfaces_continuous.py", "derivations/bd85_subdivision.py")
-
-
-def copy_papers(tmp_path: Path) -> Path:
-    """A scratch copy of papers/ to change several items in."""
-    target = tmp_path / "papers"
-    shutil.copytree(ROOT / "papers", target)
-    return target
 
 
 def edit(papers: Path, file: str, entry: str, old: str, new: str, *, count: int | None = 1) -> None:
@@ -187,14 +179,14 @@ def test_e37_as_printed_names_joint_values_twice(on_the_transcription):
     assert "also read for" in dict(outcome.witness)["alpha_im1"]
 
 
-def test_e37_with_the_readings_names_holds(tmp_path):
-    papers = copy_papers(tmp_path)
+def test_e37_with_the_readings_names_holds(papers_copy):
+    papers = papers_copy
     _rewrite_e37(papers, E37_READING)
     assert outcome_of(CLAIMS["BB83:E37-subscripts"], papers).verdict.value == "holds"
 
 
-def test_e37_with_a_name_no_reading_fits_names_the_segment(tmp_path):
-    papers = copy_papers(tmp_path)
+def test_e37_with_a_name_no_reading_fits_names_the_segment(papers_copy):
+    papers = papers_copy
     path = papers / S6
     text = path.read_text()
     line = next(x for x in text.split("\n") if x.startswith("exprs.printed_bm2"))
@@ -205,8 +197,8 @@ def test_e37_with_a_name_no_reading_fits_names_the_segment(tmp_path):
     assert {"printed_bm2", "printed_b0"} & names(outcome.witness)
 
 
-def test_the_e37_reading_ignores_the_printed_segments(tmp_path):
-    papers = copy_papers(tmp_path)
+def test_the_e37_reading_ignores_the_printed_segments(papers_copy):
+    papers = papers_copy
     _rewrite_e37(papers, {"alpha_1ip1": "alpha_1im1"})
     for folder in (ROOT / "papers", papers):
         assert outcome_of(CLAIMS["BB83:E37"], folder).verdict.value == "holds"

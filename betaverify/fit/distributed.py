@@ -4,9 +4,10 @@
 scheduler. The problems are grouped by *bucket*: the same vertex count and dimension, the
 same options, parameters given or not, and the same sample size bucket
 (:func:`~betaverify.fit.core.sample_bucket`), i.e. the problems that share every compiled
-program of a fit. Each group is cut into batches of at most ``batch_size`` problems and each
-batch is one task, which fits its problems with :func:`~betaverify.fit.many.fit_many` in
-the worker's process: a worker traces and compiles a bucket's programs at most once (and
+program of a fit. Each group is cut into batches (:func:`plan`: spread over the cluster's
+worker threads, at most :data:`MAX_BATCH` problems, or ``batch_size``) and each batch is
+one task, which fits its problems with :func:`~betaverify.fit.many.fit_many` in the
+worker's process: a worker traces and compiles a bucket's programs at most once (and
 not at all when its machine's cache, ``$BETAVERIFY_JAX_CACHE``, has them), then only solves.
 Results are yielded as their tasks finish, so a caller can write each one at once.
 
