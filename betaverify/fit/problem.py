@@ -184,13 +184,26 @@ class Problem(eqx.Module):
             return jnp.ones_like(a2), a2
         return jnp.exp(y[lay["z1"]]), a2
 
+    def kinds(self) -> np.ndarray:
+        """Per shape unknown: 1 for a ``z1`` (``a1 = exp(z1)``), 2 for a ``z2`` (``a2 =
+        softplus(z2)``), 0 for a vertex coordinate."""
+        lay = self.layout()
+        kind = np.zeros(self.num_shape, dtype=int)
+        if "z1" in lay:
+            kind[lay["z1"]] = 1
+        kind[lay["z2"]] = 2
+        return kind
+
+    def natural_values(self, y):
+        """The shape unknowns in the natural parameters: ``a1 = exp(z1)``, ``a2 = softplus(z2)``,
+        vertices as they are (elementwise by :meth:`kinds`: a scatter is slow under ``vmap``)."""
+        z, kind = y[: self.num_shape], self.kinds()
+        return jnp.where(kind == 1, jnp.exp(z), jnp.where(kind == 2, jax.nn.softplus(z), z))
+
     def natural_scale(self, y):
         """``d(natural)/d(z)`` per shape unknown: ``a1`` for ``exp``, ``sigmoid(z2)`` for softplus, 1 for vertices."""
-        lay = self.layout()
-        scale = jnp.ones(self.num_shape)
-        if "z1" in lay:
-            scale = scale.at[lay["z1"]].set(jnp.exp(y[lay["z1"]]))
-        return scale.at[lay["z2"]].set(jax.nn.sigmoid(y[lay["z2"]]))
+        z, kind = y[: self.num_shape], self.kinds()
+        return jnp.where(kind == 1, jnp.exp(z), jnp.where(kind == 2, jax.nn.sigmoid(z), 1.0))
 
     def vertices_of(self, y, vertices):
         """The control vertices: fitted (from ``y``) or as given."""
@@ -248,18 +261,21 @@ class Problem(eqx.Module):
         else:
             z2 = jnp.asarray(lay["z2"])
             shape_idx = jnp.stack([z2[segment], z2[self.next_joint(segment)]], axis=-1)
-        zloc = y[shape_idx]
+        # exp and softplus per joint, then gathered per sample: the transcendentals cost more
+        # than the rest of a sample's basis, and a joint serves many samples.
+        natural, scale = self.natural_values(y), self.natural_scale(y)
+        zloc, zscale = natural[shape_idx], scale[shape_idx]
         mode = self.mode
 
-        def weights(zloc, u):
+        def weights(aloc, u):
             if mode == "uniform":
-                b1, b2 = jnp.exp(zloc[:, 0]), jax.nn.softplus(zloc[:, 1])
+                b1, b2 = aloc[:, 0], aloc[:, 1]
             elif mode == "continuous":
-                b1 = _basis.E26(jnp.exp(zloc[:, 0]), jnp.exp(zloc[:, 1]), u)
-                b2 = _basis.E26(jax.nn.softplus(zloc[:, 2]), jax.nn.softplus(zloc[:, 3]), u)
+                b1 = _basis.E26(aloc[:, 0], aloc[:, 1], u)
+                b2 = _basis.E26(aloc[:, 2], aloc[:, 3], u)
             else:
                 b1 = jnp.ones_like(u)
-                b2 = _basis.E26(jax.nn.softplus(zloc[:, 0]), jax.nn.softplus(zloc[:, 1]), u)
+                b2 = _basis.E26(aloc[:, 0], aloc[:, 1], u)
             return _basis.uniform_basis(b1, b2, u)
 
         w = weights(zloc, u)
@@ -275,7 +291,7 @@ class Problem(eqx.Module):
         dw = jax.vmap(lambda a, b: jax.jvp(weights, (zloc, u), (a, b))[1])(tz, tu)  # (L', N, 4)
         g = jnp.einsum("lnr,nrd->ndl", dw, vw)
         idx = [shape_idx]
-        blocks = [g[..., :la]]
+        blocks = [g[..., :la] * zscale[:, None, :]]  # d(natural)/dz, the chain rule's last factor
         if self.fit_vertices:
             d = self.d
             eye = jnp.eye(d)
