@@ -210,12 +210,31 @@ def test_tensions_on_the_bound_are_fixed_at_zero_and_the_fit_converges():
     assert out["alpha2_at_bound"] == AT_ZERO and out["standard_errors"]["alpha2"][AT_ZERO[0]] is None
 
 
+def no_early_captures(at_bound, *_):
+    return np.zeros(np.shape(at_bound), dtype=bool)
+
+
 def test_without_the_active_set_a_zero_tension_does_not_converge(monkeypatch):
-    # With no re-solve allowed, a tension whose step leaves the domain cannot be fixed at 0: not converged.
+    # With no capture during the solve and no re-solve allowed, a tension whose step leaves the
+    # domain cannot be fixed at 0: not converged.
     v, p, t, _, _ = synthetic_with_zero_tensions(8)
     monkeypatch.setattr(fit_core, "BOUND_ROUNDS", 0)
+    monkeypatch.setattr(fit_core, "early_captures", no_early_captures)
     r = fit_shape(v, p, t)
     assert not r.converged and r.at_bound == []
+
+
+def test_the_early_capture_fixes_zero_tensions_during_the_solve_and_saves_steps(monkeypatch):
+    # Captured between chunks, the tensions heading for 0 stop drifting towards z2 = -inf: the same
+    # joints end on the bound, the same alphas, in fewer solver steps than capturing only at the end.
+    v, p, t, a1, a2 = synthetic_with_zero_tensions(8)
+    early = fit_shape(v, p, t)
+    monkeypatch.setattr(fit_core, "early_captures", no_early_captures)
+    late = fit_shape(v, p, t)
+    assert early.converged and late.converged
+    assert early.at_bound == late.at_bound == AT_ZERO
+    np.testing.assert_allclose(early.alpha2, late.alpha2, atol=1e-8)
+    assert early.iterations < late.iterations, (early.iterations, late.iterations)
 
 
 def test_noisy_data_from_negative_tensions_and_unknown_params_converges_on_the_bound():

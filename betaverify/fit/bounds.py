@@ -7,7 +7,12 @@ on ``y`` cannot pass (seen on real outlines). After a solve, the Gauss-Newton st
 or land within ``BOUND_CAPTURE a2_j`` of it (``a2_j + Delta a2_j <= BOUND_CAPTURE a2_j``)
 is fixed at ``a2_j = 0`` exactly (its ``z2`` is replaced by ``-inf`` inside the
 residuals, so ``softplus`` gives 0 and no gradient, and a pin row holds the unused
-``z2``); a fixed joint is freed again when its one-coordinate Newton step ``s_j = -g_j /
+``z2``). With ``t`` given, this capture is also tried between the chunks of a solve that
+has not ended (the *early capture*, :func:`early_captures`; not in the joint solve over
+``t``, see :func:`~betaverify.fit.fit_shape`'s source): a tension on its way to 0 is fixed as soon as a
+Gauss-Newton step would cross zero, instead of drifting for the rest of the solve (on the
+133 glyph contours of ``experiments/bench_fit_glyphs.py``, 132 with a tension at 0, the
+median fit took 220 solver steps without it and 89 with it). A fixed joint is freed again when its one-coordinate Newton step ``s_j = -g_j /
 h_j`` (natural gradient ``g_j = dC/da2_j``, curvature ``h_j = (J_a^T J_a)_jj``) points
 into the domain (``s_j > BOUND_TOL``). The solve is repeated until the set is stable;
 the fit has converged when the last solve did and every fixed joint satisfies the KKT
@@ -21,10 +26,11 @@ from __future__ import annotations
 import equinox as eqx
 import jax
 import jax.numpy as jnp
+import numpy as np
 
-from .problem import Data, Problem, cost
+from .problem import Data, Problem, cost, softplus_inverse
 
-__all__ = ["BOUND_CAPTURE", "BOUND_ROUNDS", "BOUND_TOL", "bound_test"]
+__all__ = ["BOUND_CAPTURE", "BOUND_ROUNDS", "BOUND_TOL", "apply_bound_changes", "bound_changes", "bound_test", "early_captures"]
 
 #: A tension fixed at a2 = 0 is freed when its Newton step into the domain exceeds this.
 BOUND_TOL = 1e-9
@@ -70,3 +76,29 @@ def bound_test(problem: Problem, y, data: Data):
     newton = jnp.where(fixed > 0, 0.0, jax.nn.sigmoid(y[z2]) * dz[z2])
     a2 = jnp.atleast_1d(problem.alphas(problem.effective(y, data))[1])
     return a2, newton, step
+
+
+def bound_changes(at_bound, released, a2, newton, step):
+    """The active-set update after :func:`bound_test` (module docstring), per joint:
+    ``(free_up, capture)``, the fixed tensions to free (their step points into the domain
+    by more than ``BOUND_TOL``) and the free ones to fix at 0 (their Gauss-Newton step
+    leaves less than ``BOUND_CAPTURE`` of them; a joint freed twice is not fixed again)."""
+    free_up = (at_bound > 0) & (step > BOUND_TOL)
+    capture = (at_bound == 0) & (a2 + newton <= BOUND_CAPTURE * a2) & (released < 2)
+    return free_up, capture
+
+
+def early_captures(at_bound, released, a2, newton, step):
+    """The tensions to fix at 0 between two chunks of a solve that has not ended: the captures
+    of :func:`bound_changes`, and no freeing (that waits for the solve's end, where the KKT
+    sign is read at a converged point)."""
+    return bound_changes(at_bound, released, a2, newton, step)[1]
+
+
+def apply_bound_changes(y, z2_index, at_bound, free_up, capture, step):
+    """``(y, at_bound)`` after :func:`bound_changes`: a captured ``z2`` is set to 0 (it is
+    pinned there, unused) and a freed one to ``softplus^-1`` of its step into the domain."""
+    y = np.array(y)
+    y[z2_index[capture]] = 0.0
+    y[z2_index[free_up]] = [softplus_inverse(max(s, 1e-6)) for s in step[free_up]]
+    return y, np.where(capture, 1.0, np.where(free_up, 0.0, at_bound))

@@ -63,7 +63,10 @@ rounding floor (``rms <= NOISE_FLOOR * diameter of the samples``); the scaled gr
 point, noise or not, and invariant to the scale of each unknown); the relative cost
 decrease over the chunk ``<= ftol``. At the step limit a fit whose cost fell by less
 than ``stall_tol`` over its last chunk is converged with a remark ("stalled"); one whose
-cost was still falling is not converged ("step-limit": raise ``max_steps``).
+cost was still falling is not converged ("step-limit": raise ``max_steps``). Between
+chunks of a solve with ``t`` given, tensions heading for their bound ``a2 = 0`` are fixed
+there (the early capture of :mod:`betaverify.fit.bounds`); after every solve, the
+active-set loop settles them.
 
 Compilation: every jitted function takes the data as arguments and the problem's static
 choices as static fields, so one compile serves all solves of the same shape; with a
@@ -84,15 +87,15 @@ import numpy as np
 
 from ..numeric._util import check_integer
 from . import programs
-from .bounds import BOUND_CAPTURE, BOUND_ROUNDS, BOUND_TOL, bound_test
+from .bounds import BOUND_ROUNDS, apply_bound_changes, bound_changes, bound_test, early_captures
 from .options import (SOLVER_RESULTS, SOLVERS, TERMINATIONS, FitError, FitOptions, FitResult, as_fit_error,
                       finite_array)
 from .problem import Data, Problem, softplus_inverse
 from .start import chord_length_parameters, initial_polygon, min_vertices
 from .uncertainty import COVARIANCE_LIMIT, standard_errors
 
-__all__ = ["FitError", "FitOptions", "FitResult", "chord_length_parameters", "fit_shape", "initial_polygon",
-           "sample_bucket"]
+__all__ = ["FitError", "FitOptions", "FitResult", "chord_length_parameters", "chunk_verdict", "fit_shape", "initial_polygon",
+           "limit_verdict", "sample_bucket"]
 
 #: optimistix steps per compiled call; the convergence tests run between chunks.
 CHUNK_STEPS = 20
@@ -256,6 +259,39 @@ def _start(problem: Problem, opts: FitOptions, v: np.ndarray) -> np.ndarray:
     return problem.pack(np.full(j, z1), np.full(j, z2), v)
 
 
+def chunk_verdict(code: int, rms: float, gradient: float, change: float, extent: float,
+                  opts: FitOptions) -> tuple[str, str] | None:
+    """``(termination, detail)`` when a test of the module docstring ("Convergence") ends a
+    solve after a chunk of steps, in its order; ``None`` to go on.
+
+    Args:
+        code: the chunk's result code (an index of :data:`SOLVER_RESULTS`).
+        rms: the rms of the sample distances; ``extent`` the samples' diameter.
+        gradient: the scaled gradient; ``change`` the relative cost decrease over the chunk.
+    """
+    if code == SOLVER_RESULTS.index("successful"):
+        return "solver-tolerance", ""
+    if code != SOLVER_RESULTS.index("nonlinear_max_steps_reached"):
+        return "diverged", _message(code)
+    if rms <= NOISE_FLOOR * extent:
+        return "noise-floor", f"rms {rms:.3g}"
+    if gradient <= opts.gtol:
+        return "gradient", f"scaled gradient {gradient:.3g} <= gtol {opts.gtol:g}"
+    if 0 <= change <= opts.ftol:
+        return "cost-decrease", f"relative decrease {change:.3g} <= ftol {opts.ftol:g}"
+    return None
+
+
+def limit_verdict(change: float, steps_cap: int, opts: FitOptions) -> tuple[str, str]:
+    """``(termination, detail)`` of a solve that spent its ``steps_cap`` steps: "stalled"
+    (converged) when the cost fell by at most ``stall_tol`` over the last chunk, else "step-limit"."""
+    if 0 <= change <= opts.stall_tol:
+        return "stalled", (f"max steps reached ({steps_cap}) with the cost stalled "
+                           f"(relative decrease {change:.3g} over the last steps)")
+    return "step-limit", (f"max steps reached ({steps_cap}) with the cost still decreasing "
+                          f"(relative decrease {change:.3g} over the last steps): raise --max-steps or add --smooth")
+
+
 class _Solves:
     """The chunked solve loop of one fit and its bookkeeping (module docstring, "Convergence")."""
 
@@ -265,38 +301,31 @@ class _Solves:
         self.iterations = 0
         self.termination, self.detail = "solver-tolerance", ""
 
-    def run(self, y, data: Data, steps_cap: int, stage: str):
+    def run(self, y, data: Data, steps_cap: int, stage: str, between=None):
         """Chunks of at most ``CHUNK_STEPS`` steps until a test of the module docstring ends
-        the solve or ``steps_cap`` steps are spent; returns ``(y, cost)``."""
-        opts, remaining, change, now = self.opts, int(steps_cap), np.inf, np.inf
+        the solve or ``steps_cap`` steps are spent; returns ``(y, cost)``.
+
+        ``between(y, data) -> (y, data)``, when given, runs after every chunk that did not end
+        the solve (the early capture of tensions at their bound, :mod:`.bounds`)."""
+        remaining, change, now = int(steps_cap), np.inf, np.inf
         while remaining > 0:
             chunk = min(CHUNK_STEPS, remaining)
             problem, choice = self.problem, self.choice
             y, code, steps, before, now, gradient, rms = programs.call(
                 "solve", (problem, choice, chunk), lambda y, data: _kernels().solve_chunk(problem, choice, y, data, chunk),
                 y, data)
-            code = int(code)
             self.iterations += int(steps)
             remaining -= chunk
             before, now = float(before), float(now)
             change = (before - now) / before if before > 0 else 0.0
             if self.progress:
                 self.progress(stage, now)
-            if code == SOLVER_RESULTS.index("successful"):
-                return self._end(y, now, "solver-tolerance", "")
-            if code != SOLVER_RESULTS.index("nonlinear_max_steps_reached"):
-                return self._end(y, now, "diverged", _message(code))
-            if float(rms) <= NOISE_FLOOR * self.extent:
-                return self._end(y, now, "noise-floor", f"rms {float(rms):.3g}")
-            if float(gradient) <= opts.gtol:
-                return self._end(y, now, "gradient", f"scaled gradient {float(gradient):.3g} <= gtol {opts.gtol:g}")
-            if 0 <= change <= opts.ftol:
-                return self._end(y, now, "cost-decrease", f"relative decrease {change:.3g} <= ftol {opts.ftol:g}")
-        if 0 <= change <= opts.stall_tol:
-            return self._end(y, now, "stalled", f"max steps reached ({steps_cap}) with the cost stalled "
-                                                f"(relative decrease {change:.3g} over the last steps)")
-        return self._end(y, now, "step-limit", f"max steps reached ({steps_cap}) with the cost still decreasing "
-                                               f"(relative decrease {change:.3g} over the last steps): raise --max-steps or add --smooth")
+            ended = chunk_verdict(int(code), float(rms), float(gradient), change, self.extent, self.opts)
+            if ended:
+                return self._end(y, now, *ended)
+            if between is not None and remaining > 0:
+                y, data = between(y, data)
+        return self._end(y, now, *limit_verdict(change, steps_cap, self.opts))
 
     def _end(self, y, value, termination, detail):
         self.termination, self.detail = termination, detail
@@ -376,27 +405,35 @@ def fit_shape(
                         np.where(real, np.float64(free), 0.0), np.asarray(t if not given_params else np.zeros(0), dtype=np.float64),
                         np.asarray(at_bound, dtype=np.float64), sqrt_anchor, end_weight)
 
-        def solve_with_bounds(y, t, steps_cap, stage, free=1.0):
-            """``solves.run``, then the active-set loop for tensions at ``a2 = 0`` (:mod:`.bounds`)."""
+        def solve_with_bounds(y, t, steps_cap, stage, free=1.0, early=True):
+            """``solves.run`` (with the early capture when ``early``), then the active-set loop
+            for tensions at ``a2 = 0`` (:mod:`.bounds`)."""
             nonlocal at_bound, settled
-            y, value = solves.run(y, data(t, free=free), steps_cap, stage)
+
+            def capture_early(y, _):
+                nonlocal at_bound
+                tested = programs.call("bound_test", problem, lambda y, data: bound_test(problem, y, data), y, data(t, free=free))
+                a2, newton, step = (np.asarray(x) for x in tested)
+                capture = early_captures(at_bound, released, a2, newton, step)
+                if capture.any():
+                    y, at_bound = apply_bound_changes(y, z2_index, at_bound, np.zeros_like(capture), capture, step)
+                return y, data(t, free=free)
+
             released = np.zeros(z2_index.size, dtype=int)
+            between = capture_early if early else None
+            y, value = solves.run(y, data(t, free=free), steps_cap, stage, between)
             for rounds_left in range(BOUND_ROUNDS, -1, -1):
                 tested = programs.call("bound_test", problem, lambda y, data: bound_test(problem, y, data), y, data(t, free=free))
                 a2, newton, step = (np.asarray(x) for x in tested)
-                free_up = (at_bound > 0) & (step > BOUND_TOL)
-                capture = (at_bound == 0) & (a2 + newton <= BOUND_CAPTURE * a2) & (released < 2)
+                free_up, capture = bound_changes(at_bound, released, a2, newton, step)
                 if not (free_up.any() or capture.any()):
                     return y, value
                 if rounds_left == 0:
                     settled = False
                     return y, value
                 released += free_up
-                y = np.array(y)
-                y[z2_index[capture]] = 0.0
-                y[z2_index[free_up]] = [softplus_inverse(max(s_, 1e-6)) for s_ in step[free_up]]
-                at_bound = np.where(capture, 1.0, np.where(free_up, 0.0, at_bound))
-                y, value = solves.run(y, data(t, free=free), steps_cap, stage)
+                y, at_bound = apply_bound_changes(y, z2_index, at_bound, free_up, capture, step)
+                y, value = solves.run(y, data(t, free=free), steps_cap, stage, between)
             return y, value
 
         def foot_points(*args):
@@ -421,7 +458,10 @@ def fit_shape(
                 if np.max(np.abs(t - previous)) < 1e-12:
                     break
             y = np.concatenate([np.asarray(y)[: problem.num_shape], t])
-            y, value = solve_with_bounds(y, t, int(opts.max_steps), "joint")
+            # No early capture in the joint solve: on a closed circle from samples alone it left
+            # the solve at its step limit, where the re-solves of the end-only capture had given
+            # a slow valley (a free tension near 0) the steps to stall (tests/test_fit_distributed.py).
+            y, value = solve_with_bounds(y, t, int(opts.max_steps), "joint", early=False)
             t = np.asarray(y)[problem.num_shape :]
             if opts.closed:
                 t = np.mod(t, num_segments)
