@@ -11,9 +11,8 @@ solve the same problem:
 * ours, one by one: :func:`betaverify.fit.fit_many` over all contours in one process (one
   compile per size bucket, then a solve each, with the active set and standard errors),
   timed with the compilation included ("first") and again warm;
-* ours, batched: :func:`betaverify.fit.fit_batch`, all contours (one shape) vmapped into
-  one program (no active set: a tension settling towards its bound 0 runs to
-  ``max_steps``, so "converged" counts only the others);
+* ours, batched: :func:`betaverify.fit.fit_batch`, the same solver loop as ``fit_many``
+  (convergence tests, active set) on the contours side by side in vmapped slots;
 * ours, on Dask: :func:`betaverify.fit.distributed.fit_distributed` on a ``LocalCluster`` of two
   single-threaded worker processes (this machine has two cores), the contours in two tasks;
   "first" includes each worker compiling into an empty cache, "warm" is a second call;

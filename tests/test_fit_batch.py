@@ -1,5 +1,6 @@
-"""betaverify.fit.fit_batch: many same-shaped curves in one vmapped solve, sharded over
-4 forced CPU devices (in a subprocess, since the device count is fixed at JAX start-up)."""
+"""betaverify.fit.fit_batch: many same-shaped curves solved side by side in vmapped slots,
+sharded over 4 forced CPU devices (in a subprocess, since the device count is fixed at JAX
+start-up), with the results of fit_shape one by one."""
 
 from __future__ import annotations
 
@@ -12,13 +13,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from betaverify.fit import FitError, fit_batch
+from betaverify.fit import FitError, fit_batch, fit_shape
+from betaverify.numeric import ContinuousBetaSpline
 
 ROOT = Path(__file__).resolve().parents[1]
 
 SCRIPT = r"""
 import json, numpy as np, jax
-from betaverify.fit import fit_batch
+from betaverify.fit import fit_batch, fit_shape
 from betaverify.numeric import ContinuousBetaSpline
 rng = np.random.default_rng(0)
 B, n, N = 6, 7, 50
@@ -29,7 +31,10 @@ for i in range(B):
     t = np.sort(rng.uniform(0, n - 3, N))
     vs.append(v); ps.append(np.asarray(ContinuousBetaSpline(v, a1, a2)(t))); ts.append(t); a1s.append(a1); a2s.append(a2)
 r = fit_batch(np.stack(vs), np.stack(ps), np.stack(ts))
+alone = [fit_shape(v, p, t) for v, p, t in zip(vs, ps, ts)]
 print(json.dumps({"devices": r.devices, "jax_devices": len(jax.devices()),
+                  "vs_alone": float(max(np.abs(r.alpha1[i] - f.alpha1).max() + np.abs(r.alpha2[i] - f.alpha2).max()
+                                        for i, f in enumerate(alone))),
                   "err1": float(np.abs(r.alpha1 - np.stack(a1s)).max()), "err2": float(np.abs(r.alpha2 - np.stack(a2s)).max()),
                   "converged": r.converged.tolist(), "rms": r.rms.tolist()}))
 """
@@ -40,9 +45,10 @@ def test_batch_is_sharded_over_four_cpu_devices_and_recovers_every_curve():
     out = subprocess.run([sys.executable, "-c", SCRIPT], capture_output=True, text=True, cwd=ROOT, env=env, timeout=300)
     assert out.returncode == 0, out.stderr[-2000:]
     data = json.loads(out.stdout.strip().splitlines()[-1])
-    assert data["jax_devices"] == 4 and data["devices"] == 4  # 6 problems padded to 8 over 4 devices
+    assert data["jax_devices"] == 4 and data["devices"] == 4  # 6 problems in 8 slots over 4 devices
     assert all(data["converged"]) and len(data["converged"]) == 6
-    assert data["err1"] < 1e-8 and data["err2"] < 1e-8 and max(data["rms"]) < 1e-10
+    assert data["vs_alone"] < 1e-9  # what fit_shape finds for each problem alone
+    assert data["err1"] < 1e-7 and data["err2"] < 1e-7 and max(data["rms"]) < 1e-10
 
 
 def test_batch_input_errors_name_the_problem():
@@ -77,3 +83,33 @@ def test_a_batch_of_closed_curves_recovers_every_alpha_including_the_seam():
     np.testing.assert_allclose(r.alpha1, np.stack(a1s), atol=1e-7)
     np.testing.assert_allclose(r.alpha2, np.stack(a2s), atol=1e-7)
     assert np.all(r.rms < 1e-9)
+
+
+def test_a_batch_fits_each_problem_as_fit_shape_alone_with_its_tensions_on_the_bound():
+    # Three problems through two slots (the third waits for a slot to free): each gets fit_shape's
+    # termination, its joints fixed at alpha2 = 0 and its alphas; the joints at 0 differ by problem.
+    from betaverify.fit import FitOptions
+    from tests.test_fit import synthetic
+
+    zero = [[1, 3], [4], []]
+    problems = []
+    for seed, joints in enumerate(zero):
+        v, _, t, a1, a2 = synthetic(seed + 20)
+        a2[joints] = 0.0
+        problems.append((v, np.asarray(ContinuousBetaSpline(v, a1, a2)(t)), t))
+    options = FitOptions(bucket=False)  # fit_batch does not pad, so neither does fit_shape here
+    r = fit_batch(*(np.stack(x) for x in zip(*problems)), options=options, width=2)
+    for i, (v, p, t) in enumerate(problems):
+        alone = fit_shape(v, p, t, options=options)
+        assert r.at_bound[i] == alone.at_bound == zero[i]
+        assert r.termination[i] == alone.termination and r.converged[i] and alone.converged
+        assert r.iterations[i] == alone.iterations
+        np.testing.assert_allclose(r.alpha1[i], alone.alpha1, atol=1e-10)
+        np.testing.assert_allclose(r.alpha2[i], alone.alpha2, atol=1e-10)
+        np.testing.assert_allclose(r.rms[i], alone.rms, rtol=1e-8, atol=1e-15)
+
+
+def test_batch_width_must_be_a_positive_integer():
+    v, p, t = np.zeros((1, 6, 2)), np.zeros((1, 10, 2)), np.zeros((1, 10))
+    with pytest.raises(FitError, match="width must be an integer >= 1"):
+        fit_batch(v, p, t, width=0)
