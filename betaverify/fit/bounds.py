@@ -9,12 +9,13 @@ is fixed at ``a2_j = 0`` exactly (its ``z2`` is replaced by ``-inf`` inside the
 residuals, so ``softplus`` gives 0 and no gradient, and a pin row holds the unused
 ``z2``). With ``t`` given, this capture is also tried between the chunks of a solve that
 has not ended (the *early capture*, :func:`early_captures`; not in the joint solve over
-``t``, see :func:`~betaverify.fit.fit_shape`'s source): a tension on its way to 0 is fixed as soon as a
-Gauss-Newton step would cross zero, instead of drifting for the rest of the solve (on the
-133 glyph contours of ``experiments/bench_fit_glyphs.py``, 132 with a tension at 0, the
-median fit took 220 solver steps without it and 89 with it). A fixed joint is freed again when its one-coordinate Newton step ``s_j = -g_j /
-h_j`` (natural gradient ``g_j = dC/da2_j``, curvature ``h_j = (J_a^T J_a)_jj``) points
-into the domain (``s_j > BOUND_TOL``). The solve is repeated until the set is stable;
+``t``, for the reason given where :func:`~betaverify.fit.fit_shape` calls it): a tension
+on its way to 0 is fixed as soon as a Gauss-Newton step would cross zero, instead of
+drifting for the rest of the solve (on the 133 glyph contours of
+``experiments/bench_fit_glyphs.py``, 132 with a tension at 0, the median fit took 220
+solver steps without it and 89 with it). A fixed joint is freed again when its
+one-coordinate Newton step ``s_j = -g_j / h_j`` (natural gradient ``g_j = dC/da2_j``,
+curvature ``h_j = (J_a^T J_a)_jj``) points into the domain (``s_j > BOUND_TOL``). The solve is repeated until the set is stable;
 the fit has converged when the last solve did and every fixed joint satisfies the KKT
 condition ``g_j >= 0`` (to ``BOUND_TOL`` in the step). The fixed joints are reported
 (``FitResult.at_bound``) and get no standard error (a parameter on its bound is not a
@@ -30,7 +31,8 @@ import numpy as np
 
 from .problem import Data, Problem, cost, softplus_inverse
 
-__all__ = ["BOUND_CAPTURE", "BOUND_ROUNDS", "BOUND_TOL", "apply_bound_changes", "bound_changes", "bound_test", "early_captures"]
+__all__ = ["BOUND_CAPTURE", "BOUND_ROUNDS", "BOUND_TOL", "apply_bound_changes", "bound_changes", "bound_test",
+           "early_captures"]
 
 #: A tension fixed at a2 = 0 is freed when its Newton step into the domain exceeds this.
 BOUND_TOL = 1e-9

@@ -198,12 +198,13 @@ class Problem(eqx.Module):
         """The shape unknowns in the natural parameters: ``a1 = exp(z1)``, ``a2 = softplus(z2)``,
         vertices as they are (elementwise by :meth:`kinds`: a scatter is slow under ``vmap``)."""
         z, kind = y[: self.num_shape], self.kinds()
-        return jnp.where(kind == 1, jnp.exp(z), jnp.where(kind == 2, jax.nn.softplus(z), z))
+        # each function sees only its own unknowns: a vertex coordinate past 709 overflows exp
+        return jnp.where(kind == 1, jnp.exp(jnp.where(kind == 1, z, 0.0)), jnp.where(kind == 2, jax.nn.softplus(z), z))
 
     def natural_scale(self, y):
         """``d(natural)/d(z)`` per shape unknown: ``a1`` for ``exp``, ``sigmoid(z2)`` for softplus, 1 for vertices."""
         z, kind = y[: self.num_shape], self.kinds()
-        return jnp.where(kind == 1, jnp.exp(z), jnp.where(kind == 2, jax.nn.sigmoid(z), 1.0))
+        return jnp.where(kind == 1, jnp.exp(jnp.where(kind == 1, z, 0.0)), jnp.where(kind == 2, jax.nn.sigmoid(z), 1.0))
 
     def vertices_of(self, y, vertices):
         """The control vertices: fitted (from ``y``) or as given."""
@@ -264,7 +265,7 @@ class Problem(eqx.Module):
         # exp and softplus per joint, then gathered per sample: the transcendentals cost more
         # than the rest of a sample's basis, and a joint serves many samples.
         natural, scale = self.natural_values(y), self.natural_scale(y)
-        zloc, zscale = natural[shape_idx], scale[shape_idx]
+        aloc, ascale = natural[shape_idx], scale[shape_idx]
         mode = self.mode
 
         def weights(aloc, u):
@@ -278,20 +279,20 @@ class Problem(eqx.Module):
                 b2 = _basis.E26(aloc[:, 0], aloc[:, 1], u)
             return _basis.uniform_basis(b1, b2, u)
 
-        w = weights(zloc, u)
+        w = weights(aloc, u)
         q = jnp.einsum("nr,nrd->nd", w, vw)
         if not with_jacobian:
             return q
-        la = zloc.shape[1]
+        la = aloc.shape[1]
         tz = jnp.broadcast_to(jnp.eye(la)[:, None, :], (la, count, la))
         tu = jnp.zeros((la, count))
         if self.num_t:
             tz = jnp.concatenate([tz, jnp.zeros((1, count, la))])
             tu = jnp.concatenate([tu, jnp.ones((1, count))])
-        dw = jax.vmap(lambda a, b: jax.jvp(weights, (zloc, u), (a, b))[1])(tz, tu)  # (L', N, 4)
+        dw = jax.vmap(lambda a, b: jax.jvp(weights, (aloc, u), (a, b))[1])(tz, tu)  # (L', N, 4)
         g = jnp.einsum("lnr,nrd->ndl", dw, vw)
         idx = [shape_idx]
-        blocks = [g[..., :la] * zscale[:, None, :]]  # d(natural)/dz, the chain rule's last factor
+        blocks = [g[..., :la] * ascale[:, None, :]]  # d(natural)/dz, the chain rule's last factor
         if self.fit_vertices:
             d = self.d
             eye = jnp.eye(d)
