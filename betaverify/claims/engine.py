@@ -296,8 +296,11 @@ def _run_parallel(claims, context, progress, jobs, root) -> list[Result]:
     return [done[c.id] for c in claims]
 
 
-def tty_progress(stream=sys.stderr) -> Callable[[int, int, Claim], None] | None:
-    """A progress line on a terminal; nothing when not a TTY."""
+def tty_progress(stream=None) -> Callable[[int, int, Claim], None] | None:
+    """A progress line on ``stream`` (default: ``sys.stderr`` at the call) when it is a
+    terminal; nothing when not a TTY. The default is read at the call, not at import: a
+    stream bound at import (a test's captured one, since closed) failed a later command."""
+    stream = sys.stderr if stream is None else stream
     if not stream.isatty():
         return None
 
