@@ -1,7 +1,5 @@
 """``python -m betaverify``: the same command line as the ``betaverify`` console script."""
 
-import sys
+from .cli import entry
 
-from .cli import main
-
-sys.exit(main())
+entry()

@@ -125,7 +125,12 @@ def test_ctrl_c_during_a_fit_exits_130_at_once_and_writes_nothing(circle_file, t
     process = subprocess.Popen([sys.executable, "-m", "betaverify", "fit", str(circle_file), "--vertices", "9",
                                 "--closed", "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                text=True, env=env)
-    time.sleep(6.0)  # past the imports (about 2 s) and into the fit
+    # Into the fit: the cache folder is made just before it starts (imports take 2 s or, on a
+    # loaded machine, many more), then the fit traces and compiles in the cold cache.
+    cache, deadline = tmp_path / "cold-cache", time.perf_counter() + 120
+    while not cache.exists() and process.poll() is None and time.perf_counter() < deadline:
+        time.sleep(0.05)
+    time.sleep(1.0)
     assert process.poll() is None, "the fit ended before the interrupt; the test needs a longer fit"
     sent = time.perf_counter()
     process.send_signal(signal.SIGINT)
@@ -134,6 +139,25 @@ def test_ctrl_c_during_a_fit_exits_130_at_once_and_writes_nothing(circle_file, t
     assert process.returncode == 130
     assert err.strip().splitlines() == ["betaverify: interrupted"]
     assert not out.exists()
+
+
+def test_ctrl_c_during_start_up_exits_130_with_one_line(circle_file, tmp_path):
+    """SIGINT while the process still imports (JAX, SciPy, the fit): exit 130 at once with the
+    one line. Before the process ended with os._exit after it, an interrupted import made the
+    interpreter's shutdown hang, segfault or die by the signal (seen at 0.5-0.75 s here)."""
+    import signal
+    import time
+
+    for delay in (0.6, 0.9, 1.2):
+        env = dict(os.environ, BETAVERIFY_JAX_CACHE=str(tmp_path / f"cache-{delay}"))
+        process = subprocess.Popen([sys.executable, "-m", "betaverify", "fit", str(circle_file), "--vertices", "9",
+                                    "--closed", "--out", str(tmp_path / "fit.json")], stdout=subprocess.PIPE,
+                                   stderr=subprocess.PIPE, text=True, env=env)
+        time.sleep(delay)
+        process.send_signal(signal.SIGINT)
+        _, err = process.communicate(timeout=30)
+        assert (process.returncode, err.strip().splitlines()) == (130, ["betaverify: interrupted"]), (delay, err[-800:])
+        assert not (tmp_path / "fit.json").exists()
 
 
 def test_many_sample_files_fit_one_curve_each_and_a_bad_file_is_named(tmp_path):
