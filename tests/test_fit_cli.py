@@ -143,8 +143,9 @@ def test_ctrl_c_during_a_fit_exits_130_at_once_and_writes_nothing(circle_file, t
 
 def test_ctrl_c_during_start_up_exits_130_with_one_line(circle_file, tmp_path):
     """SIGINT while the process still imports (JAX, SciPy, the fit): exit 130 at once with the
-    one line. Before the process ended with os._exit after it, an interrupted import made the
-    interpreter's shutdown hang, segfault or die by the signal (seen at 0.5-0.75 s here)."""
+    one line (cli.entry). Seen before it, at 0.5-0.75 s on this machine: the interrupt lost in
+    a JAX garbage-collector callback (the fit ran on and exited 0), and after an interrupted
+    import a shutdown that hung, segfaulted or died by the signal."""
     import signal
     import time
 
