@@ -170,7 +170,7 @@ def fit_batch(vertices, samples, params, *, weights=None, options: FitOptions | 
         iterations = np.zeros(b, dtype=np.int64)
         testing = np.zeros(b, dtype=bool)  # the solve has ended: the bound test is next
         settled = np.ones(b, dtype=bool)
-        termination, detail = ["solver-tolerance"] * b, [""] * b
+        termination = ["solver-tolerance"] * b
         slot = np.full(slots, -1)
         waiting = iter(range(b))
 
@@ -203,7 +203,7 @@ def fit_batch(vertices, samples, params, *, weights=None, options: FitOptions | 
                     if ended is None and remaining[i] <= 0:
                         ended = limit_verdict(float(change[i]), steps_cap, opts)
                     if ended is not None:
-                        termination[i], detail[i] = ended
+                        termination[i] = ended[0]
                         testing[i] = True
                     else:
                         early[i] = remaining[i] > 0
