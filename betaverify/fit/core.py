@@ -410,10 +410,14 @@ def fit_shape(
             for tensions at ``a2 = 0`` (:mod:`.bounds`)."""
             nonlocal at_bound, settled
 
+            def test_bounds(y):
+                """``(a2, newton, step)`` of :func:`bound_test` at ``y``."""
+                tested = programs.call("bound_test", problem, lambda y, data: bound_test(problem, y, data), y, data(t, free=free))
+                return tuple(np.asarray(x) for x in tested)
+
             def capture_early(y, _):
                 nonlocal at_bound
-                tested = programs.call("bound_test", problem, lambda y, data: bound_test(problem, y, data), y, data(t, free=free))
-                a2, newton, step = (np.asarray(x) for x in tested)
+                a2, newton, step = test_bounds(y)
                 capture = early_captures(at_bound, released, a2, newton, step)
                 if capture.any():
                     y, at_bound = apply_bound_changes(y, z2_index, at_bound, np.zeros_like(capture), capture, step)
@@ -423,8 +427,7 @@ def fit_shape(
             between = capture_early if early else None
             y, value = solves.run(y, data(t, free=free), steps_cap, stage, between)
             for rounds_left in range(BOUND_ROUNDS, -1, -1):
-                tested = programs.call("bound_test", problem, lambda y, data: bound_test(problem, y, data), y, data(t, free=free))
-                a2, newton, step = (np.asarray(x) for x in tested)
+                a2, newton, step = test_bounds(y)
                 free_up, capture = bound_changes(at_bound, released, a2, newton, step)
                 if not (free_up.any() or capture.any()):
                     return y, value
