@@ -1,5 +1,5 @@
 """``python -m betaverify``: the same command line as the ``betaverify`` console script."""
 
-from .cli import entry
+from .launch import entry
 
 entry()

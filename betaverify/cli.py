@@ -17,7 +17,6 @@ line on stderr, never a traceback).
 from __future__ import annotations
 
 import argparse
-import contextlib
 import difflib
 import fnmatch
 import os
@@ -30,6 +29,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from .fit import command as fit_command
+from .launch import exit_at_once
 from .render import command as render_command
 
 # The claims engine imports SymPy (a third of a second); ``fit`` and ``render`` do not need
@@ -336,39 +336,11 @@ def _input_errors() -> tuple[type[BaseException], ...]:
     return tuple(getattr(sys.modules[m], name) for m, name in _INPUT_ERRORS if m in sys.modules)
 
 
-def _exit_at_once(signum, frame) -> None:
-    """SIGINT while nothing is being written: the one line, exit 130, no shutdown (:func:`entry`)."""
-    os.write(2, (("\r\x1b[K" if sys.stderr.isatty() else "") + "betaverify: interrupted\n").encode())
-    os._exit(130)
-
-
-def entry() -> None:
-    """The ``betaverify`` console script and ``python -m betaverify``: :func:`main`, then the
-    process's exit.
-
-    Ctrl-C ends the process at once with exit 130 and one line, from start-up on: until a
-    command other than ``fit`` starts (``fit`` keeps it: it writes a file only when a curve is
-    done), SIGINT exits without raising :class:`KeyboardInterrupt`, which was seen lost in a
-    garbage-collector callback of JAX (the fit then ran on) and, raised in an import that it
-    cut short (JAX, SciPy's BLAS), making the interpreter's shutdown hang, segfault or die by
-    the signal. After a :class:`KeyboardInterrupt` (130) the process also ends without that
-    shutdown.
-    """
-    signal.signal(signal.SIGINT, _exit_at_once)
-    status = main()
-    if status == 130:
-        with contextlib.suppress(OSError, ValueError):
-            sys.stdout.flush()
-            sys.stderr.flush()
-        os._exit(130)
-    sys.exit(status)
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
-        if args.command != "fit" and signal.getsignal(signal.SIGINT) is _exit_at_once:
+        if args.command != "fit" and signal.getsignal(signal.SIGINT) is exit_at_once:
             signal.signal(signal.SIGINT, signal.default_int_handler)  # the commands that write clean up
         status = int(args.run(args) or 0)
         # Inside the try: a reader that closed the pipe after the last line (| head -1, | true)

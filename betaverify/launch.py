@@ -1,0 +1,44 @@
+"""The ``betaverify`` console script and ``python -m betaverify``.
+
+Kept apart from :mod:`betaverify.cli` and free of heavy imports: the SIGINT handler must be in
+place before the command line imports JAX, SciPy and the fit, which on a loaded machine takes
+seconds, or a Ctrl-C in those seconds prints a traceback of the import it cut short.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import signal
+import sys
+
+__all__ = ["entry", "exit_at_once"]
+
+
+def exit_at_once(signum, frame) -> None:
+    """SIGINT while nothing is being written: the one line, exit 130, no shutdown (:func:`entry`)."""
+    os.write(2, (("\r\x1b[K" if sys.stderr.isatty() else "") + "betaverify: interrupted\n").encode())
+    os._exit(130)
+
+
+def entry() -> None:
+    """:func:`betaverify.cli.main`, then the process's exit.
+
+    Ctrl-C ends the process at once with exit 130 and one line, from start-up on: until a
+    command other than ``fit`` starts (``fit`` keeps it: it writes a file only when a curve is
+    done), SIGINT exits without raising :class:`KeyboardInterrupt`, which was seen lost in a
+    garbage-collector callback of JAX (the fit then ran on) and, raised in an import that it
+    cut short (JAX, SciPy's BLAS), making the interpreter's shutdown hang, segfault or die by
+    the signal. After a :class:`KeyboardInterrupt` (130) the process also ends without that
+    shutdown.
+    """
+    signal.signal(signal.SIGINT, exit_at_once)
+    from .cli import main  # after the handler: this import is the slow part of start-up
+
+    status = main()
+    if status == 130:
+        with contextlib.suppress(OSError, ValueError):
+            sys.stdout.flush()
+            sys.stderr.flush()
+        os._exit(130)
+    sys.exit(status)
