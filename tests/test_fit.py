@@ -131,6 +131,38 @@ def test_sparse_jacobian_matches_autodiff_through_the_numeric_curve():
             np.testing.assert_allclose(np.asarray(problem.residuals(y, args)[: 2 * count]), np.asarray(reference(y)), atol=1e-13)
 
 
+@pytest.mark.parametrize("mode,fit_v,unknown_t,closed", [
+    ("continuous", False, False, False), ("continuous", True, True, False), ("beta2", True, False, True),
+    ("continuous", False, True, True), ("uniform", True, True, False)])
+def test_column_norms_match_the_dense_jacobian(mode, fit_v, unknown_t, closed):
+    """kernels.column_norms2, the scaling of every chunk's steps and the gradient test's
+    denominators, sums without forming J what the dense autodiff Jacobian of the whole
+    residual vector has: samples, smoothness, vertex anchor, t pins, end rows, tension pins."""
+    from betaverify.fit import kernels
+
+    rng = np.random.default_rng(11)
+    n, count = 7, 30
+    problem = Problem(mode, fit_v, n, 2, num_t=count if unknown_t else 0, closed=closed)
+    with jax.enable_x64(True):
+        t = np.sort(rng.uniform(0, problem.num_segments, count))
+        if unknown_t and not closed:
+            t[0], t[-1] = -0.2, problem.num_segments + 0.1  # outside: the end rows count
+        seg, u = problem.locate(t)
+        joints = problem.tension_index().size
+        at_bound = np.zeros(joints)
+        at_bound[min(1, joints - 1)] = 1.0
+        free = np.ones(count)
+        free[3] = 0.0
+        y = jnp.asarray(np.concatenate([rng.normal(size=problem.num_shape) * 0.3, t if unknown_t else []]))
+        data = Data(jnp.asarray(rng.normal(size=(n, 2))), jnp.asarray(rng.normal(size=(count, 2))), jnp.asarray(seg),
+                    jnp.asarray(u), jnp.asarray(rng.uniform(0.5, 1.5, count)), jnp.asarray(0.7), jnp.asarray(free),
+                    jnp.asarray(t if unknown_t else np.zeros(0)), jnp.asarray(at_bound), jnp.asarray(0.3),
+                    jnp.asarray(2.0))
+        dense = jax.jit(jax.jacfwd(lambda z: problem.residuals(z, data)))(y)
+        ours = jax.jit(lambda z: kernels.column_norms2(problem, z, data))(y)
+        np.testing.assert_allclose(np.asarray(ours), np.sum(np.asarray(dense) ** 2, axis=0), rtol=1e-12, atol=1e-14)
+
+
 @pytest.mark.parametrize("size,bandwidth,tail", [(10, 3, 0), (11, 1, 0), (23, 5, 7)])
 def test_banded_cholesky_matches_dense_solve(size, bandwidth, tail):
     rng = np.random.default_rng(size)
@@ -269,3 +301,21 @@ def test_bound_test_kkt_sign_frees_a_tension_wrongly_fixed():
             a2_now, newton, step = (np.asarray(x) for x in bound_test(problem, y, args))
             assert a2_now[joint] == 0.0 and newton[joint] == 0.0
             assert (step[joint] > BOUND_TOL) == should_free, step
+
+
+def test_the_verdicts_between_chunks_believe_the_solvers_own_test_only_near_a_stationary_point():
+    """core.chunk_verdict / limit_verdict (module docstring, "Convergence"): optimistix's Cauchy
+    test ends a solve only where the scaled gradient is at most sqrt(gtol) or the residual is
+    at its floor (a collapsed trust region passes it too); a cost that rose by rounding over a
+    chunk has not decreased, so it is the cost-decrease test, or at the step limit "stalled"."""
+    from betaverify.fit.options import SOLVER_RESULTS
+
+    opts = FitOptions()
+    successful, max_steps = SOLVER_RESULTS.index("successful"), SOLVER_RESULTS.index("nonlinear_max_steps_reached")
+    assert fit_core.chunk_verdict(successful, 1e-4, 1e-6, 1e-13, 1.0, opts) == ("solver-tolerance", "")
+    assert fit_core.chunk_verdict(successful, 1e-4, 0.09, 1e-13, 1.0, opts) is None
+    assert fit_core.chunk_verdict(successful, 1e-13, 0.09, 1e-13, 1.0, opts) == ("solver-tolerance", "")
+    assert fit_core.chunk_verdict(max_steps, 1e-4, 0.09, -1.6e-14, 1.0, opts)[0] == "cost-decrease"
+    assert fit_core.chunk_verdict(max_steps, 1e-4, 0.09, 1e-3, 1.0, opts) is None
+    assert fit_core.limit_verdict(-1.6e-14, 200, opts)[0] == "stalled"
+    assert fit_core.limit_verdict(1e-3, 200, opts)[0] == "step-limit"

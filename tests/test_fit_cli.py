@@ -52,9 +52,19 @@ def test_closed_fit_from_samples_alone_writes_json_and_plot_then_render_draws_th
     params, points = rows[:, 0], rows[:, 1:3]
     np.testing.assert_allclose(points, np.asarray(curve(params)), atol=1e-12)
     np.testing.assert_allclose(points[0], points[-1], atol=1e-12)
-    # And not a uniform curve on the same vertices: the fitted shape is used.
+    # And render draws the alphas in the file, not a uniform curve on its vertices: a circle's
+    # fit may end at alpha1 = 1, alpha2 = 0 (the symmetric stationary point: reversing the
+    # circle maps alpha1 to 1 / alpha1), so the file's alphas are changed to tell them apart.
     from betaverify.numeric import UniformBetaSpline
 
+    result["alpha1"][3], result["alpha2"][6] = 1.8, 2.5
+    edited = tmp_path / "edited.json"
+    edited.write_text(json.dumps(result))
+    assert main(["render", str(edited), "--eps", "1e-4", "--out", str(csv)]) == 0
+    rows = np.loadtxt(csv, delimiter=",", skiprows=1)
+    params, points = rows[:, 0], rows[:, 1:3]
+    shaped = closed_curve(np.array(result["vertices"]), alpha1=np.array(result["alpha1"]), alpha2=np.array(result["alpha2"]))
+    np.testing.assert_allclose(points, np.asarray(shaped(params)), atol=1e-12)
     plain = closed_curve(np.array(result["vertices"]), beta1=1.0, beta2=0.0)
     assert np.abs(np.asarray(plain(params)) - points).max() > 1e-3
     assert isinstance(plain, UniformBetaSpline)

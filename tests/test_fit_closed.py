@@ -59,6 +59,8 @@ def test_closed_fit_from_samples_alone_with_unknown_params_leaves_no_gap():
     p = circle()
     r = fit_shape(10, p, options=FitOptions(closed=True))
     assert r.converged, r.status
+    # 285 steps with each chunk's steps scaled by the Jacobian's column norms, 460 without (#29).
+    assert r.iterations <= 350, r.iterations
     size = np.ptp(p, axis=0).max()
     assert r.rms < 1e-3 * size
     curve = r.curve()

@@ -13,7 +13,8 @@ has not ended (the *early capture*, :func:`early_captures`; not in the joint sol
 on its way to 0 is fixed as soon as a Gauss-Newton step would cross zero, instead of
 drifting for the rest of the solve (on the 133 glyph contours of
 ``experiments/bench_fit_glyphs.py``, 132 with a tension at 0, the median fit took 220
-solver steps without it and 89 with it). A fixed joint is freed again when its
+solver steps without it and 89 with it, both before the scaled steps of
+:func:`~betaverify.fit.kernels.solve_chunk`). A fixed joint is freed again when its
 one-coordinate Newton step ``s_j = -g_j / h_j`` (natural gradient ``g_j = dC/da2_j``,
 curvature ``h_j = (J_a^T J_a)_jj``) points into the domain (``s_j > BOUND_TOL``). The solve is repeated until the set is stable;
 the fit has converged when the last solve did and every fixed joint satisfies the KKT
@@ -84,9 +85,13 @@ def bound_changes(at_bound, released, a2, newton, step):
     """The active-set update after :func:`bound_test` (module docstring), per joint:
     ``(free_up, capture)``, the fixed tensions to free (their step points into the domain
     by more than ``BOUND_TOL``) and the free ones to fix at 0 (their Gauss-Newton step
-    leaves less than ``BOUND_CAPTURE`` of them; a joint freed twice is not fixed again)."""
+    leaves less than ``BOUND_CAPTURE`` of them, or they are within ``BOUND_TOL`` of 0 already:
+    a step that overshot the bound leaves ``z2`` deep in softplus's tail, where ``d a2 / d z2``
+    and with it the Gauss-Newton step vanish, so such a tension could neither return nor be
+    captured; fixed, the KKT test frees it again if the data pull it up. A joint freed twice
+    is not fixed again)."""
     free_up = (at_bound > 0) & (step > BOUND_TOL)
-    capture = (at_bound == 0) & (a2 + newton <= BOUND_CAPTURE * a2) & (released < 2)
+    capture = (at_bound == 0) & ((a2 + newton <= BOUND_CAPTURE * a2) | (a2 <= BOUND_TOL)) & (released < 2)
     return free_up, capture
 
 

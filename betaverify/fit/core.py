@@ -57,7 +57,11 @@ curvature (``~1e-5`` relative); ``vertex_anchor = 0`` removes it.
 Convergence. Every solve runs in chunks of ``CHUNK_STEPS`` optimistix steps (one
 compiled program for all of them), and after each chunk the tests of
 :data:`~betaverify.fit.options.TERMINATIONS` are applied in this order: optimistix's own
-Cauchy test (step and cost change below ``rtol``, ``atol``); the residual at the
+Cauchy test (step and cost change below ``rtol``, ``atol``), believed only where the
+residual is at its rounding floor or the scaled gradient below is at most ``sqrt(gtol)``
+(the test also passes when the trust region has collapsed at a point that is not
+stationary, seen with a scaled gradient of 0.09; the next chunk starts a fresh trust
+region); the residual at the
 rounding floor (``rms <= NOISE_FLOOR * diameter of the samples``); the scaled gradient
 ``max_j |J_j . r| / (|J_j| |r|) <= gtol`` (MINPACK's cosine test: 0 at any stationary
 point, noise or not, and invariant to the scale of each unknown); the relative cost
@@ -270,14 +274,16 @@ def chunk_verdict(code: int, rms: float, gradient: float, change: float, extent:
         gradient: the scaled gradient; ``change`` the relative cost decrease over the chunk.
     """
     if code == SOLVER_RESULTS.index("successful"):
-        return "solver-tolerance", ""
+        if rms <= NOISE_FLOOR * extent or gradient <= opts.gtol**0.5:
+            return "solver-tolerance", ""
+        return None
     if code != SOLVER_RESULTS.index("nonlinear_max_steps_reached"):
         return "diverged", _message(code)
     if rms <= NOISE_FLOOR * extent:
         return "noise-floor", f"rms {rms:.3g}"
     if gradient <= opts.gtol:
         return "gradient", f"scaled gradient {gradient:.3g} <= gtol {opts.gtol:g}"
-    if 0 <= change <= opts.ftol:
+    if change <= opts.ftol:  # a step never raises the cost: a rise is rounding
         return "cost-decrease", f"relative decrease {change:.3g} <= ftol {opts.ftol:g}"
     return None
 
@@ -285,7 +291,7 @@ def chunk_verdict(code: int, rms: float, gradient: float, change: float, extent:
 def limit_verdict(change: float, steps_cap: int, opts: FitOptions) -> tuple[str, str]:
     """``(termination, detail)`` of a solve that spent its ``steps_cap`` steps: "stalled"
     (converged) when the cost fell by at most ``stall_tol`` over the last chunk, else "step-limit"."""
-    if 0 <= change <= opts.stall_tol:
+    if change <= opts.stall_tol:
         return "stalled", (f"max steps reached ({steps_cap}) with the cost stalled "
                            f"(relative decrease {change:.3g} over the last steps)")
     return "step-limit", (f"max steps reached ({steps_cap}) with the cost still decreasing "

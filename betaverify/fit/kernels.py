@@ -11,13 +11,14 @@ from __future__ import annotations
 import equinox as eqx
 import jax
 import jax.numpy as jnp
+import numpy as np
 import optimistix as optx
 
 from .banded import recover_band
 from .options import SOLVER_RESULTS, SolverChoice
 from .problem import Data, Problem, cost, positions
 
-__all__ = ["finish", "foot_points", "scaled_gradient", "solve_chunk", "solver"]
+__all__ = ["column_norms2", "finish", "foot_points", "scaled_gradient", "solve_chunk", "solver"]
 
 
 def solver(choice: SolverChoice, problem: Problem):
@@ -27,17 +28,13 @@ def solver(choice: SolverChoice, problem: Problem):
     return kinds[name](rtol=rtol, atol=atol, linear_solver=problem.linear_solver())
 
 
-def scaled_gradient(problem: Problem, y, data: Data):
-    """MINPACK's gradient test ``max_j |J_j . r| / (|J_j| |r|)`` over the unknowns with a
-    nonzero column (0 for a zero residual).
+def column_norms2(problem: Problem, y, data: Data):
+    """The squared column norms ``|J_j|^2`` of the residuals' Jacobian at ``y``.
 
-    ``J^T r`` is the cost's gradient; the squared column norms sum the sample rows'
-    local Jacobians (:meth:`Problem.local`) and the rows of the penalties and pins
-    (smoothness ``lambda`` per neighbour in the natural scale, vertex anchor ``rho``,
-    pinned ``t`` and tensions 1).
+    They sum the sample rows' local Jacobians (:meth:`Problem.local`) and the rows of the
+    penalties and pins (smoothness ``lambda`` per neighbour in the natural scale, vertex
+    anchor ``rho``, pinned ``t`` and tensions 1), without forming ``J``.
     """
-    r = problem.residuals(y, data)
-    g = jax.grad(lambda x: cost(problem, x, data))(y)
     x = problem.effective(y, data)
     _, jac, idx = problem.local(x, data, with_jacobian=True)
     size = y.shape[0]
@@ -47,14 +44,26 @@ def scaled_gradient(problem: Problem, y, data: Data):
         lay = problem.layout()
         for key in ("z1", "z2"):
             if key in lay:
-                column = column.at[lay[key]].add(2.0 * data.sqrt_smooth**2 * scale[lay[key]] ** 2)
+                joints = np.size(lay[key])
+                neighbours = np.full(joints, 2.0)  # the differences a joint's alpha enters
+                if not problem.closed:
+                    neighbours[[0, -1]] -= 1.0
+                column = column.at[lay[key]].add(neighbours * data.sqrt_smooth**2 * scale[lay[key]] ** 2)
     if problem.fit_vertices:
         column = column.at[problem.layout()["v"].ravel()].add(data.sqrt_anchor**2)
     if problem.num_t:
         t = y[problem.num_shape :]
         outside = (t < 0) | (t > problem.num_segments) if not problem.closed else jnp.zeros_like(t, dtype=bool)
         column = column.at[problem.num_shape :].add(1.0 - data.free + jnp.where(outside, (data.end_weight * data.sqrt_w) ** 2, 0.0))
-    column = column.at[problem.tension_index()].add(data.at_bound)
+    return column.at[problem.tension_index()].add(data.at_bound)
+
+
+def scaled_gradient(problem: Problem, y, data: Data):
+    """MINPACK's gradient test ``max_j |J_j . r| / (|J_j| |r|)`` over the unknowns with a
+    nonzero column (0 for a zero residual); ``J^T r`` is the cost's gradient."""
+    r = problem.residuals(y, data)
+    g = jax.grad(lambda x: cost(problem, x, data))(y)
+    column = column_norms2(problem, y, data)
     norm_r = jnp.sqrt(jnp.sum(r * r))
     cosine = jnp.abs(g) / jnp.sqrt(jnp.where(column > 0, column, 1.0))
     cosine = jnp.where(column > 0, cosine, 0.0)
@@ -66,11 +75,21 @@ def solve_chunk(problem: Problem, choice: SolverChoice, y0, data: Data, max_step
     """One chunk of optimistix least-squares steps: ``(y, result code, steps, cost before,
     cost after, scaled gradient, rms of the sample distances)``; the code indexes
     :data:`~betaverify.fit.options.SOLVER_RESULTS` (its length for any other result)."""
-    sol = optx.least_squares(problem.residuals, solver(choice, problem), y0, data, max_steps=max_steps, throw=False)
+    # Marquardt's scaling: steps in u = y / s with s_j = 1 / |J_j| at the chunk's start, so
+    # Levenberg-Marquardt damps lambda |D dy|^2 with D = diag |J_j| (MINPACK's) and dogleg's
+    # trust region is |D dy| <= radius, rather than |dy|, which crawls along unknowns of small
+    # columns (a tension near 0 in softplus space, a foot point on a flat stretch); on the
+    # glyph contours of experiments/bench_fit_glyphs.py it halves the median steps (90 to 40).
+    # The solver's relative step test is the same in u as in y; Gauss-Newton is unchanged.
+    column = column_norms2(problem, y0, data)
+    floor = 1e-16 * jnp.max(column)  # s at most 1e8 times the smallest: a vanishing column's step stays finite
+    s = jnp.where(column > 0, 1.0 / jnp.sqrt(jnp.maximum(column, floor)), 1.0)
+    sol = optx.least_squares(lambda u, data: problem.residuals(s * u, data), solver(choice, problem), y0 / s, data,
+                             max_steps=max_steps, throw=False)
     code = jnp.asarray(len(SOLVER_RESULTS), dtype=jnp.int32)
     for index in reversed(range(len(SOLVER_RESULTS))):
         code = jnp.where(sol.result == getattr(optx.RESULTS, SOLVER_RESULTS[index]), index, code)
-    y = sol.value
+    y = s * sol.value
     q = positions(problem, problem.effective(y, data), data)
     real = data.sqrt_w > 0  # a size bucket's padding has weight 0 (:func:`sample_bucket`)
     rms = jnp.sqrt(jnp.sum(jnp.where(real, jnp.sum((q - data.samples) ** 2, axis=-1), 0.0)) / jnp.sum(real))

@@ -88,7 +88,10 @@ def standard_errors(problem: Problem, finished, weights: np.ndarray, opts: FitOp
         except np.linalg.LinAlgError:
             return None, "J^T J is singular"
     scale = np.asarray(scale)[kept]
-    jtj = jtj / scale[:, None] / scale[None, :]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        jtj = jtj / scale[:, None] / scale[None, :]
+    if not np.all(np.isfinite(jtj)):  # an alpha1 = exp(z) under- or overflowed: d alpha / dz is 0 or inf
+        return None, "J^T J is singular: a shape parameter went to 0 or infinity (the data do not determine it)"
     # Residuals are sqrt(w) (Q - P); the weights enter through the distances.
     ssr = float(np.sum(np.asarray(distances)[: weights.size] ** 2 * weights))
     s2 = ssr / (residual_count - unknowns)
