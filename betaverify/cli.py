@@ -29,7 +29,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from .fit import command as fit_command
-from .launch import exit_at_once
+from .interrupt import exit_at_once
 from .render import command as render_command
 
 # The claims engine imports SymPy (a third of a second); ``fit`` and ``render`` do not need

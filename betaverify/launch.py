@@ -12,13 +12,9 @@ import os
 import signal
 import sys
 
-__all__ = ["entry", "exit_at_once"]
+from .interrupt import exit_at_once
 
-
-def exit_at_once(signum, frame) -> None:
-    """SIGINT while nothing is being written: the one line, exit 130, no shutdown (:func:`entry`)."""
-    os.write(2, (("\r\x1b[K" if sys.stderr.isatty() else "") + "betaverify: interrupted\n").encode())
-    os._exit(130)
+__all__ = ["entry"]
 
 
 def entry() -> None:
