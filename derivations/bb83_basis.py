@@ -5,12 +5,12 @@ continuity rules and solving them exactly (the work of programs P1-P3)."""
 import sympy
 
 from betaverify.claims import claim, holds, refuted
+from betaverify.checks import compare_forms
 from betaverify.symbolic import (
     SEGMENT_NAMES,
     JointRule,
     basis_system,
     beta_spline_basis,
-    compare_forms,
     format_point,
     uniform_bspline_basis,
 )

@@ -4,7 +4,8 @@ exactly to the coefficient matrix C (E11), the basis functions (E12) and gamma (
 import sympy
 
 from betaverify.claims import claim
-from betaverify.symbolic import SEGMENT_NAMES, SEGMENTS, beta2_basis, coefficient_matrix, compare_forms
+from betaverify.checks import compare_forms
+from betaverify.symbolic import SEGMENT_NAMES, SEGMENTS, beta2_basis, coefficient_matrix
 
 u, beta2 = sympy.symbols("u beta2")
 METHOD = "G2 system with beta1 = 1 (BD85 E8-E10 as joint rules) plus normalisation, solved exactly over QQ(beta2)"

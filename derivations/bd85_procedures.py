@@ -19,7 +19,8 @@ import sympy
 
 from betaverify.claims import ExprError, claim, erratum, holds, refuted, undecided
 from betaverify.claims import approximate
-from betaverify.symbolic import SEGMENTS, beta2_basis, compare_forms, find_witness, format_point, is_zero
+from betaverify.checks import compare_forms
+from betaverify.symbolic import SEGMENTS, beta2_basis, find_witness, format_point, is_zero
 from betaverify.symbolic.opcount import cost_procedure, reaches_sum
 
 u, beta2, p, r, d = sympy.symbols("u beta2 p r d")

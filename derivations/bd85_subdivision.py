@@ -23,7 +23,8 @@ from betaverify.claims.expr import ExprError, parse_assignment, parse_expr, pars
 from betaverify.claims.model import Verdict
 from betaverify.claims.transcription import Procedure
 from betaverify.symbolic.identity import CANDIDATES, sides_at
-from betaverify.symbolic import SEGMENTS, beta2_basis, coefficient_matrix, compare_forms, find_witness, format_point, is_zero
+from betaverify.checks import compare_forms
+from betaverify.symbolic import SEGMENTS, beta2_basis, coefficient_matrix, find_witness, format_point, is_zero
 from betaverify.symbolic.bezier import bernstein, power_matrix, split_matrices, to_bernstein, to_bernstein_2d
 from betaverify.symbolic.opcount import ProcedureCost, cost_procedure, reaches_sum
 

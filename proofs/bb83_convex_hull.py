@@ -36,7 +36,8 @@ from functools import lru_cache
 import sympy
 
 from betaverify.claims import claim, erratum, holds, refuted, undecided
-from betaverify.symbolic import SEGMENT_NAMES, SEGMENTS, beta_spline_basis, compare_forms, format_point, sides_at
+from betaverify.checks import compare_forms
+from betaverify.symbolic import SEGMENT_NAMES, SEGMENTS, beta_spline_basis, format_point, sides_at
 from betaverify.symbolic.certificates import (
     BernsteinCertificate,
     bernstein_certificate,

@@ -15,7 +15,8 @@ from __future__ import annotations
 import sympy
 
 from betaverify.claims import claim, erratum, holds, refuted
-from betaverify.symbolic import beta_spline_denominator, compare_forms, find_witness, generic_witness, sides_at
+from betaverify.checks import compare_forms
+from betaverify.symbolic import beta_spline_denominator, find_witness, generic_witness, sides_at
 
 u, beta1, beta2 = sympy.symbols("u beta1 beta2")
 B, B1, B2, DL, DL1, DL2 = sympy.symbols("b b1 b2 dl dl1 dl2")

@@ -21,10 +21,10 @@ from __future__ import annotations
 import sympy
 
 from betaverify.claims import claim, erratum, holds, refuted
+from betaverify.checks import compare_forms
 from betaverify.symbolic import (
     beta_spline_basis,
     beta_spline_denominator,
-    compare_forms,
     find_witness,
     format_point,
     generic_witness,

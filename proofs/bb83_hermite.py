@@ -20,7 +20,8 @@ from __future__ import annotations
 import sympy
 
 from betaverify.claims import claim, holds, refuted, undecided
-from betaverify.symbolic import compare_forms, format_point
+from betaverify.checks import compare_forms
+from betaverify.symbolic import format_point
 from betaverify.symbolic.continuous import quintic_hermite
 
 u = sympy.Symbol("u")

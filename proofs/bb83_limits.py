@@ -19,7 +19,8 @@ from __future__ import annotations
 import sympy
 
 from betaverify.claims import claim, erratum, holds, index_shift, refuted
-from betaverify.symbolic import SEGMENT_NAMES, beta_spline_basis, compare_forms, is_zero
+from betaverify.checks import compare_forms
+from betaverify.symbolic import SEGMENT_NAMES, beta_spline_basis, is_zero
 from betaverify.symbolic.equations import LEFT_TO_RIGHT, SEGMENTS
 
 u, beta1, beta2 = sympy.symbols("u beta1 beta2")

@@ -44,7 +44,8 @@ import mpmath
 import sympy
 
 from betaverify.claims import claim, erratum, holds, refuted, undecided
-from betaverify.symbolic import compare_forms, sides_at
+from betaverify.checks import compare_forms
+from betaverify.symbolic import sides_at
 from betaverify.symbolic.continuous import hermite_interpolant
 from betaverify.symbolic.geometry import (
     cross,

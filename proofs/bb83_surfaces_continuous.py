@@ -52,8 +52,8 @@ from functools import lru_cache
 import sympy
 
 from betaverify.claims import claim, erratum, holds, refuted, undecided
-from betaverify.symbolic import (beta_spline_basis, beta_spline_denominator, compare_forms, find_witness, format_point,
-                                 is_zero, sides_at)
+from betaverify.checks import compare_forms
+from betaverify.symbolic import (beta_spline_basis, beta_spline_denominator, find_witness, format_point, is_zero, sides_at)
 from betaverify.symbolic.continuous import quintic_hermite
 
 u, v = sympy.symbols("u v")

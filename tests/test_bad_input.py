@@ -610,7 +610,8 @@ def test_parameter_outside_the_domain(t):
 
 TINY_CLAIM = '''"""One fast claim for testing `betaverify report` on a tiny project."""
 from betaverify.claims import claim
-from betaverify.symbolic import SEGMENT_NAMES, compare_forms, uniform_bspline_basis
+from betaverify.checks import compare_forms
+from betaverify.symbolic import SEGMENT_NAMES, uniform_bspline_basis
 
 
 @claim("BB83:E7", section="3", label="E7", uses=["E7"], title="uniform cubic B-spline basis (test copy)")

@@ -8,7 +8,8 @@ import sympy
 from betaverify.claims import Context, RegistryError, collect, run_claims
 from betaverify.claims.lock import compare, lock_json
 from betaverify.claims.model import Verdict, claim, erratum, holds, refuted, undecided
-from betaverify.symbolic import compare_forms, find_witness
+from betaverify.checks import compare_forms
+from betaverify.symbolic import find_witness
 
 from .conftest import ROOT
 

@@ -13,7 +13,7 @@ from .constraints import (
     solve_basis,
     uniform_bspline_basis,
 )
-from .identity import compare_forms, find_witness, format_point, generic_witness, is_zero, sides_at
+from .identity import find_witness, format_point, generic_witness, is_zero, part_witness, sides_at
 
 __all__ = [
     "SEGMENTS",
@@ -25,11 +25,11 @@ __all__ = [
     "beta2_basis",
     "beta_spline_basis",
     "beta_spline_denominator",
-    "compare_forms",
     "find_witness",
     "format_point",
     "generic_witness",
     "is_zero",
+    "part_witness",
     "sides_at",
     "solve_basis",
     "uniform_bspline_basis",

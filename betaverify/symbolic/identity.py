@@ -14,16 +14,14 @@ from collections.abc import Iterable, Mapping, Sequence
 
 import sympy
 
-from ..claims.model import Outcome, erratum, holds
-
 __all__ = [
     "CANDIDATES",
-    "compare_forms",
     "display_form",
     "find_witness",
     "format_point",
     "generic_witness",
     "is_zero",
+    "part_witness",
     "sides_at",
 ]
 
@@ -220,59 +218,11 @@ def generic_witness(expr: sympy.Expr, avoid: Sequence[sympy.Expr] = ()) -> dict[
     return None
 
 
-def compare_forms(
-    printed: Mapping[str, sympy.Expr],
-    derived: Mapping[str, sympy.Expr],
-    *,
-    domains: Mapping[str, str],
-    method: str,
-    what: str,
-    printed_latex: Mapping[str, str] | None = None,
-    avoid: Sequence[sympy.Expr] = (),
-) -> Outcome:
-    """Decide "printed = derived" part by part.
-
-    Args:
-        printed: the printed parts, by name (e.g. ``b1``, ``b0``, ...).
-        derived: the derived parts, with the same names.
-        domains: symbol domains, for witnesses.
-        method: how the derived forms were obtained and compared.
-        what: a few words naming the formulas, for the summary.
-        printed_latex: LaTeX of the printed parts as printed (defaults to the
-            LaTeX of ``printed``).
-        avoid: expressions that must not vanish at a witness.
-
-    Returns:
-        ``holds`` when every part agrees identically; otherwise ``erratum``
-        with the derived forms of the wrong parts as the correction and one
-        exact witness per wrong part.
-    """
-    if set(printed) != set(derived):
-        raise ValueError(f"parts differ: printed {sorted(printed)} vs derived {sorted(derived)}")
-    shown = {n: (printed_latex or {}).get(n) or sympy.latex(printed[n]) for n in printed}
-    wrong = [n for n in printed if not is_zero(sympy.sympify(printed[n]) - derived[n])]
-    derived_items = {n: display_form(derived[n]) for n in printed}
-    if not wrong:
-        return holds(
-            method,
-            f"{what}: all {len(printed)} parts agree exactly with the derivation",
-            printed=shown,
-            derived=derived_items,
-        )
-    witness = {}
-    for n in wrong:
-        point = find_witness(printed[n], derived[n], domains, avoid=avoid)
-        if point is None:
-            witness[n] = r"\text{no small rational witness found; the difference is a nonzero rational function}"
-            continue
-        p = _value(printed[n], point)
-        d = _value(derived[n], point)
-        witness[n] = sides_at(point, p, d)
-    return erratum(
-        method,
-        f"{what}: printed {', '.join(wrong)} {'differs' if len(wrong) == 1 else 'differ'} from the derivation",
-        printed=shown,
-        derived=derived_items,
-        correction={n: display_form(derived[n]) for n in wrong},
-        witness=witness,
-    )
+def part_witness(printed: sympy.Expr, derived: sympy.Expr, domains: Mapping[str, str],
+                 avoid: Sequence[sympy.Expr] = ()) -> str:
+    """LaTeX of both sides at a small exact rational point where ``printed`` and ``derived``
+    differ (:func:`find_witness`, :func:`sides_at`), or a sentence saying none was found."""
+    point = find_witness(printed, derived, domains, avoid=avoid)
+    if point is None:
+        return r"\text{no small rational witness found; the difference is a nonzero rational function}"
+    return sides_at(point, _value(printed, point), _value(derived, point))
