@@ -307,7 +307,8 @@ def test_the_verdicts_between_chunks_believe_the_solvers_own_test_only_near_a_st
     """core.chunk_verdict / limit_verdict (module docstring, "Convergence"): optimistix's Cauchy
     test ends a solve only where the scaled gradient is at most sqrt(gtol) or the residual is
     at its floor (a collapsed trust region passes it too); a cost that rose by rounding over a
-    chunk has not decreased, so it is the cost-decrease test, or at the step limit "stalled"."""
+    chunk has not decreased, so it is the cost-decrease test, or at the step limit "stalled";
+    a larger rise is neither."""
     from betaverify.fit.options import SOLVER_RESULTS
 
     opts = FitOptions()
@@ -319,3 +320,6 @@ def test_the_verdicts_between_chunks_believe_the_solvers_own_test_only_near_a_st
     assert fit_core.chunk_verdict(max_steps, 1e-4, 0.09, 1e-3, 1.0, opts) is None
     assert fit_core.limit_verdict(-1.6e-14, 200, opts)[0] == "stalled"
     assert fit_core.limit_verdict(1e-3, 200, opts)[0] == "step-limit"
+    # A rise beyond rounding (Gauss-Newton does not guarantee a decrease) is neither.
+    assert fit_core.chunk_verdict(max_steps, 1e-4, 0.09, -1e-3, 1.0, opts) is None
+    assert fit_core.limit_verdict(-1e-3, 200, opts)[0] == "step-limit"

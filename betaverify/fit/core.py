@@ -283,17 +283,21 @@ def chunk_verdict(code: int, rms: float, gradient: float, change: float, extent:
         return "noise-floor", f"rms {rms:.3g}"
     if gradient <= opts.gtol:
         return "gradient", f"scaled gradient {gradient:.3g} <= gtol {opts.gtol:g}"
-    if change <= opts.ftol:  # a step never raises the cost: a rise is rounding
+    if abs(change) <= opts.ftol:  # a rise this small is rounding (Gauss-Newton may rise by more: not converged)
         return "cost-decrease", f"relative decrease {change:.3g} <= ftol {opts.ftol:g}"
     return None
 
 
 def limit_verdict(change: float, steps_cap: int, opts: FitOptions) -> tuple[str, str]:
     """``(termination, detail)`` of a solve that spent its ``steps_cap`` steps: "stalled"
-    (converged) when the cost fell by at most ``stall_tol`` over the last chunk, else "step-limit"."""
-    if change <= opts.stall_tol:
+    (converged) when the cost changed by at most ``stall_tol`` (relative) over the last chunk,
+    else "step-limit"."""
+    if abs(change) <= opts.stall_tol:
         return "stalled", (f"max steps reached ({steps_cap}) with the cost stalled "
                            f"(relative decrease {change:.3g} over the last steps)")
+    if change < 0:
+        return "step-limit", (f"max steps reached ({steps_cap}) with the cost rising (relative decrease {change:.3g} "
+                              "over the last steps): try --solver lm or another start")
     return "step-limit", (f"max steps reached ({steps_cap}) with the cost still decreasing "
                           f"(relative decrease {change:.3g} over the last steps): raise --max-steps or add --smooth")
 
