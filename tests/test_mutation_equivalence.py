@@ -145,3 +145,43 @@ def test_a_truth_value_has_no_reading_proof():
 
     assert reading_proof(sympy.true, sympy.false, [], "E1", "x") is None
     assert reading_proof(sympy.Symbol("x"), sympy.true, [], "E1", "x") is None
+
+
+# -- a narrower range of a universal statement --------------------------------------------------
+
+
+def test_raising_a_declared_lower_bound_of_a_statement_that_holds_is_equivalent():
+    m = mutant("5.4-segments-nonnegative", "given.beta1_min", "coefficient")
+    result = run(m, "BB83:5.4-segments-nonnegative")
+    assert result.status == "equivalent" and "narrower range" in result.detail, result
+
+
+def test_a_narrower_range_is_proved_only_for_declared_bounds_that_narrow_a_claim_that_holds():
+    from betaverify.claims.mutate import weakening_proof
+
+    c = CLAIMS["BB83:5.4-segments-nonnegative"]
+    entry, holds = "5.4-segments-nonnegative", {c.id: "holds"}
+    assert weakening_proof("0", "1", [c], holds, entry, "given.beta1_min")
+    assert weakening_proof("1", "0", [c], holds, entry, "given.u_max")
+    # A wider range states more than was proved; an equal value is no mutant.
+    assert weakening_proof("0", "-1", [c], holds, entry, "given.beta1_min") is None
+    assert weakening_proof("1", "2", [c], holds, entry, "given.u_max") is None
+    assert weakening_proof("0", "0", [c], holds, entry, "given.beta1_min") is None
+    # Only a claim that holds implies its statement on a sub-range (a refuted one may hold there).
+    assert weakening_proof("0", "1", [c], {c.id: "refuted"}, entry, "given.beta1_min") is None
+    # Every user must declare the parameter a bound, on the same side.
+    undeclared = dataclasses.replace(c, id="BB83:undeclared", bounds={})
+    assert weakening_proof("0", "1", [c, undeclared], {**holds, undeclared.id: "holds"}, entry, "given.beta1_min") is None
+    assert weakening_proof("0", "1", [c], holds, entry, "given.beta3_min") is None
+    # Numbers only: a symbol or a complex value has no order.
+    assert weakening_proof("0", "beta1", [c], holds, entry, "given.beta1_min") is None
+    assert weakening_proof("0", "I", [c], holds, entry, "given.beta1_min") is None
+
+
+def test_a_bound_must_name_a_side_and_a_given_parameter_of_an_entry_the_claim_uses():
+    c = CLAIMS["BB83:5.4-segments-nonnegative"]
+    for bounds in ({("5.4-segments-nonnegative", "given.beta1_min"): "below"},
+                   {("5.4-segments-nonnegative", "exprs.b0"): "lower"},
+                   {("E17", "given.beta1_min"): "lower"}):
+        with pytest.raises(ValueError, match="must be 'lower' or 'upper'"):
+            dataclasses.replace(c, bounds=bounds)

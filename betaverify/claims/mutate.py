@@ -338,13 +338,49 @@ def renaming_proof(
             f"'{domains[x]}', {x} is printed in no other entry{where_y}, and the claims read no entry printing either")
 
 
-def _equivalence(mutant: Mutant, users: Sequence[Claim], original, mutated, context: Context) -> str | None:
-    """A machine-checked proof that ``mutant`` is equivalent (by the claims' readings,
-    or as a renaming of a free variable), or ``None``."""
-    proof = reading_proof(_value_of(original, mutant.entry, mutant.location),
-                          _value_of(mutated, mutant.entry, mutant.location), users, mutant.entry, mutant.location)
+def weakening_proof(before, after, users: Sequence[Claim], verdicts: Mapping[str, str], entry_key: str,
+                    location: str) -> str | None:
+    """Why the mutant cannot change a verdict when it narrows the range of a universal statement
+    that holds, or ``None``.
+
+    Every claim using the entry declares ``location`` a ``lower`` (``upper``) end of the range
+    its statement is universal over (:attr:`Claim.bounds`) and holds on the original; both
+    values are real numbers and the mutated one is ``>=`` (``<=``) the original, exactly. The
+    mutated statement is then the original's on a sub-range, implied by it: it holds too.
+    """
+    try:
+        before, after = sympy.sympify(before), sympy.sympify(after)
+    except (sympy.SympifyError, TypeError):
+        return None
+    if not all(isinstance(x, sympy.Expr) and x.is_number and x.is_real for x in (before, after)) or before == after:
+        return None
+    sides = {c.bounds.get((entry_key, location)) for c in users}
+    if len(sides) != 1 or None in sides or any(verdicts.get(c.id) != "holds" for c in users):
+        return None
+    side, = sides
+    narrower = bool(after > before) if side == "lower" else bool(after < before)
+    if not narrower:
+        return None
+    ids = ", ".join(c.id for c in users)
+    return (f"a narrower range: {location} is declared the {side} end of the range {ids} "
+            f"{'is' if len(users) == 1 else 'are'} universal over and {'holds' if len(users) == 1 else 'hold'}; "
+            f"the mutant moves it from {sympy.sstr(before)} to {sympy.sstr(after)}, inside that range, so it states "
+            "the property on a sub-range, which the original implies")
+
+
+def _equivalence(mutant: Mutant, users: Sequence[Claim], original, mutated, context: Context,
+                 verdicts: Mapping[str, str] = {}) -> str | None:
+    """A machine-checked proof that ``mutant`` is equivalent (by the claims' readings, as a
+    renaming of a free variable, or as a narrower range of a universal statement that holds,
+    ``verdicts`` the unmutated ones by claim id), or ``None``."""
+    before, after = _value_of(original, mutant.entry, mutant.location), _value_of(mutated, mutant.entry, mutant.location)
+    proof = reading_proof(before, after, users, mutant.entry, mutant.location)
     if proof:
         return proof
+    if mutant.location.startswith("given."):
+        proof = weakening_proof(before, after, users, verdicts, mutant.entry, mutant.location)
+        if proof:
+            return proof
     read = {pair for c in users for pair in c.entries_read()}
     others = [e for e in mutated.entries.values() if e.key != mutant.entry]
     others += [context.paper(paper).entry(key) for paper, key in sorted(read) if paper != mutant.paper]
@@ -438,7 +474,8 @@ def run_mutants(
                         mutant, "already-wrong",
                         f"{', '.join(still_wrong)} already reported this printed part wrong and still does (new witness)", ids))
                     continue
-                proof = _equivalence(mutant, users, baseline_context.paper(mutant.paper), transcription, context)
+                proof = _equivalence(mutant, users, baseline_context.paper(mutant.paper), transcription, context,
+                                     {c.id: unmutated(c).verdict for c in users})
                 if proof:
                     results.append(MutantResult(mutant, "equivalent", proof, ids))
                 else:
