@@ -178,7 +178,7 @@ def partition_of_unity(ctx):
 @claim("BB83:5.4-segments-nonnegative", section="5.4", label="§5.4 (E17 nonnegative)", uses=["5.4-segments-nonnegative"],
        title="the derived E17 segments are nonnegative for beta1, beta2 >= 0 and u in [0, 1] (exact Bernstein certificate)",
        # The certificates cover the whole region beta >= beta_min, u_min <= u <= u_max (segment_certificates).
-       bounds={("5.4-segments-nonnegative", f"given.{name}"): side
+       universal={("5.4-segments-nonnegative", f"given.{name}"): side
                for name, side in (("beta1_min", "lower"), ("beta2_min", "lower"), ("u_min", "lower"), ("u_max", "upper"))})
 def segments_nonnegative(ctx):
     entry = ctx.entry("5.4-segments-nonnegative")

@@ -458,8 +458,16 @@ def _difference_witness(difference: sympy.Expr) -> dict[str, str]:
     return {"point": f"${format_point(point)}$", "difference": f"${sympy.latex(difference.subs(point))}$"}
 
 
+def _every_patch(entry: str) -> dict[tuple[str, str], str]:
+    """The patch indices ``i, j`` of a 5.7 statement that holds at every patch, declared so
+    (:attr:`~betaverify.claims.model.Claim.universal`): its check places E28, the alphas and
+    the vertices relative to the printed patch (``place(beta, i, j, ...)``), a representative one."""
+    return {(entry, "given.i"): "any", (entry, "given.j"): "any"}
+
+
 @claim("BB83:5.7-shared-betas", section="5.7", label="§5.7 (shared edges)", uses=["E28", "5.7-shared-betas"],
-       title="patches sharing an edge have the same betas along it (E28 on both sides)")
+       title="patches sharing an edge have the same betas along it (E28 on both sides)",
+       universal=_every_patch("5.7-shared-betas"))
 def shared_betas(ctx):
     beta = ctx.entry("E28").expr("beta")
     entry = ctx.entry("5.7-shared-betas")
@@ -792,24 +800,28 @@ def _continuity(ctx, directions, orders, what):
 
 
 @claim("BB83:5.7-position", section="5.7", label="§5.7 (position)", uses=["E28", "5.7-continuity"],
-       title="Q_{2,2}(u,1) = Q_{2,3}(u,0): the patches meet along their horizontal boundary")
+       title="Q_{2,2}(u,1) = Q_{2,3}(u,0): the patches meet along their horizontal boundary",
+       universal=_every_patch("5.7-continuity"))
 def position(ctx):
     return _continuity(ctx, ("v",), (0,), "horizontal boundary of Q_{2,2}, Q_{2,3}")
 
 
 @claim("BB83:5.7-tangent", section="5.7", label="§5.7 (tangent continuity)", uses=["E28", "5.7-continuity"],
-       title="across the horizontal boundary the v-derivatives satisfy E14 with beta1 its boundary value")
+       title="across the horizontal boundary the v-derivatives satisfy E14 with beta1 its boundary value",
+       universal=_every_patch("5.7-continuity"))
 def tangent(ctx):
     return _continuity(ctx, ("v",), (0, 1), "horizontal boundary of Q_{2,2}, Q_{2,3}")
 
 
 @claim("BB83:5.7-G1-everywhere", section="5.7", label="§5.7 (G1 everywhere)", uses=["E28", "5.7-continuity"],
-       title="the same holds across vertical boundaries, so the continuously-shaped surface is G1 everywhere")
+       title="the same holds across vertical boundaries, so the continuously-shaped surface is G1 everywhere",
+       universal=_every_patch("5.7-continuity"))
 def g1_everywhere(ctx):
     return _continuity(ctx, ("v", "u"), (0, 1), "horizontal and vertical boundaries")
 
 
 @claim("BB83:5.7-G2", section="5.7", label="§5.7 (curvature continuity)", uses=["E28", "5.7-continuity"],
-       title="an analogous argument gives curvature continuity: E15 across horizontal and vertical boundaries")
+       title="an analogous argument gives curvature continuity: E15 across horizontal and vertical boundaries",
+       universal=_every_patch("5.7-continuity"))
 def g2(ctx):
     return _continuity(ctx, ("v", "u"), (0, 1, 2), "horizontal and vertical boundaries")

@@ -229,7 +229,7 @@ def exact_hull_range(basis) -> dict[str, str]:
 
 @claim("BD85:convex-hull", section="Behavior of beta2", label="convex-hull", uses=["convex-hull"],
        title="for beta2 >= 0 each segment (patch) lies in the convex hull of its vertices",
-       bounds={("convex-hull", "given.beta2_min"): "lower"})  # the certificate covers every beta2 >= beta2_min
+       universal={("convex-hull", "given.beta2_min"): "lower"})  # the certificate covers every beta2 >= beta2_min
 def convex_hull(ctx):
     lo = ctx.entry("convex-hull").parameter("beta2_min")
     basis = beta2_basis()

@@ -156,7 +156,7 @@ def test_raising_a_declared_lower_bound_of_a_statement_that_holds_is_equivalent(
     assert result.status == "equivalent" and "narrower range" in result.detail, result
 
 
-def test_a_narrower_range_is_proved_only_for_declared_bounds_that_narrow_a_claim_that_holds():
+def test_a_narrower_range_is_proved_only_for_declared_ends_that_narrow_a_claim_that_holds():
     from betaverify.claims.mutate import weakening_proof
 
     c = CLAIMS["BB83:5.4-segments-nonnegative"]
@@ -170,7 +170,7 @@ def test_a_narrower_range_is_proved_only_for_declared_bounds_that_narrow_a_claim
     # Only a claim that holds implies its statement on a sub-range (a refuted one may hold there).
     assert weakening_proof("0", "1", [c], {c.id: "refuted"}, entry, "given.beta1_min") is None
     # Every user must declare the parameter a bound, on the same side.
-    undeclared = dataclasses.replace(c, id="BB83:undeclared", bounds={})
+    undeclared = dataclasses.replace(c, id="BB83:undeclared", universal={})
     assert weakening_proof("0", "1", [c, undeclared], {**holds, undeclared.id: "holds"}, entry, "given.beta1_min") is None
     assert weakening_proof("0", "1", [c], holds, entry, "given.beta3_min") is None
     # Numbers only: a symbol or a complex value has no order.
@@ -180,8 +180,25 @@ def test_a_narrower_range_is_proved_only_for_declared_bounds_that_narrow_a_claim
 
 def test_a_bound_must_name_a_side_and_a_given_parameter_of_an_entry_the_claim_uses():
     c = CLAIMS["BB83:5.4-segments-nonnegative"]
-    for bounds in ({("5.4-segments-nonnegative", "given.beta1_min"): "below"},
+    for universal in ({("5.4-segments-nonnegative", "given.beta1_min"): "below"},
                    {("5.4-segments-nonnegative", "exprs.b0"): "lower"},
                    {("E17", "given.beta1_min"): "lower"}):
-        with pytest.raises(ValueError, match="must be 'lower' or 'upper'"):
-            dataclasses.replace(c, bounds=bounds)
+        with pytest.raises(ValueError, match="must be 'lower', 'upper' or 'any'"):
+            dataclasses.replace(c, universal=universal)
+
+
+def test_moving_a_declared_index_of_a_statement_at_every_patch_is_equivalent():
+    m = mutant("5.7-shared-betas", "given.i", "coefficient")
+    result = run(m, "BB83:5.7-shared-betas")
+    assert result.status == "equivalent" and "another instance" in result.detail, result
+
+
+def test_another_instance_is_proved_only_for_natural_numbers_of_a_declared_index():
+    from betaverify.claims.mutate import weakening_proof
+
+    c = CLAIMS["BB83:5.7-shared-betas"]
+    holds = {c.id: "holds"}
+    assert weakening_proof("2", "3", [c], holds, "5.7-shared-betas", "given.i")
+    assert weakening_proof("2", "-1", [c], holds, "5.7-shared-betas", "given.i") is None
+    assert weakening_proof("2", "5/2", [c], holds, "5.7-shared-betas", "given.j") is None
+    assert weakening_proof("2", "3", [c], {c.id: "erratum"}, "5.7-shared-betas", "given.i") is None

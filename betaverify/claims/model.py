@@ -421,16 +421,20 @@ class Claim:
             :meth:`read` (so declaration and use cannot drift) and the values
             contain no symbol the check substitutes later (then "read, then
             the rest" is the check's whole computation).
-        bounds: ``(entry_key, location) -> "lower" | "upper"``, the printed
-            parameters (``location`` ``"given.<name>"``) that bound a range over
-            which the claim's statement is universal: its check reads them as the
-            ends of the range and decides the statement for every value in it. The
-            mutation run relies on it: on a claim that holds, a mutant raising a
-            lower bound or lowering an upper one states the same property on a
-            sub-range, which the original implies, so no verdict can change. Sound
-            only if the declared parameters are such ends (a check that reads a
-            bound as a sample point, or a claim that is not universal over the
-            range, must not declare it).
+        universal: ``(entry_key, location) -> "lower" | "upper" | "any"``, printed
+            parameters (``location`` ``"given.<name>"``) of a statement that is
+            universal over them: the lower or upper end of a range the check
+            decides the statement on, for every value in it; or (``"any"``) an
+            index the statement holds at every value of (a patch index of "at every
+            patch"), which the check decides at the printed, representative value,
+            with everything else indexed relative to it. The mutation run relies on
+            it: on a claim that holds, a mutant raising a lower end or lowering an
+            upper one states the same property on a sub-range, and one moving an
+            ``"any"`` index to another natural number states another instance; the
+            original implies both, so no verdict can change. Sound only if the
+            declared parameters are what they are declared to be (a check that reads
+            a bound as a sample point, or a claim not universal over the range or
+            index, must not declare it).
     """
 
     id: str
@@ -441,17 +445,17 @@ class Claim:
     check: Check = field(repr=False, compare=False)
     module: str = ""
     reading: Reading | None = field(default=None, repr=False, compare=False)
-    bounds: Mapping[tuple[str, str], str] = field(default_factory=dict, repr=False, compare=False)
+    universal: Mapping[tuple[str, str], str] = field(default_factory=dict, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if not _ID.match(self.id):
             raise ValueError(
                 f"claim id {self.id!r} must look like 'BB83:E17' (paper BB83, BD85 or BEYOND, then a label)"
             )
-        for (entry_key, location), side in self.bounds.items():
-            if side not in ("lower", "upper") or not location.startswith("given.") or entry_key not in self.uses:
-                raise ValueError(f"claim {self.id}: bound {entry_key} {location} -> {side!r} must be 'lower' or "
-                                 "'upper', of a 'given.<name>' parameter of an entry the claim uses")
+        for (entry_key, location), kind in self.universal.items():
+            if kind not in ("lower", "upper", "any") or not location.startswith("given.") or entry_key not in self.uses:
+                raise ValueError(f"claim {self.id}: universal {entry_key} {location} -> {kind!r} must be 'lower', "
+                                 "'upper' or 'any', of a 'given.<name>' parameter of an entry the claim uses")
 
     @property
     def paper(self) -> str:
@@ -493,7 +497,7 @@ def claim(
     title: str,
     uses: tuple[str, ...] | list[str] = (),
     reading: Reading | None = None,
-    bounds: Mapping[tuple[str, str], str] | None = None,
+    universal: Mapping[tuple[str, str], str] | None = None,
 ) -> Callable[[Check], Claim]:
     """Register a check as a claim. Use in ``derivations/`` and ``proofs/``::
 
@@ -508,12 +512,12 @@ def claim(
     list named ``CLAIMS``, for claims made in a loop). ``reading`` declares
     the substitution the check applies first to printed formulas (see
     :attr:`Claim.reading`); the check must then read them with ``ctx.claim.read``.
-    ``bounds`` declares the printed ends of a range the statement is universal
-    over (see :attr:`Claim.bounds`).
+    ``universal`` declares the printed ends of a range, or the index, that the
+    statement is universal over (see :attr:`Claim.universal`).
     """
 
     def wrap(check: Check) -> Claim:
         return Claim(id, section, label, title, tuple(uses), check, getattr(check, "__module__", ""), reading,
-                     dict(bounds or {}))
+                     dict(universal or {}))
 
     return wrap

@@ -340,13 +340,14 @@ def renaming_proof(
 
 def weakening_proof(before, after, users: Sequence[Claim], verdicts: Mapping[str, str], entry_key: str,
                     location: str) -> str | None:
-    """Why the mutant cannot change a verdict when it narrows the range of a universal statement
-    that holds, or ``None``.
+    """Why the mutant cannot change a verdict when it narrows the range, or moves the index, of a
+    universal statement that holds, or ``None``.
 
-    Every claim using the entry declares ``location`` a ``lower`` (``upper``) end of the range
-    its statement is universal over (:attr:`Claim.bounds`) and holds on the original; both
-    values are real numbers and the mutated one is ``>=`` (``<=``) the original, exactly. The
-    mutated statement is then the original's on a sub-range, implied by it: it holds too.
+    Every claim using the entry declares ``location`` the same way (:attr:`Claim.universal`)
+    and holds on the original. A ``lower`` (``upper``) end: both values are real numbers and
+    the mutated one is ``>=`` (``<=``) the original, exactly, so the mutated statement is the
+    original's on a sub-range. An ``any`` index: both are natural numbers, so the mutated
+    statement is another instance. Either is implied by the original: it holds too.
     """
     try:
         before, after = sympy.sympify(before), sympy.sympify(after)
@@ -354,25 +355,31 @@ def weakening_proof(before, after, users: Sequence[Claim], verdicts: Mapping[str
         return None
     if not all(isinstance(x, sympy.Expr) and x.is_number and x.is_real for x in (before, after)) or before == after:
         return None
-    sides = {c.bounds.get((entry_key, location)) for c in users}
-    if len(sides) != 1 or None in sides or any(verdicts.get(c.id) != "holds" for c in users):
+    kinds = {c.universal.get((entry_key, location)) for c in users}
+    if len(kinds) != 1 or None in kinds or any(verdicts.get(c.id) != "holds" for c in users):
         return None
-    side, = sides
-    narrower = bool(after > before) if side == "lower" else bool(after < before)
-    if not narrower:
-        return None
+    kind, = kinds
     ids = ", ".join(c.id for c in users)
-    return (f"a narrower range: {location} is declared the {side} end of the range {ids} "
-            f"{'is' if len(users) == 1 else 'are'} universal over and {'holds' if len(users) == 1 else 'hold'}; "
-            f"the mutant moves it from {sympy.sstr(before)} to {sympy.sstr(after)}, inside that range, so it states "
-            "the property on a sub-range, which the original implies")
+    they = "is" if len(users) == 1 else "are"
+    hold = "holds" if len(users) == 1 else "hold"
+    if kind == "any":
+        if not all(x.is_Integer and x >= 0 for x in (before, after)):
+            return None
+        return (f"another instance: {location} is declared an index {ids} {they} universal over (it {hold} at every "
+                f"value, decided at a representative one) and {hold}; the mutant moves it from {before} to {after}, "
+                "another natural number, an instance the universal statement implies")
+    if not (bool(after > before) if kind == "lower" else bool(after < before)):
+        return None
+    return (f"a narrower range: {location} is declared the {kind} end of the range {ids} {they} universal over and "
+            f"{hold}; the mutant moves it from {sympy.sstr(before)} to {sympy.sstr(after)}, inside that range, so it "
+            "states the property on a sub-range, which the original implies")
 
 
 def _equivalence(mutant: Mutant, users: Sequence[Claim], original, mutated, context: Context,
                  verdicts: Mapping[str, str] = {}) -> str | None:
     """A machine-checked proof that ``mutant`` is equivalent (by the claims' readings, as a
-    renaming of a free variable, or as a narrower range of a universal statement that holds,
-    ``verdicts`` the unmutated ones by claim id), or ``None``."""
+    renaming of a free variable, or as a narrower range or another index of a universal
+    statement that holds, ``verdicts`` the unmutated ones by claim id), or ``None``."""
     before, after = _value_of(original, mutant.entry, mutant.location), _value_of(mutated, mutant.entry, mutant.location)
     proof = reading_proof(before, after, users, mutant.entry, mutant.location)
     if proof:
