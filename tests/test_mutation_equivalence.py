@@ -150,6 +150,11 @@ def test_a_truth_value_has_no_reading_proof():
 # -- a narrower range of a universal statement --------------------------------------------------
 
 
+def n(literal: str) -> sympy.Expr:
+    """A value as the transcription's parser gives it, from this file's own literals."""
+    return {"beta1": sympy.Symbol("beta1"), "I": sympy.I}.get(literal) or sympy.Rational(literal)
+
+
 def test_raising_a_declared_lower_bound_of_a_statement_that_holds_is_equivalent():
     m = mutant("5.4-segments-nonnegative", "given.beta1_min", "coefficient")
     result = run(m, "BB83:5.4-segments-nonnegative")
@@ -161,28 +166,28 @@ def test_a_narrower_range_is_proved_only_for_declared_ends_that_narrow_a_claim_t
 
     c = CLAIMS["BB83:5.4-segments-nonnegative"]
     entry, holds = "5.4-segments-nonnegative", {c.id: "holds"}
-    assert weakening_proof("0", "1", [c], holds, entry, "given.beta1_min")
-    assert weakening_proof("1", "0", [c], holds, entry, "given.u_max")
+    assert weakening_proof(n("0"), n("1"), [c], holds, entry, "given.beta1_min")
+    assert weakening_proof(n("1"), n("0"), [c], holds, entry, "given.u_max")
     # A wider range states more than was proved; an equal value is no mutant.
-    assert weakening_proof("0", "-1", [c], holds, entry, "given.beta1_min") is None
-    assert weakening_proof("1", "2", [c], holds, entry, "given.u_max") is None
-    assert weakening_proof("0", "0", [c], holds, entry, "given.beta1_min") is None
+    assert weakening_proof(n("0"), n("-1"), [c], holds, entry, "given.beta1_min") is None
+    assert weakening_proof(n("1"), n("2"), [c], holds, entry, "given.u_max") is None
+    assert weakening_proof(n("0"), n("0"), [c], holds, entry, "given.beta1_min") is None
     # Only a claim that holds implies its statement on a sub-range (a refuted one may hold there).
-    assert weakening_proof("0", "1", [c], {c.id: "refuted"}, entry, "given.beta1_min") is None
+    assert weakening_proof(n("0"), n("1"), [c], {c.id: "refuted"}, entry, "given.beta1_min") is None
     # Every user must declare the parameter a bound, on the same side.
     undeclared = dataclasses.replace(c, id="BB83:undeclared", universal={})
-    assert weakening_proof("0", "1", [c, undeclared], {**holds, undeclared.id: "holds"}, entry, "given.beta1_min") is None
-    assert weakening_proof("0", "1", [c], holds, entry, "given.beta3_min") is None
+    assert weakening_proof(n("0"), n("1"), [c, undeclared], {**holds, undeclared.id: "holds"}, entry, "given.beta1_min") is None
+    assert weakening_proof(n("0"), n("1"), [c], holds, entry, "given.beta3_min") is None
     # Numbers only: a symbol or a complex value has no order.
-    assert weakening_proof("0", "beta1", [c], holds, entry, "given.beta1_min") is None
-    assert weakening_proof("0", "I", [c], holds, entry, "given.beta1_min") is None
+    assert weakening_proof(n("0"), n("beta1"), [c], holds, entry, "given.beta1_min") is None
+    assert weakening_proof(n("0"), n("I"), [c], holds, entry, "given.beta1_min") is None
 
 
 def test_a_bound_must_name_a_side_and_a_given_parameter_of_an_entry_the_claim_uses():
     c = CLAIMS["BB83:5.4-segments-nonnegative"]
     for universal in ({("5.4-segments-nonnegative", "given.beta1_min"): "below"},
-                   {("5.4-segments-nonnegative", "exprs.b0"): "lower"},
-                   {("E17", "given.beta1_min"): "lower"}):
+                      {("5.4-segments-nonnegative", "exprs.b0"): "lower"},
+                      {("E17", "given.beta1_min"): "lower"}):
         with pytest.raises(ValueError, match="must be 'lower', 'upper' or 'any'"):
             dataclasses.replace(c, universal=universal)
 
@@ -198,7 +203,7 @@ def test_another_instance_is_proved_only_for_natural_numbers_of_a_declared_index
 
     c = CLAIMS["BB83:5.7-shared-betas"]
     holds = {c.id: "holds"}
-    assert weakening_proof("2", "3", [c], holds, "5.7-shared-betas", "given.i")
-    assert weakening_proof("2", "-1", [c], holds, "5.7-shared-betas", "given.i") is None
-    assert weakening_proof("2", "5/2", [c], holds, "5.7-shared-betas", "given.j") is None
-    assert weakening_proof("2", "3", [c], {c.id: "erratum"}, "5.7-shared-betas", "given.i") is None
+    assert weakening_proof(n("2"), n("3"), [c], holds, "5.7-shared-betas", "given.i")
+    assert weakening_proof(n("2"), n("-1"), [c], holds, "5.7-shared-betas", "given.i") is None
+    assert weakening_proof(n("2"), n("5/2"), [c], holds, "5.7-shared-betas", "given.j") is None
+    assert weakening_proof(n("2"), n("3"), [c], {c.id: "erratum"}, "5.7-shared-betas", "given.i") is None

@@ -349,10 +349,7 @@ def weakening_proof(before, after, users: Sequence[Claim], verdicts: Mapping[str
     original's on a sub-range. An ``any`` index: both are natural numbers, so the mutated
     statement is another instance. Either is implied by the original: it holds too.
     """
-    try:
-        before, after = sympy.sympify(before), sympy.sympify(after)
-    except (sympy.SympifyError, TypeError):
-        return None
+    # The transcription's parsed values (never text: nothing here is sympified).
     if not all(isinstance(x, sympy.Expr) and x.is_number and x.is_real for x in (before, after)) or before == after:
         return None
     kinds = {c.universal.get((entry_key, location)) for c in users}
