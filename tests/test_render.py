@@ -447,10 +447,22 @@ def test_csv_round_trips_exactly():
 def test_svg_is_well_formed_and_needs_two_dimensions():
     v, beta2 = sample_curves()["corners (beta2=20)"]
     poly = render_curve(v, beta2, 1e-2)
-    root = ET.fromstring(curve_svg(poly, v))
+    text = curve_svg(poly, v)
+    root = ET.fromstring(text)
     lines = [e for e in root.iter() if e.tag.endswith("polyline")]
     assert len(lines) == 2
     assert len(lines[1].get("points").split()) == len(poly.points)
+    # Drawn in pixels, so a plain stroke width is in pixels: no vector-effect (librsvg ignores
+    # it), a viewBox of the image's own size, and the curve a uniformly scaled, y-flipped image
+    # of its points, inside the box.
+    assert "vector-effect" not in text
+    x0, y0, w, h = map(float, root.get("viewBox").split())
+    assert (x0, y0) == (0.0, 0.0)
+    assert abs(w - float(root.get("width"))) <= 0.5 and abs(h - float(root.get("height"))) <= 0.5 and max(w, h) == 640
+    drawn = np.array([[float(c) for c in pair.split(",")] for pair in lines[1].get("points").split()])
+    assert drawn.min() >= 0 and np.all(drawn.max(axis=0) <= [w, h])
+    scale = np.ptp(drawn[:, 0]) / np.ptp(poly.points[:, 0])
+    np.testing.assert_allclose(drawn - drawn[0], (poly.points - poly.points[0]) * [scale, -scale], atol=1e-9)
     v3, b3 = sample_curves()["helix 3-D (beta2=2)"]
     with pytest.raises(ValueError, match="2-D"):
         curve_svg(render_curve(v3, b3, 0.1))

@@ -216,12 +216,14 @@ def test_render_spline_parametric_bound_holds_at_corresponding_parameters(flatne
 # ----------------------------------------------------------------------------- (e): beta1 = 1 unchanged
 
 #: sha256 of the CSV and SVG (with control polygon) written for V, beta2 = 3, eps = 1e-3 by the
-#: renderer before --beta1 and fit results existed (computed with that code).
+#: renderer before --beta1 and fit results existed (computed with that code). The SVG ones were
+#: recomputed when the drawing moved to pixel coordinates (no vector-effect), the CSV ones not:
+#: the points are unchanged, and every route must still write these bytes.
 BEFORE = {
     "chord": ("cdb9cfe864032925dc9c273f246eb0408974192f201ecaffa6ba8978a4764a84",
-              "97da5e71cd29e171e26dfa49151ad80271732e37b14cd033c249b954be12e2e3"),
+              "acda6f6ba1c605bdf6c0367ab60642506a2970476f0b37c241341db9f7f4508b"),
     "parametric": ("fa9eafba9ad8d3662f862440fffbadd8655c307e4390e7825f2f62d4f087454c",
-                   "53fc7dfbe6471e89e63feb87cdf26e599e553cf0216342bb95fe7b1b2205d0ea"),
+                   "27740cf3f7ff86097ec7397bf8239f53e5d4cf8d3572f938faeae6767ae9160a"),
 }
 
 

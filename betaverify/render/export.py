@@ -61,32 +61,37 @@ def curve_svg(poly: Polyline, control: np.ndarray | None = None, size: int = 640
     """
     if poly.points.shape[1] != 2:
         raise ValueError(f"SVG export needs a 2-D curve, this one is {poly.points.shape[1]}-D (use .csv)")
-    flip = np.array([1.0, -1.0])  # SVG's y axis points down; + 0.0 turns -0.0 into 0.0
-    pts = poly.points * flip + 0.0
-    ctrl = None if control is None else np.asarray(control, float)[:, :2] * flip + 0.0
+    flip = np.array([1.0, -1.0])  # SVG's y axis points down
+    pts = poly.points * flip
+    ctrl = None if control is None else np.asarray(control, float)[:, :2] * flip
     allpts = pts if ctrl is None else np.concatenate([pts, ctrl])
     lo, hi = allpts.min(axis=0), allpts.max(axis=0)
     extent = float(max(hi[0] - lo[0], hi[1] - lo[1])) or 1.0
     pad = 0.05 * extent
-    x0, y0 = lo - pad
     w, h = hi - lo + 2 * pad
     w, h = max(w, extent * 0.1), max(h, extent * 0.1)
-    width = size if w >= h else max(1, round(size * w / h))
-    height = size if h >= w else max(1, round(size * h / w))
+    # Drawn in pixels (the viewBox is the image's own size), so a plain stroke width is one in
+    # pixels at any size of the data: vector-effect="non-scaling-stroke", which did that in data
+    # units, is not drawn by librsvg. + 0.0 turns -0.0 into 0.0.
+    scale = size / max(w, h)
+    origin = lo - pad - 0.5 * (np.array([w, h]) - (hi - lo + 2 * pad))  # centred when w or h was widened
+    pts = (pts - origin) * scale + 0.0
+    ctrl = None if ctrl is None else (ctrl - origin) * scale + 0.0
+    width, height = w * scale, h * scale
 
     def path(p):
         return " ".join(f"{_f(x)},{_f(y)}" for x, y in p)
 
     out = [
         '<?xml version="1.0" encoding="UTF-8"?>',
-        f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" '
-        f'viewBox="{_f(x0)} {_f(y0)} {_f(w)} {_f(h)}">',
+        f'<svg xmlns="http://www.w3.org/2000/svg" width="{max(1, round(width))}" height="{max(1, round(height))}" '
+        f'viewBox="0 0 {_f(width)} {_f(height)}">',
         f"<title>{curve_title(poly)}, eps={_f(poly.eps)}, {poly.segments} segments</title>",
     ]
     if ctrl is not None:
         out.append(f'<polyline fill="none" stroke="#888888" stroke-dasharray="4 3" stroke-width="1" '
-                   f'vector-effect="non-scaling-stroke" points="{path(ctrl)}"/>')
-    style = 'fill="none" stroke="#1f4e9c" stroke-width="1.5" vector-effect="non-scaling-stroke"'
+                   f'points="{path(ctrl)}"/>')
+    style = 'fill="none" stroke="#1f4e9c" stroke-width="1.5"'
     if poly.closed:
         # The last point is the first: Z draws the closing chord back to it.
         out.append(f'<path {style} d="M {path(pts[:1])} L {path(pts[1:-1])} Z"/>')
