@@ -179,7 +179,7 @@ def partition_of_unity(ctx):
        title="the derived E17 segments are nonnegative for beta1, beta2 >= 0 and u in [0, 1] (exact Bernstein certificate)",
        # The certificates cover the whole region beta >= beta_min, u_min <= u <= u_max (segment_certificates).
        universal={("5.4-segments-nonnegative", f"given.{name}"): side
-               for name, side in (("beta1_min", "lower"), ("beta2_min", "lower"), ("u_min", "lower"), ("u_max", "upper"))})
+                  for name, side in (("beta1_min", "lower"), ("beta2_min", "lower"), ("u_min", "lower"), ("u_max", "upper"))})
 def segments_nonnegative(ctx):
     entry = ctx.entry("5.4-segments-nonnegative")
     beta_min = (entry.parameter("beta1_min"), entry.parameter("beta2_min"))

@@ -323,3 +323,22 @@ def test_the_verdicts_between_chunks_believe_the_solvers_own_test_only_near_a_st
     # A rise beyond rounding (Gauss-Newton does not guarantee a decrease) is neither.
     assert fit_core.chunk_verdict(max_steps, 1e-4, 0.09, -1e-3, 1.0, opts) is None
     assert fit_core.limit_verdict(-1e-3, 200, opts)[0] == "step-limit"
+
+
+def test_standard_errors_of_an_underflowed_alpha_are_a_note_not_a_crash():
+    """An alpha1 = exp(z1) that underflowed to 0 has d alpha / dz = 0: J^T J in the natural
+    parameters is not finite, so the errors are a note (it was an SVD that did not converge)."""
+    from betaverify.fit.uncertainty import standard_errors
+
+    problem = Problem("continuous", False, N_VERTICES, 2)
+    size, k = problem.num_shape, 2 * problem.bandwidth() + 1
+    band = np.zeros((k, size))
+    band[np.arange(size) % k, np.arange(size)] = 2.0  # the colour products of 2 I
+    scale = np.ones(size)
+    weights = np.ones(N_SAMPLES)
+    finished = (np.full(N_SAMPLES, 1e-3), None, None, None, band, scale)
+    errors, note = standard_errors(problem, finished, weights, FitOptions(), True)
+    assert errors is not None and note == "" and np.all(np.isfinite(errors["alpha1"]))
+    scale[problem.layout()["z1"][2]] = 0.0
+    errors, note = standard_errors(problem, finished, weights, FitOptions(), True)
+    assert errors is None and "went to 0 or infinity" in note

@@ -157,11 +157,12 @@ def test_ctrl_c_during_start_up_exits_130_with_one_line(circle_file, tmp_path):
     0.5-0.75 s on this machine: the interrupt lost in a JAX garbage-collector callback (the
     fit ran on and exited 0), and after an interrupted import a shutdown that hung,
     segfaulted or died by the signal; with the handler set inside the CLI module, on a loaded
-    machine, a traceback of the import at 0.6 s."""
+    machine, a traceback of the import at 0.6 s. (No handler can cover the interpreter's own
+    start, before launch runs: the delays stay past it even on a loaded machine.)"""
     import signal
     import time
 
-    for delay in (0.3, 0.6, 0.9, 1.2):
+    for delay in (0.6, 0.9, 1.2):
         env = dict(os.environ, BETAVERIFY_JAX_CACHE=str(tmp_path / f"cache-{delay}"))
         process = subprocess.Popen([sys.executable, "-m", "betaverify", "fit", str(circle_file), "--vertices", "9",
                                     "--closed", "--out", str(tmp_path / "fit.json")], stdout=subprocess.PIPE,

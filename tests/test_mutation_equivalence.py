@@ -10,7 +10,8 @@ import sympy
 
 from betaverify.claims import Context, collect
 from betaverify.claims.engine import run_one
-from betaverify.claims.mutate import Mutant, MutantResult, generate_mutants, reading_proof, renaming_proof, run_mutants
+from betaverify.claims.mutate import (Mutant, MutantResult, generate_mutants, reading_proof, renaming_proof, run_mutants,
+                                      weakening_proof)
 from betaverify.claims.transcription import load_paper
 from betaverify.report.mutation import render_mutation_report
 
@@ -162,8 +163,6 @@ def test_raising_a_declared_lower_bound_of_a_statement_that_holds_is_equivalent(
 
 
 def test_a_narrower_range_is_proved_only_for_declared_ends_that_narrow_a_claim_that_holds():
-    from betaverify.claims.mutate import weakening_proof
-
     c = CLAIMS["BB83:5.4-segments-nonnegative"]
     entry, holds = "5.4-segments-nonnegative", {c.id: "holds"}
     assert weakening_proof(n("0"), n("1"), [c], holds, entry, "given.beta1_min")
@@ -199,8 +198,6 @@ def test_moving_a_declared_index_of_a_statement_at_every_patch_is_equivalent():
 
 
 def test_another_instance_is_proved_only_for_natural_numbers_of_a_declared_index():
-    from betaverify.claims.mutate import weakening_proof
-
     c = CLAIMS["BB83:5.7-shared-betas"]
     holds = {c.id: "holds"}
     assert weakening_proof(n("2"), n("3"), [c], holds, "5.7-shared-betas", "given.i")

@@ -68,16 +68,16 @@ def curve_svg(poly: Polyline, control: np.ndarray | None = None, size: int = 640
     lo, hi = allpts.min(axis=0), allpts.max(axis=0)
     extent = float(max(hi[0] - lo[0], hi[1] - lo[1])) or 1.0
     pad = 0.05 * extent
-    w, h = hi - lo + 2 * pad
-    w, h = max(w, extent * 0.1), max(h, extent * 0.1)
+    box = hi - lo + 2 * pad
+    frame = np.maximum(box, extent * 0.1)  # a straight line still gets some height
+    origin = lo - pad - 0.5 * (frame - box)  # centred in the frame
     # Drawn in pixels (the viewBox is the image's own size), so a plain stroke width is one in
     # pixels at any size of the data: vector-effect="non-scaling-stroke", which did that in data
     # units, is not drawn by librsvg. + 0.0 turns -0.0 into 0.0.
-    scale = size / max(w, h)
-    origin = lo - pad - 0.5 * (np.array([w, h]) - (hi - lo + 2 * pad))  # centred when w or h was widened
+    scale = size / frame.max()
     pts = (pts - origin) * scale + 0.0
     ctrl = None if ctrl is None else (ctrl - origin) * scale + 0.0
-    width, height = w * scale, h * scale
+    width, height = frame * scale
 
     def path(p):
         return " ".join(f"{_f(x)},{_f(y)}" for x, y in p)
