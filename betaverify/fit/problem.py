@@ -268,18 +268,15 @@ class Problem(eqx.Module):
         aloc, ascale = natural[shape_idx], scale[shape_idx]
         mode = self.mode
 
-        def weights(aloc, u):
+        def betas(aloc, u):
             if mode == "uniform":
-                b1, b2 = aloc[:, 0], aloc[:, 1]
-            elif mode == "continuous":
-                b1 = _basis.E26(aloc[:, 0], aloc[:, 1], u)
-                b2 = _basis.E26(aloc[:, 2], aloc[:, 3], u)
-            else:
-                b1 = jnp.ones_like(u)
-                b2 = _basis.E26(aloc[:, 0], aloc[:, 1], u)
-            return _basis.uniform_basis(b1, b2, u)
+                return aloc[:, 0], aloc[:, 1]
+            if mode == "continuous":
+                return _basis.E26(aloc[:, 0], aloc[:, 1], u), _basis.E26(aloc[:, 2], aloc[:, 3], u)
+            return jnp.ones_like(u), _basis.E26(aloc[:, 0], aloc[:, 1], u)
 
-        w = weights(aloc, u)
+        b1, b2 = betas(aloc, u)
+        w = _basis.uniform_basis(b1, b2, u)
         q = jnp.einsum("nr,nrd->nd", w, vw)
         if not with_jacobian:
             return q
@@ -289,7 +286,23 @@ class Problem(eqx.Module):
         if self.num_t:
             tz = jnp.concatenate([tz, jnp.zeros((1, count, la))])
             tu = jnp.concatenate([tu, jnp.ones((1, count))])
-        dw = jax.vmap(lambda a, b: jax.jvp(weights, (aloc, u), (a, b))[1])(tz, tu)  # (L', N, 4)
+        # The chain rule through beta(u): dw = dw/dbeta1 dbeta1 + dw/dbeta2 dbeta2 (+ dw/du du),
+        # so the basis, the costly part, is differentiated along 2 or 3 directions (not one per
+        # unknown) and the cheap E26 betas along all of them.
+        db1, db2 = jax.vmap(lambda a, b: jax.jvp(betas, (aloc, u), (a, b))[1])(tz, tu)  # (L', N) each
+        along = [("beta1", 0), ("beta2", 1)] if mode != "beta2" else [("beta2", 1)]
+        if self.num_t:
+            along.append(("u", 2))
+        partial = {}
+        for name, k in along:
+            tangent = [jnp.zeros_like(u)] * 3
+            tangent[k] = jnp.ones_like(u)
+            partial[name] = jax.jvp(lambda x1, x2, uu: _basis.uniform_basis(x1, x2, uu), (b1, b2, u), tuple(tangent))[1]
+        dw = partial["beta2"][None] * db2[..., None]
+        if "beta1" in partial:
+            dw = dw + partial["beta1"][None] * db1[..., None]
+        if "u" in partial:
+            dw = dw + partial["u"][None] * tu[..., None]
         g = jnp.einsum("lnr,nrd->ndl", dw, vw)
         idx = [shape_idx]
         blocks = [g[..., :la] * ascale[:, None, :]]  # d(natural)/dz, the chain rule's last factor
