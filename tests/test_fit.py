@@ -313,16 +313,20 @@ def test_the_verdicts_between_chunks_believe_the_solvers_own_test_only_near_a_st
 
     opts = FitOptions()
     successful, max_steps = SOLVER_RESULTS.index("successful"), SOLVER_RESULTS.index("nonlinear_max_steps_reached")
-    assert fit_core.chunk_verdict(successful, 1e-4, 1e-6, 1e-13, 1.0, opts) == ("solver-tolerance", "")
-    assert fit_core.chunk_verdict(successful, 1e-4, 0.09, 1e-13, 1.0, opts) is None
-    assert fit_core.chunk_verdict(successful, 1e-13, 0.09, 1e-13, 1.0, opts) == ("solver-tolerance", "")
-    assert fit_core.chunk_verdict(max_steps, 1e-4, 0.09, -1.6e-14, 1.0, opts)[0] == "cost-decrease"
-    assert fit_core.chunk_verdict(max_steps, 1e-4, 0.09, 1e-3, 1.0, opts) is None
-    assert fit_core.limit_verdict(-1.6e-14, 200, opts)[0] == "stalled"
-    assert fit_core.limit_verdict(1e-3, 200, opts)[0] == "step-limit"
+    assert fit_core.chunk_verdict(successful, 5, 1e-4, 1e-6, 1e-13, 1.0, opts) == ("solver-tolerance", "")
+    assert fit_core.chunk_verdict(successful, 5, 1e-4, 0.09, 1e-13, 1.0, opts) is None
+    assert fit_core.chunk_verdict(successful, 5, 1e-13, 0.09, 1e-13, 1.0, opts) == ("solver-tolerance", "")
+    assert fit_core.chunk_verdict(max_steps, 5, 1e-4, 0.09, -1.6e-14, 1.0, opts)[0] == "cost-decrease"
+    assert fit_core.chunk_verdict(max_steps, 5, 1e-4, 0.09, 1e-3, 1.0, opts) is None
+    assert fit_core.limit_verdict(-1.6e-14, 5, 200, opts)[0] == "stalled"
+    assert fit_core.limit_verdict(1e-3, 5, 200, opts)[0] == "step-limit"
     # A rise beyond rounding (Gauss-Newton does not guarantee a decrease) is neither.
-    assert fit_core.chunk_verdict(max_steps, 1e-4, 0.09, -1e-3, 1.0, opts) is None
-    assert fit_core.limit_verdict(-1e-3, 200, opts)[0] == "step-limit"
+    assert fit_core.chunk_verdict(max_steps, 5, 1e-4, 0.09, -1e-3, 1.0, opts) is None
+    assert fit_core.limit_verdict(-1e-3, 5, 200, opts)[0] == "step-limit"
+    # A chunk whose steps were all rejected left the cost unchanged while the trust region shrank:
+    # no convergence either way.
+    assert fit_core.chunk_verdict(max_steps, 0, 1e-4, 0.09, 0.0, 1.0, opts) is None
+    assert fit_core.limit_verdict(0.0, 0, 200, opts)[0] == "step-limit"
 
 
 def test_standard_errors_of_an_underflowed_alpha_are_a_note_not_a_crash():
@@ -342,3 +346,33 @@ def test_standard_errors_of_an_underflowed_alpha_are_a_note_not_a_crash():
     scale[problem.layout()["z1"][2]] = 0.0
     errors, note = standard_errors(problem, finished, weights, FitOptions(), True)
     assert errors is None and "went to 0 or infinity" in note
+
+
+def test_an_active_set_change_that_leaves_the_cost_higher_is_undone(monkeypatch):
+    """fit_shape and fit_batch return their best solve when a later active set ends worse (a
+    tension fixed at 0 by a Gauss-Newton step of a solve far from its minimum, seen in a joint
+    solve over t): here the active-set loop is made to fix a tension of 1.4 at 0 once, and
+    nothing after; without the rule the fit comes back with it on the bound, cost above 0."""
+    from betaverify.fit import batch as fit_batch_module
+    from betaverify.fit import fit_batch
+
+    v, p, t, a1, a2 = synthetic(0)
+    assert a2[2] > 1.0
+
+    def forced(calls):
+        def bound_changes(at_bound, released, a2_now, newton, step):
+            free_up, capture = np.zeros(at_bound.shape, bool), np.zeros(at_bound.shape, bool)
+            capture[2] = not calls
+            calls.append(1)
+            return free_up, capture
+        return bound_changes
+
+    monkeypatch.setattr(fit_core, "bound_changes", forced([]))
+    r = fit_shape(v, p, t)
+    assert r.at_bound == [] and r.termination == "active-set" and not r.converged
+    np.testing.assert_allclose(r.alpha2, a2, atol=1e-8)
+    calls = []
+    monkeypatch.setattr(fit_batch_module, "bound_changes", forced(calls))
+    batch = fit_batch(v[None], p[None], t[None])
+    assert len(calls) >= 2 and batch.at_bound == [[]] and batch.termination == ["active-set"]
+    np.testing.assert_allclose(batch.alpha2[0], a2, atol=1e-8)

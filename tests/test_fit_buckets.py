@@ -92,20 +92,24 @@ def test_a_padded_fit_equals_the_unpadded_one(closed, known_t, mode):
     """Noise-free samples (small noise for the uniform fit, whose one beta pair cannot reach
     the curve's per-joint shape anyway): both fits end at the same point, so their alphas,
     parameters (and, with noise, standard errors) agree to rounding, not just to the solver's tolerance.
-    The noisy uniform fit is the exception: its minimum is so flat along alpha1 against the t_k
-    (standard error 0.22) that rounding-level differences of the two trajectories end them 1.8e-9
-    apart whatever the tolerances (1e-15 tried); 1e-8 there. (Uniform mode is the dense path:
-    its padding t_k once made J^T J singular.)"""
+    The noisy uniform fit is the exception: its minimum is so flat along the alphas against the
+    t_k (standard errors 0.22 and 0.40) that rounding-level differences of the two trajectories
+    end them apart whatever the tolerances (1.8e-9 with 1e-15 tried; 6.6e-8 since the solver
+    stops at a step that changes the cost by at most ftol = 1e-10); there they agree to 1e-6 of
+    their standard errors. (Uniform mode is the dense path: its padding t_k once made J^T J
+    singular.)"""
     v, p, t = _curve_samples(150, 5, noise=1e-3 if mode == "uniform" else 0.0, closed=closed)
     fits = [fit_shape(v, p, t if known_t else None, options=FitOptions(mode=mode, closed=closed, bucket=b))
             for b in (False, True)]
     plain, padded = fits
     assert plain.converged and padded.converged
     assert padded.params.shape == plain.params.shape == (150,)
-    tol = 1e-8 if mode == "uniform" else 1e-10
-    np.testing.assert_allclose(padded.alpha1, plain.alpha1, rtol=0, atol=tol)
-    np.testing.assert_allclose(padded.alpha2, plain.alpha2, rtol=0, atol=tol)
-    np.testing.assert_allclose(padded.params, plain.params, rtol=0, atol=tol)
+    tol = 1e-10
+    for name in ("alpha1", "alpha2"):
+        if mode == "uniform":
+            tol = 1e-6 * plain.standard_errors[name][0]
+        np.testing.assert_allclose(getattr(padded, name), getattr(plain, name), rtol=0, atol=tol)
+    np.testing.assert_allclose(padded.params, plain.params, rtol=0, atol=1e-8 if mode == "uniform" else 1e-10)
     assert padded.rms == pytest.approx(plain.rms, abs=1e-12)
     assert (padded.standard_errors is None) == (plain.standard_errors is None), padded.standard_error_note
     if mode == "uniform":  # noisy: the errors are the noise's, not the rounding's (~1e-14 when noise-free)

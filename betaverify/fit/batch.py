@@ -161,7 +161,7 @@ def fit_batch(vertices, samples, params, *, weights=None, options: FitOptions | 
     steps_cap = int(opts.max_steps)
 
     with jax.enable_x64(True):
-        call = _Programs(problem, (opts.solver, float(opts.rtol), float(opts.atol)), devices)
+        call = _Programs(problem, (opts.solver, float(opts.rtol), float(opts.atol), float(opts.ftol)), devices)
         y = np.stack([_start(problem, opts, v[i]) for i in range(b)])
         remaining = np.full(b, steps_cap)
         change = np.full(b, np.inf)
@@ -171,6 +171,10 @@ def fit_batch(vertices, samples, params, *, weights=None, options: FitOptions | 
         testing = np.zeros(b, dtype=bool)  # the solve has ended: the bound test is next
         settled = np.ones(b, dtype=bool)
         termination = ["solver-tolerance"] * b
+        # Each problem's last solve's cost, and its best solve (fit_shape's keep-best rule).
+        value = np.full(b, np.inf)
+        best_value, best_y, best_at_bound = np.full(b, np.inf), y.copy(), data.at_bound.copy()
+        best_termination = list(termination)
         slot = np.full(slots, -1)
         waiting = iter(range(b))
 
@@ -190,7 +194,7 @@ def fit_batch(vertices, samples, params, *, weights=None, options: FitOptions | 
                 mine = np.array([i if i >= 0 and not testing[i] and min(CHUNK_STEPS, remaining[i]) == chunk else -1
                                  for i in slot])
                 out = call("solve", *on_slots(mine), chunk=chunk)
-                ys, codes, steps, before, now, gradient, rms = (np.asarray(x) for x in out)
+                ys, codes, steps, accepted, before, now, gradient, rms = (np.asarray(x) for x in out)
                 for s, i in enumerate(mine):
                     if i < 0:
                         continue
@@ -198,13 +202,17 @@ def fit_batch(vertices, samples, params, *, weights=None, options: FitOptions | 
                     iterations[i] += int(steps[s])
                     remaining[i] -= chunk
                     change[i] = (before[s] - now[s]) / before[s] if before[s] > 0 else 0.0
-                    ended = chunk_verdict(int(codes[s]), float(rms[s]), float(gradient[s]), float(change[i]),
+                    ended = chunk_verdict(int(codes[s]), int(accepted[s]), float(rms[s]), float(gradient[s]), float(change[i]),
                                           float(extent[i]), opts)
                     if ended is None and remaining[i] <= 0:
-                        ended = limit_verdict(float(change[i]), steps_cap, opts)
+                        ended = limit_verdict(float(change[i]), int(accepted[s]), steps_cap, opts)
                     if ended is not None:
                         termination[i] = ended[0]
                         testing[i] = True
+                        value[i] = now[s]
+                        if value[i] < best_value[i]:
+                            best_value[i], best_y[i], best_at_bound[i] = value[i], y[i], data.at_bound[i]
+                            best_termination[i] = termination[i]
                     else:
                         early[i] = remaining[i] > 0
             mine = np.array([i if i >= 0 and (testing[i] or early[i]) else -1 for i in slot])
@@ -229,6 +237,9 @@ def fit_batch(vertices, samples, params, *, weights=None, options: FitOptions | 
                     remaining[i], change[i], testing[i] = steps_cap, np.inf, False
                     continue
                 settled[i] = not (free_up.any() or capture.any())
+                if best_value[i] < value[i] * (1.0 - opts.stall_tol):
+                    y[i], data.at_bound[i], termination[i], settled[i] = (best_y[i], best_at_bound[i],
+                                                                          best_termination[i], False)
                 slot[s] = -1
 
         finished = [call("finish", *on_slots(np.arange(start, start + slots) % b)) for start in range(0, b, slots)]

@@ -55,9 +55,10 @@ do not hold stays near its start. The pull biases the fit by about ``rho`` over 
 curvature (``~1e-5`` relative); ``vertex_anchor = 0`` removes it.
 
 Convergence. Every solve runs in chunks of ``CHUNK_STEPS`` optimistix steps (one
-compiled program for all of them), and after each chunk the tests of
-:data:`~betaverify.fit.options.TERMINATIONS` are applied in this order: optimistix's own
-Cauchy test (step and cost change below ``rtol``, ``atol``), believed only where the
+compiled program for all of them; a chunk stops early at a step that changes the cost by
+at most ``ftol``, :class:`~betaverify.fit.kernels.StepCostTest`), and after each chunk the
+tests of :data:`~betaverify.fit.options.TERMINATIONS` are applied in this order: that stop
+or optimistix's own Cauchy test (step and residual change below ``rtol``, ``atol``), believed only where the
 residual is at its rounding floor or the scaled gradient below is at most ``sqrt(gtol)``
 (the test also passes when the trust region has collapsed at a point that is not
 stationary, seen with a scaled gradient of 0.09; the next chunk starts a fresh trust
@@ -65,12 +66,16 @@ region); the residual at the
 rounding floor (``rms <= NOISE_FLOOR * diameter of the samples``); the scaled gradient
 ``max_j |J_j . r| / (|J_j| |r|) <= gtol`` (MINPACK's cosine test: 0 at any stationary
 point, noise or not, and invariant to the scale of each unknown); the relative cost
-decrease over the chunk ``<= ftol``. At the step limit a fit whose cost fell by less
+decrease over the chunk ``<= ftol``, if the chunk kept a step (when it kept none, the
+trust region was still shrinking). At the step limit a fit whose cost fell by less
 than ``stall_tol`` over its last chunk is converged with a remark ("stalled"); one whose
-cost was still falling is not converged ("step-limit": raise ``max_steps``). Between
+cost was still falling, or whose last chunk kept no step, is not converged ("step-limit":
+raise ``max_steps``). Between
 chunks of a solve with ``t`` given, tensions heading for their bound ``a2 = 0`` are fixed
 there (the early capture of :mod:`betaverify.fit.bounds`); after every solve, the
-active-set loop settles them.
+active-set loop settles them. When a later active set ends with a cost more than
+``stall_tol`` (relative) above an earlier one's, the fit returned is the best solve's, and
+not converged ("active-set": its set had not settled).
 
 Compilation: every jitted function takes the data as arguments and the problem's static
 choices as static fields, so one compile serves all solves of the same shape; with a
@@ -85,6 +90,8 @@ and parameters are reported for the real samples only.
 """
 
 from __future__ import annotations
+
+from typing import NamedTuple
 
 import jax
 import numpy as np
@@ -263,13 +270,15 @@ def _start(problem: Problem, opts: FitOptions, v: np.ndarray) -> np.ndarray:
     return problem.pack(np.full(j, z1), np.full(j, z2), v)
 
 
-def chunk_verdict(code: int, rms: float, gradient: float, change: float, extent: float,
+def chunk_verdict(code: int, accepted: int, rms: float, gradient: float, change: float, extent: float,
                   opts: FitOptions) -> tuple[str, str] | None:
     """``(termination, detail)`` when a test of the module docstring ("Convergence") ends a
     solve after a chunk of steps, in its order; ``None`` to go on.
 
     Args:
-        code: the chunk's result code (an index of :data:`SOLVER_RESULTS`).
+        code: the chunk's result code (an index of :data:`SOLVER_RESULTS`); ``accepted`` its
+            accepted steps (none: the trust region was still shrinking, the cost unchanged
+            says nothing about convergence).
         rms: the rms of the sample distances; ``extent`` the samples' diameter.
         gradient: the scaled gradient; ``change`` the relative cost decrease over the chunk.
     """
@@ -283,15 +292,18 @@ def chunk_verdict(code: int, rms: float, gradient: float, change: float, extent:
         return "noise-floor", f"rms {rms:.3g}"
     if gradient <= opts.gtol:
         return "gradient", f"scaled gradient {gradient:.3g} <= gtol {opts.gtol:g}"
-    if abs(change) <= opts.ftol:  # a rise this small is rounding (Gauss-Newton may rise by more: not converged)
+    if accepted and abs(change) <= opts.ftol:  # a rise this small is rounding (Gauss-Newton may rise by more: not converged)
         return "cost-decrease", f"relative decrease {change:.3g} <= ftol {opts.ftol:g}"
     return None
 
 
-def limit_verdict(change: float, steps_cap: int, opts: FitOptions) -> tuple[str, str]:
+def limit_verdict(change: float, accepted: int, steps_cap: int, opts: FitOptions) -> tuple[str, str]:
     """``(termination, detail)`` of a solve that spent its ``steps_cap`` steps: "stalled"
-    (converged) when the cost changed by at most ``stall_tol`` (relative) over the last chunk,
-    else "step-limit"."""
+    (converged) when the last chunk accepted a step and the cost changed by at most
+    ``stall_tol`` (relative) over it, else "step-limit"."""
+    if not accepted:
+        return "step-limit", (f"max steps reached ({steps_cap}) with the last steps all rejected (the trust region "
+                              "still shrinking): raise --max-steps or try another start")
     if abs(change) <= opts.stall_tol:
         return "stalled", (f"max steps reached ({steps_cap}) with the cost stalled "
                            f"(relative decrease {change:.3g} over the last steps)")
@@ -302,12 +314,22 @@ def limit_verdict(change: float, steps_cap: int, opts: FitOptions) -> tuple[str,
                           f"(relative decrease {change:.3g} over the last steps): raise --max-steps or add --smooth")
 
 
+class _Kept(NamedTuple):
+    """A solve's end state (:meth:`_Solves.keep`)."""
+
+    value: float
+    y: np.ndarray
+    at_bound: np.ndarray
+    termination: str
+    detail: str
+
+
 class _Solves:
     """The chunked solve loop of one fit and its bookkeeping (module docstring, "Convergence")."""
 
     def __init__(self, problem: Problem, opts: FitOptions, extent: float, progress):
         self.problem, self.opts, self.extent, self.progress = problem, opts, extent, progress
-        self.choice = (opts.solver, float(opts.rtol), float(opts.atol))
+        self.choice = (opts.solver, float(opts.rtol), float(opts.atol), float(opts.ftol))
         self.iterations = 0
         self.termination, self.detail = "solver-tolerance", ""
 
@@ -321,7 +343,7 @@ class _Solves:
         while remaining > 0:
             chunk = min(CHUNK_STEPS, remaining)
             problem, choice = self.problem, self.choice
-            y, code, steps, before, now, gradient, rms = programs.call(
+            y, code, steps, accepted, before, now, gradient, rms = programs.call(
                 "solve", (problem, choice, chunk), lambda y, data: _kernels().solve_chunk(problem, choice, y, data, chunk),
                 y, data)
             self.iterations += int(steps)
@@ -330,12 +352,21 @@ class _Solves:
             change = (before - now) / before if before > 0 else 0.0
             if self.progress:
                 self.progress(stage, now)
-            ended = chunk_verdict(int(code), float(rms), float(gradient), change, self.extent, self.opts)
+            ended = chunk_verdict(int(code), int(accepted), float(rms), float(gradient), change, self.extent, self.opts)
             if ended:
                 return self._end(y, now, *ended)
             if between is not None and remaining > 0:
                 y, data = between(y, data)
-        return self._end(y, now, *limit_verdict(change, steps_cap, self.opts))
+        return self._end(y, now, *limit_verdict(change, int(accepted), steps_cap, self.opts))
+
+    def keep(self, y, value, at_bound) -> _Kept:
+        """The state after a solve, to return to if a later active set does worse."""
+        return _Kept(float(value), np.array(y), np.array(at_bound), self.termination, self.detail)
+
+    def restore(self, kept: _Kept):
+        """``(y, value, at_bound)`` of a kept state, with its termination."""
+        self.termination, self.detail = kept.termination, kept.detail
+        return kept.y, kept.value, kept.at_bound
 
     def _end(self, y, value, termination, detail):
         self.termination, self.detail = termination, detail
@@ -436,17 +467,26 @@ def fit_shape(
             released = np.zeros(z2_index.size, dtype=int)
             between = capture_early if early else None
             y, value = solves.run(y, data(t, free=free), steps_cap, stage, between)
+            best = solves.keep(y, value, at_bound)
             for rounds_left in range(BOUND_ROUNDS, -1, -1):
                 a2, newton, step = test_bounds(y)
                 free_up, capture = bound_changes(at_bound, released, a2, newton, step)
                 if not (free_up.any() or capture.any()):
-                    return y, value
+                    break
                 if rounds_left == 0:
                     settled = False
-                    return y, value
+                    break
                 released += free_up
                 y, at_bound = apply_bound_changes(y, z2_index, at_bound, free_up, capture, step)
                 y, value = solves.run(y, data(t, free=free), steps_cap, stage, between)
+                if value < best.value:
+                    best = solves.keep(y, value, at_bound)
+            if best.value < value * (1.0 - opts.stall_tol):
+                # A capture that the re-solves did not recover from (a tension fixed at 0 by a
+                # Gauss-Newton step of a joint solve still far from its minimum): the fit
+                # returned is the best solve, whose active set had not settled.
+                y, value, at_bound = solves.restore(best)
+                settled = False
             return y, value
 
         def foot_points(*args):

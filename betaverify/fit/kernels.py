@@ -8,6 +8,8 @@ never imports this module, which saves those imports (about 0.3 s) in every warm
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import equinox as eqx
 import jax
 import jax.numpy as jnp
@@ -21,11 +23,103 @@ from .problem import Data, Problem, cost, positions
 __all__ = ["column_norms2", "finish", "foot_points", "scaled_gradient", "solve_chunk", "solver"]
 
 
+class StepCostTest(optx.AbstractLeastSquaresSolver):
+    """``solver`` that also stops after a step whose trial point changes the cost ``C`` by at
+    most ``ftol`` relative, ``|C(y + dy) - C(y)| <= ftol C(y)``, kept or rejected (the
+    ``ftol`` test of MINPACK and scipy, per step; near the minimum the actual reduction is
+    rounding, and the trust region may reject it).
+
+    optimistix's own Cauchy test compares every residual and every unknown with its own
+    size (``|dr_i| < atol + rtol |r_i|``), so a sample lying close to the curve, or an
+    unknown near 0, holds it off until the ``atol`` floor: the solver ran whole chunks to
+    confirm a fit that had stopped moving (on the glyph contours of
+    ``experiments/bench_fit_glyphs.py``, 7522 steps in all, 5179 with this test). The caller
+    believes a stop only at a small scaled gradient (:func:`betaverify.fit.core.chunk_verdict`),
+    which catches a step shortened by damping far from the minimum.
+    """
+
+    solver: optx.AbstractLeastSquaresSolver
+    ftol: float = eqx.field(static=True)
+
+    @property
+    def rtol(self):
+        return self.solver.rtol
+
+    @property
+    def atol(self):
+        return self.solver.atol
+
+    @property
+    def norm(self):
+        return self.solver.norm
+
+    def init(self, fn, y, args, options, f_struct, aux_struct, tags):
+        return self.solver.init(fn, y, args, options, f_struct, aux_struct, tags), jnp.array(False)
+
+    def step(self, fn, y, args, options, state, tags):
+        inner, _ = state
+        y_new, after, aux = self.solver.step(fn, y, args, options, inner, tags)
+        tried, _ = fn(inner.y_eval, args)  # the point this step tried, kept or not
+        current = jnp.sum(inner.f_info.residual**2)
+        change = jnp.abs(jnp.sum(tried**2) - current)
+        return y_new, (after, ~inner.first_step & (change <= self.ftol * current)), aux
+
+    def terminate(self, fn, y, args, options, state, tags):
+        inner, small = state
+        stop, result = self.solver.terminate(fn, y, args, options, inner, tags)
+        return stop | small, result
+
+    def postprocess(self, fn, y, aux, args, options, state, tags, result):
+        return self.solver.postprocess(fn, y, aux, args, options, state[0], tags, result)
+
+
+class Marquardt(optx.AbstractGaussNewton):
+    """Levenberg-Marquardt (optimistix's damped Newton descent and classical trust region)
+    with constants nearer MINPACK's: a step is kept when the cost falls by at least ``1e-3``
+    of the predicted reduction (optimistix: ``1e-2``), ``lambda`` is divided by 4 when it falls
+    by at least half of it (optimistix: 99 %), and multiplied by 4 on a rejected step.
+
+    With optimistix's constants ``lambda`` fell only where the quadratic model was almost
+    exact, so on a curved problem (a tension running to its bound in softplus space) it
+    stayed near its start and the steps short. On the glyph contours of
+    ``experiments/bench_fit_glyphs.py`` with :class:`StepCostTest`, the median fit took 30
+    steps (5179 in all); 19 with these constants, 23 with :data:`LM_COLUMN`, 17 (2487) with both.
+    """
+
+    rtol: float
+    atol: float
+    norm: Callable
+    descent: optx.DampedNewtonDescent
+    search: optx.ClassicalTrustRegion
+    verbose: Callable
+
+    def __init__(self, rtol: float, atol: float, linear_solver):
+        self.rtol, self.atol, self.norm = rtol, atol, optx.max_norm
+        self.descent = optx.DampedNewtonDescent(linear_solver=linear_solver)
+        self.search = optx.ClassicalTrustRegion(high_cutoff=0.5, low_cutoff=1e-3, high_constant=4.0, low_constant=0.25)
+        self.verbose = _quiet
+
+
+def _quiet(**_) -> None:
+    """optimistix's ``verbose`` hook, silent."""
+
+
+#: With ``t`` given, Levenberg-Marquardt's unknowns are scaled to Jacobian columns of this
+#: norm, so that optimistix's first damping ``lambda = 1`` is ``1 / LM_COLUMN**2`` of the
+#: diagonal of ``J^T J`` and the first step is close to Gauss-Newton's (MINPACK too starts with
+#: a wide trust region). Where the ``t_k`` are unknowns the columns stay at norm 1: there the
+#: first steps of the joint solve start from the alternation's result, and near-Gauss-Newton
+#: steps in ``t`` moved samples to other segments and into another minimum (a glyph contour
+#: of experiments/bench_fit_glyphs.py ended 8 % worse).
+LM_COLUMN = 10.0
+
+
 def solver(choice: SolverChoice, problem: Problem):
-    """The optimistix least-squares solver ``choice`` names, on the problem's linear solver."""
-    name, rtol, atol = choice
-    kinds = {"levenberg-marquardt": optx.LevenbergMarquardt, "gauss-newton": optx.GaussNewton, "dogleg": optx.Dogleg}
-    return kinds[name](rtol=rtol, atol=atol, linear_solver=problem.linear_solver())
+    """The least-squares solver ``choice`` names, on the problem's linear solver, with the
+    per-step cost test of :class:`StepCostTest`."""
+    name, rtol, atol, ftol = choice
+    kinds = {"levenberg-marquardt": Marquardt, "gauss-newton": optx.GaussNewton, "dogleg": optx.Dogleg}
+    return StepCostTest(kinds[name](rtol=rtol, atol=atol, linear_solver=problem.linear_solver()), ftol)
 
 
 def column_norms2(problem: Problem, y, data: Data):
@@ -72,9 +166,10 @@ def scaled_gradient(problem: Problem, y, data: Data):
 
 @eqx.filter_jit
 def solve_chunk(problem: Problem, choice: SolverChoice, y0, data: Data, max_steps: int):
-    """One chunk of optimistix least-squares steps: ``(y, result code, steps, cost before,
-    cost after, scaled gradient, rms of the sample distances)``; the code indexes
-    :data:`~betaverify.fit.options.SOLVER_RESULTS` (its length for any other result)."""
+    """One chunk of optimistix least-squares steps: ``(y, result code, steps, accepted steps,
+    cost before, cost after, scaled gradient, rms of the sample distances)``; the code indexes
+    :data:`~betaverify.fit.options.SOLVER_RESULTS` (its length for any other result). The
+    accepted steps leave out the first, which only evaluates the start."""
     # Marquardt's scaling: steps in u = y / s with s_j = 1 / |J_j| at the chunk's start, so
     # Levenberg-Marquardt damps lambda |D dy|^2 with D = diag |J_j| (MINPACK's) and dogleg's
     # trust region is |D dy| <= radius, rather than |dy|, which crawls along unknowns of small
@@ -83,7 +178,8 @@ def solve_chunk(problem: Problem, choice: SolverChoice, y0, data: Data, max_step
     # The solver's relative step test is the same in u as in y; Gauss-Newton is unchanged.
     column = column_norms2(problem, y0, data)
     floor = 1e-16 * jnp.max(column)  # s at most 1e8 times the smallest: a vanishing column's step stays finite
-    s = jnp.where(column > 0, 1.0 / jnp.sqrt(jnp.maximum(column, floor)), 1.0)
+    norm = LM_COLUMN if choice[0] == "levenberg-marquardt" and problem.num_t == 0 else 1.0
+    s = jnp.where(column > 0, norm / jnp.sqrt(jnp.maximum(column, floor)), 1.0)
     sol = optx.least_squares(lambda u, data: problem.residuals(s * u, data), solver(choice, problem), y0 / s, data,
                              max_steps=max_steps, throw=False)
     code = jnp.asarray(len(SOLVER_RESULTS), dtype=jnp.int32)
@@ -93,7 +189,8 @@ def solve_chunk(problem: Problem, choice: SolverChoice, y0, data: Data, max_step
     q = positions(problem, problem.effective(y, data), data)
     real = data.sqrt_w > 0  # a size bucket's padding has weight 0 (:func:`sample_bucket`)
     rms = jnp.sqrt(jnp.sum(jnp.where(real, jnp.sum((q - data.samples) ** 2, axis=-1), 0.0)) / jnp.sum(real))
-    return (y, code, sol.stats["num_steps"], cost(problem, y0, data), cost(problem, y, data),
+    accepted = jnp.maximum(sol.state[0].num_accepted_steps - 1, 0)
+    return (y, code, sol.stats["num_steps"], accepted, cost(problem, y0, data), cost(problem, y, data),
             scaled_gradient(problem, y, data), rms)
 
 

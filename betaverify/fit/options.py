@@ -16,14 +16,15 @@ __all__ = ["FitError", "FitOptions", "FitResult", "SOLVERS", "SOLVER_RESULTS", "
 Mode = Literal["continuous", "uniform", "beta2"]
 #: ``FitOptions.solver``: the optimistix least-squares solvers a fit can use.
 SOLVERS = ("levenberg-marquardt", "gauss-newton", "dogleg")
-#: A solver as plain data, ``(FitOptions.solver, rtol, atol)``: part of a program's store key.
-SolverChoice = tuple[str, float, float]
+#: A solver as plain data, ``(FitOptions.solver, rtol, atol, ftol)``: part of a program's store key.
+SolverChoice = tuple[str, float, float, float]
 #: optimistix's results a chunk of solver steps reports, as the integer codes of a program's output.
 SOLVER_RESULTS = ("successful", "nonlinear_max_steps_reached", "nonlinear_divergence", "singular")
 
 #: ``FitResult.termination`` -> what ended the last solve, and whether that is convergence.
 TERMINATIONS = {
-    "solver-tolerance": (True, "optimistix's Cauchy test: the step and the cost change are below rtol, atol"),
+    "solver-tolerance": (True, "a solver step changed the cost by at most ftol (relative), or optimistix's Cauchy test "
+                               "passed (the step and the residual change below rtol, atol), at a small scaled gradient"),
     "gradient": (True, "the scaled gradient is below gtol"),
     "cost-decrease": (True, "the relative decrease of the cost over the last chunk of steps is below ftol"),
     "noise-floor": (True, "the residual is at the rounding floor of the samples"),
@@ -98,9 +99,9 @@ class FitOptions:
             about ``vertex_anchor`` relative on the others (:mod:`betaverify.fit.core`,
             "Vertices"). 0 turns it off.
         solver: ``"levenberg-marquardt"``, ``"gauss-newton"`` or ``"dogleg"``.
-        rtol, atol: optimistix's own (Cauchy) tolerances on the step and the cost change.
-        ftol: converged when the cost falls by less than ``ftol`` (relative) over a chunk of
-            ``CHUNK_STEPS`` solver steps.
+        rtol, atol: optimistix's own (Cauchy) tolerances on the step and the residual change.
+        ftol: converged when one solver step changes the cost by at most ``ftol`` (relative),
+            or the cost falls by less than ``ftol`` over a chunk of ``CHUNK_STEPS`` steps.
         gtol: converged when the scaled gradient ``max_j |J_j . r| / (|J_j| |r|)`` (the
             cosine between the residual and each Jacobian column, MINPACK's test) is
             below ``gtol``.
