@@ -376,3 +376,42 @@ def test_an_active_set_change_that_leaves_the_cost_higher_is_undone(monkeypatch)
     batch = fit_batch(v[None], p[None], t[None])
     assert len(calls) >= 2 and batch.at_bound == [[]] and batch.termination == ["active-set"]
     np.testing.assert_allclose(batch.alpha2[0], a2, atol=1e-8)
+
+
+def test_the_gradient_test_leaves_out_negligible_columns():
+    """kernels.scaled_gradient is MINPACK's cosine max_j |J_j . r| / (|J_j| |r|) of the dense
+    Jacobian over the columns above NEGLIGIBLE_COLUMN of the largest. An alpha1 run towards 0
+    in log space (z1 = -30) keeps a cosine of its own, the ratio of two vanishing numbers,
+    which held a converged glyph fit off its gradient test: here the other unknowns are
+    solved (their cosines ~0) and that one alone would fail the test."""
+    from betaverify.fit import kernels
+
+    rng = np.random.default_rng(5)
+    n, count = 7, 40
+    problem = Problem("continuous", False, n, 2)
+    with jax.enable_x64(True):
+        t = np.sort(rng.uniform(0, problem.num_segments, count))
+        seg, u = problem.locate(t)
+        vertices = jnp.asarray(rng.normal(size=(n, 2)))
+        data = Data(vertices, jnp.zeros((count, 2)), jnp.asarray(seg), jnp.asarray(u), jnp.ones(count),
+                    jnp.asarray(0.0), jnp.ones(count), jnp.zeros(0), jnp.zeros(problem.tension_index().size),
+                    jnp.asarray(0.0), jnp.asarray(0.0))
+        y = rng.normal(size=problem.num_shape) * 0.3
+        vanishing = problem.layout()["z1"][2]
+        y[vanishing] = -30.0  # alpha1 = 9e-14, in the curve the samples come from too
+        samples = np.asarray(problem.residuals(jnp.asarray(y), data)[: 2 * count]).reshape(count, 2)
+        data = data._replace(samples=jnp.asarray(samples + rng.normal(scale=0.01, size=samples.shape)))
+        jacobian = jax.jit(jax.jacfwd(lambda z: problem.residuals(z, data)))
+        residuals = jax.jit(lambda z: problem.residuals(z, data))
+        others = np.arange(y.size) != vanishing
+        for _ in range(30):  # Gauss-Newton on the other unknowns
+            jac, r = np.asarray(jacobian(jnp.asarray(y))), np.asarray(residuals(jnp.asarray(y)))
+            y[others] -= np.linalg.lstsq(jac[:, others], r, rcond=None)[0]
+        jac, r = np.asarray(jacobian(jnp.asarray(y))), np.asarray(residuals(jnp.asarray(y)))
+        norms2 = np.sum(jac**2, axis=0)
+        cos = np.abs(jac.T @ r) / np.sqrt(norms2) / np.linalg.norm(r)
+        counted = norms2 > kernels.NEGLIGIBLE_COLUMN * norms2.max()
+        assert list(np.flatnonzero(~counted)) == [vanishing]
+        assert cos[counted].max() < 1e-8 < 1e-3 < cos[vanishing]
+        ours = float(jax.jit(lambda z: kernels.scaled_gradient(problem, z, data))(jnp.asarray(y)))
+        assert ours == pytest.approx(cos[counted].max(), rel=1e-6, abs=1e-12)

@@ -152,15 +152,26 @@ def column_norms2(problem: Problem, y, data: Data):
     return column.at[problem.tension_index()].add(data.at_bound)
 
 
+#: A Jacobian column whose squared norm is below this fraction of the largest is negligible:
+#: its unknown moves the residuals by less than 1e-8 of what the others do.
+NEGLIGIBLE_COLUMN = 1e-16
+
+
 def scaled_gradient(problem: Problem, y, data: Data):
-    """MINPACK's gradient test ``max_j |J_j . r| / (|J_j| |r|)`` over the unknowns with a
-    nonzero column (0 for a zero residual); ``J^T r`` is the cost's gradient."""
+    """MINPACK's gradient test ``max_j |J_j . r| / (|J_j| |r|)`` over the unknowns whose
+    column is not negligible (:data:`NEGLIGIBLE_COLUMN`; 0 for a zero residual); ``J^T r``
+    is the cost's gradient.
+
+    A negligible column is left out because its cosine is a ratio of two vanishing numbers:
+    an ``alpha1`` running to 0 in log space (a glyph's crossing, ``alpha1 = 8.5e-10``) had
+    cosine 0.017 although moving it to 0 would lower the cost by 1e-11 of itself."""
     r = problem.residuals(y, data)
     g = jax.grad(lambda x: cost(problem, x, data))(y)
     column = column_norms2(problem, y, data)
     norm_r = jnp.sqrt(jnp.sum(r * r))
-    cosine = jnp.abs(g) / jnp.sqrt(jnp.where(column > 0, column, 1.0))
-    cosine = jnp.where(column > 0, cosine, 0.0)
+    counted = column > NEGLIGIBLE_COLUMN * jnp.max(column)
+    cosine = jnp.abs(g) / jnp.sqrt(jnp.where(counted, column, 1.0))
+    cosine = jnp.where(counted, cosine, 0.0)
     return jnp.where(norm_r > 0, jnp.max(cosine) / jnp.where(norm_r > 0, norm_r, 1.0), 0.0)
 
 
@@ -177,7 +188,7 @@ def solve_chunk(problem: Problem, choice: SolverChoice, y0, data: Data, max_step
     # glyph contours of experiments/bench_fit_glyphs.py it halves the median steps (90 to 40).
     # The solver's relative step test is the same in u as in y; Gauss-Newton is unchanged.
     column = column_norms2(problem, y0, data)
-    floor = 1e-16 * jnp.max(column)  # s at most 1e8 times the smallest: a vanishing column's step stays finite
+    floor = NEGLIGIBLE_COLUMN * jnp.max(column)  # s at most 1e8 times the smallest: a vanishing column's step stays finite
     norm = LM_COLUMN if choice[0] == "levenberg-marquardt" and problem.num_t == 0 else 1.0
     s = jnp.where(column > 0, norm / jnp.sqrt(jnp.maximum(column, floor)), 1.0)
     sol = optx.least_squares(lambda u, data: problem.residuals(s * u, data), solver(choice, problem), y0 / s, data,
