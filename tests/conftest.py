@@ -21,8 +21,14 @@ def pytest_configure(config):
     the xdist workers start, so they and the tests' subprocesses inherit it: most of
     the suite's time is XLA compiling, and the workers compile many of the same
     programs (a file's tests are spread over both). It starts empty, so a run still
-    compiles everything once; every entry is kept (thresholds 0)."""
-    if os.environ.get("PYTEST_XDIST_WORKER") or "JAX_COMPILATION_CACHE_DIR" in os.environ:
+    compiles everything once; every entry is kept (thresholds 0). A caller's
+    ``JAX_COMPILATION_CACHE_DIR`` is kept and serves ``betaverify fit``'s cache too, unless
+    the caller set ``BETAVERIFY_JAX_CACHE`` as well: either way the run writes nothing into
+    ``~/.cache/betaverify``."""
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        return
+    if "JAX_COMPILATION_CACHE_DIR" in os.environ:
+        os.environ.setdefault("BETAVERIFY_JAX_CACHE", os.environ["JAX_COMPILATION_CACHE_DIR"])
         return
     folder = config.stash[_JAX_CACHE] = tempfile.mkdtemp(prefix="betaverify-tests-jax-cache-")
     os.environ.update({
