@@ -1,5 +1,22 @@
 """Numeric Beta-splines in JAX, float64: curves, surfaces, end conditions, G2 residuals.
 
+Example (a doctest, run by ``tests/test_numeric_example.py``)::
+
+    >>> import numpy as np
+    >>> from betaverify.numeric import ContinuousBetaSpline, UniformBetaSpline, joint_continuity
+    >>> v = np.array([[0, 0], [1, 2], [3, 3], [4, 1], [6, 0], [7, 2]], dtype=float)
+    >>> curve = UniformBetaSpline(v, beta1=1.0, beta2=0.0)  # beta1 = 1, beta2 = 0: the cubic B-spline
+    >>> curve.num_segments, curve(np.array([0.0, 1.5, 3.0])).shape  # t in [0, n - 3]
+    (3, (3, 2))
+    >>> [round(x, 6) for x in curve(np.array([0.0]))[0].tolist()]  # (V0 + 4 V1 + V2) / 6
+    [1.166667, 1.833333]
+    >>> shaped = ContinuousBetaSpline(v, alpha1=[1, 2, 1, 1], alpha2=[0, 8, 0, 0])  # per joint
+    >>> point, first, second = shaped.derivatives(np.array([1.5]), 2)
+    >>> round(float(shaped.curvature(np.array([1.5]))[0]), 6)
+    0.331645
+    >>> bool(np.abs(joint_continuity(shaped).curvature_jump).max() < 1e-12)  # G2 joints (BB83 P4)
+    True
+
 Public API:
 
 - curves: :class:`UniformBetaSpline` (BB83 §4, E9/E17), :class:`ContinuousBetaSpline`
