@@ -30,6 +30,7 @@ from typing import TYPE_CHECKING
 
 from .fit import command as fit_command
 from .interrupt import exit_at_once
+from .progress import progress
 from .render import command as render_command
 
 # The claims engine imports SymPy (a third of a second); ``fit`` and ``render`` do not need
@@ -82,14 +83,12 @@ def _claims(root: Path, only: str | None = None) -> list[Claim]:
 
 
 def _run(claims: Sequence[Claim], context: Context, jobs: int = 1, root: Path | None = None) -> list[Result]:
-    from .claims.engine import run_claims, tty_progress
+    from .claims.engine import run_claims
 
     if jobs < 1:
         raise UsageError(f"--jobs must be at least 1, got {jobs}")
-    results = run_claims(claims, context, tty_progress(), jobs=jobs, root=root)
-    if sys.stderr.isatty():
-        sys.stderr.write("\r\x1b[K")
-    return results
+    with progress("claims", len(claims)) as shown:
+        return run_claims(claims, context, lambda k, n, item: shown.step(item.id), jobs=jobs, root=root)
 
 
 def cmd_list(args) -> int:
@@ -195,7 +194,7 @@ def cmd_check(args) -> int:
 
 def cmd_report(args) -> int:
     from .claims.registry import collect
-    from .report import collect_figures, previous_figures, render_figures, render_reports, write_reports
+    from .report import collect_figures, previous_figures, render_figures, render_reports, settle_figures, write_reports
 
     root, context, reports = _project(args)
     out = Path(args.out).resolve() if args.out else reports
@@ -203,14 +202,9 @@ def cmd_report(args) -> int:
     existing = next(p for p in (out, *out.parents) if p.exists())
     if not existing.is_dir():
         raise UsageError(f"cannot write the reports to {out}: Not a directory ({existing} is a file)")
+    if args.jobs < 1:
+        raise UsageError(f"--jobs must be at least 1, got {args.jobs}")
     claims = collect(root)
-    results = _run(claims, context, args.jobs, root)
-    failed = [r for r in results if r.outcome is None]
-    if failed:
-        for r in failed:
-            print(f"betaverify: check of {r.claim.id} failed: {r.error}", file=sys.stderr)
-        print(f"betaverify: {len(failed)} checks failed; {out} left as it was", file=sys.stderr)
-        return 1
     try:
         figures = collect_figures(root)
     except ValueError as exc:
@@ -219,7 +213,26 @@ def cmd_report(args) -> int:
         previous = previous_figures(out)
     except OSError as exc:
         raise UsageError(f"cannot read the figures in {out}: {exc.strerror or exc}") from None
-    files = render_reports(results, context, figures, render_figures(figures, previous))
+    fresh = None
+    if args.jobs > 1:
+        from .report.parallel import run_report_parallel
+
+        with progress("claims and figures", len(claims) + len(figures)) as shown:
+            results, fresh = run_report_parallel(claims, figures, context, root, args.jobs, shown.step)
+    else:
+        results = _run(claims, context, 1, root)
+    failed = [r for r in results if r.outcome is None]
+    if failed:
+        for r in failed:
+            print(f"betaverify: check of {r.claim.id} failed: {r.error}", file=sys.stderr)
+        print(f"betaverify: {len(failed)} checks failed; {out} left as it was", file=sys.stderr)
+        return 1
+    if fresh is None:
+        with progress("figures", len(figures)) as shown:
+            images = render_figures(figures, previous, lambda fig: shown.step(fig.name))
+    else:
+        images = settle_figures(figures, fresh, previous)
+    files = render_reports(results, context, figures, images)
     try:
         write_reports(out, files, prune=("figures",))
     except OSError as exc:
@@ -250,19 +263,16 @@ def cmd_mutate(args) -> int:
         mutants = sample_per_entry(mutants, args.per_entry, args.seed)
     if args.jobs < 1:
         raise UsageError(f"--jobs must be at least 1, got {args.jobs}")
-    show = None
-    if sys.stderr.isatty():
+    if args.jobs > 1 and args.only:
+        raise UsageError("--only cannot be combined with --jobs for mutate")
+    with progress("mutants", len(mutants)) as shown:
         def show(k, n, mutant):
-            sys.stderr.write(f"\r\x1b[K[{k + 1}/{n}] {mutant.paper}:{mutant.entry} {mutant.location}")
-            sys.stderr.flush()
-    if args.jobs > 1:
-        if args.only:
-            raise UsageError("--only cannot be combined with --jobs for mutate")
-        results = run_mutants_parallel(mutants, root, context.papers_dir, args.jobs)
-    else:
-        results = run_mutants(mutants, claims, context.papers_dir, show)
-    if sys.stderr.isatty():
-        sys.stderr.write("\r\x1b[K")
+            shown.step(f"{mutant.paper}:{mutant.entry} {mutant.location}")
+
+        if args.jobs > 1:
+            results = run_mutants_parallel(mutants, root, context.papers_dir, args.jobs, show)
+        else:
+            results = run_mutants(mutants, claims, context.papers_dir, show)
     survivors = [r for r in results if r.status == "survived"]
     failed = [r for r in results if r.status == "check-failed"]
     statuses = ("killed", "equivalent", "already-wrong", "check-failed", "survived", "invalid")
@@ -307,7 +317,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("report", help="regenerate reports/ (Markdown, figures, claims.json)")
     p.add_argument("--out", help="output folder (default: ROOT/reports)")
-    p.add_argument("--jobs", type=int, default=1, metavar="N", help="check in N worker processes")
+    p.add_argument("--jobs", type=int, default=1, metavar="N", help="check the claims and draw the figures in N worker processes, grouped by the derivations they share")
     p.set_defaults(run=cmd_report)
 
     render_command.add_parser(sub)

@@ -36,5 +36,10 @@ def entry() -> None:
         with contextlib.suppress(OSError, ValueError):
             sys.stdout.flush()
             sys.stderr.flush()
+        if "multiprocessing.util" in sys.modules:
+            # The one part of the shutdown that os._exit must not skip after a --jobs run: the
+            # worker pools' finalizers (semaphores unlinked), else multiprocessing's resource
+            # tracker prints a warning of leaked semaphores after the one line.
+            sys.modules["multiprocessing.util"]._run_finalizers(0)
         os._exit(130)
     sys.exit(status)

@@ -15,10 +15,13 @@ import contextlib
 import errno
 import json
 import os
+import re
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
@@ -40,10 +43,20 @@ def run(capsys, *argv) -> tuple[int, str, str]:
     return code, out, err
 
 
+#: The plain progress lines of a stage off a terminal (betaverify.progress), which precede an error.
+PROGRESS_LINE = re.compile(r"betaverify: (claims|figures|mutants) \d+/\d+ \(\d+ s\)\n")
+
+
+def without_progress(err: str) -> str:
+    return PROGRESS_LINE.sub("", err)
+
+
 def assert_one_line_error(code: int, err: str, message: str, expected_code: int = 2) -> None:
-    """Exit ``expected_code`` with exactly one line on stderr that contains ``message``."""
+    """Exit ``expected_code`` with exactly one line on stderr that contains ``message``, after
+    any progress lines."""
     assert code == expected_code, f"exit {code}, stderr: {err!r}"
     assert "Traceback" not in err, err
+    err = without_progress(err)
     lines = err.splitlines()
     assert len(lines) == 1 and err.endswith("\n"), f"expected one line on stderr, got {err!r}"
     assert lines[0].startswith("betaverify: "), lines[0]
@@ -167,7 +180,7 @@ def test_bad_part_file_exits_2_naming_file_and_place(capsys, papers_copy, conten
 def test_empty_part_file_adds_nothing_and_is_accepted(capsys, papers_copy):
     _part(papers_copy, b"")
     code, out, err = run(capsys, "--root", ROOT, "--papers", papers_copy, *FAST)
-    assert code == 0 and err == "" and "all agree" in out
+    assert code == 0 and without_progress(err) == "" and "all agree" in out
 
 
 def test_wrong_entry_a_claim_uses_is_named(capsys, papers_copy):
@@ -742,6 +755,37 @@ def test_figure_crashing_midway_leaves_previous_reports(capsys, previous_reports
     assert snapshot(out) == before
 
 
+def test_report_in_two_workers_writes_the_same_files(capsys, previous_reports, tmp_path):
+    """report --jobs 2 (betaverify.report.parallel: the claim and the figure, of different
+    modules, are two groups) writes byte for byte what report writes; and a figure that
+    crashes in a worker is the same one-line error, the previous reports kept."""
+    out, before = previous_reports
+    again = tmp_path / "again"
+    code, _, err = run(capsys, "--root", out.parent, "report", "--jobs", "2", "--out", again)
+    assert code == 0, err
+    assert snapshot(again) == before
+    os.environ["TINY_FIGURE_FAIL"] = "1"  # read by the spawned workers
+    try:
+        code, _, err = run(capsys, "--root", out.parent, "report", "--jobs", "2", "--out", out)
+    finally:
+        del os.environ["TINY_FIGURE_FAIL"]
+    assert_one_line_error(code, err, "RuntimeError: figure drawing crashed", expected_code=1)
+    assert snapshot(out) == before
+
+
+def test_report_groups_share_derivations():
+    """A paper's claims go with the figures of experiments/figures_<paper>.py; other figures
+    (the fit figures) are groups of their own; the largest group first."""
+    from types import SimpleNamespace as Item
+
+    from betaverify.report.parallel import groups
+
+    claims = [Item(id="BB83:E1"), Item(id="BD85:x"), Item(id="BB83:E2")]
+    figures = [Item(name="a", module="/x/experiments/figures_bb83.py"), Item(name="fit", module="/x/figures_fit.py"),
+               Item(name="b", module="figures_bd85.py")]
+    assert groups(claims, figures) == [(["BB83:E1", "BB83:E2"], ["a"]), (["BD85:x"], ["b"]), ([], ["fit"])]
+
+
 def test_interrupt_while_writing_leaves_previous_reports(capsys, previous_reports, monkeypatch):
     out, before = previous_reports
     real_fsync, calls = os.fsync, []
@@ -1073,3 +1117,37 @@ def test_chord_length_parameters_validate_their_input():
     ]:
         with pytest.raises(FitError, match=message):
             chord_length_parameters(samples, count)
+
+
+def _group_members(pgid: int) -> list[int]:
+    """The live processes of process group ``pgid`` (from /proc)."""
+    members = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[2]) == pgid and fields[0] != "Z":
+            members.append(int(stat.parent.name))
+    return members
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads process groups from /proc")
+def test_ctrl_c_of_a_jobs_run_stops_its_workers_at_once():
+    """Ctrl-C of `check --jobs 2` (the whole process group, as a terminal sends it) ends the
+    run within seconds with the one line and exit 130, and leaves no worker behind: the
+    workers ignore SIGINT and leave with their parent, and the pool is terminated rather than
+    drained (before, the parent waited for every queued claim). No warning of leaked semaphores."""
+    env = dict(os.environ)
+    env.pop("BETAVERIFY_DEBUG", None)
+    proc = subprocess.Popen([str(VENV_BETAVERIFY), "check", "--jobs", "2", "--only", "BB83:*"], cwd=ROOT, env=env,
+                            text=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
+    first = proc.stderr.readline()  # the first progress line: the workers are checking
+    assert first.startswith("betaverify: claims "), first
+    os.killpg(proc.pid, signal.SIGINT)
+    done = _finish(proc, timeout=20)
+    assert_one_line_error(done.returncode, first + done.stderr, "interrupted", expected_code=130)
+    deadline = time.monotonic() + 5
+    while _group_members(proc.pid) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert _group_members(proc.pid) == []

@@ -12,7 +12,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "betaverify"
 
 #: Each top-level module or subpackage and its layer; an import must name a lower layer.
 LAYERS = {
-    "files": 0, "tables": 0, "svgpath": 0, "interrupt": 0,
+    "files": 0, "tables": 0, "svgpath": 0, "interrupt": 0, "progress": 0,
     "claims": 1, "symbolic": 1,
     "report": 2, "checks": 2, "numeric": 2,
     "render": 3, "fit": 3,

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import sys
 import time
 import tomllib
 from collections.abc import Callable, Mapping, Sequence
@@ -234,6 +233,7 @@ def run_claims(
     root: Path | None = None,
 ) -> list[Result]:
     """Check each claim; with ``jobs > 1``, in that many worker processes.
+    ``progress(k, n, claim)`` is called after each claim is checked (``k`` counts from 0).
 
     Checks are independent (each reads only its transcription entries and
     derives everything else), so the results do not depend on order or on
@@ -254,9 +254,9 @@ def run_claims(
         return with_qualifiers(_run_parallel(claims, context, progress, jobs, root), qualifiers)
     results = []
     for k, item in enumerate(claims):
+        results.append(run_one(item, context))
         if progress:
             progress(k, len(claims), item)
-        results.append(run_one(item, context))
     return with_qualifiers(results, qualifiers)
 
 
@@ -276,36 +276,13 @@ def _worker_run(claim_id: str):
 
 
 def _run_parallel(claims, context, progress, jobs, root) -> list[Result]:
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from ..interrupt import worker_pool
 
     by_id = {c.id: c for c in claims}
     done: dict[str, Result] = {}
-    with ProcessPoolExecutor(
-        max_workers=jobs,
-        mp_context=multiprocessing.get_context("spawn"),
-        initializer=_worker_init,
-        initargs=(str(root), str(context.papers_dir)),
-    ) as pool:
-        futures = [pool.submit(_worker_run, c.id) for c in claims]
-        for k, future in enumerate(as_completed(futures)):
-            claim_id, outcome, seconds, error = future.result()
+    with worker_pool(jobs, _worker_init, (str(root), str(context.papers_dir))) as pool:
+        for k, (claim_id, outcome, seconds, error) in enumerate(pool.imap_unordered(_worker_run, list(by_id))):
             done[claim_id] = Result(by_id[claim_id], outcome, seconds, error)
             if progress:
                 progress(k, len(claims), by_id[claim_id])
     return [done[c.id] for c in claims]
-
-
-def tty_progress(stream=None) -> Callable[[int, int, Claim], None] | None:
-    """A progress line on ``stream`` (default: ``sys.stderr`` at the call) when it is a
-    terminal; nothing when not a TTY. The default is read at the call, not at import: a
-    stream bound at import (a test's captured one, since closed) failed a later command."""
-    stream = sys.stderr if stream is None else stream
-    if not stream.isatty():
-        return None
-
-    def show(k: int, n: int, item: Claim) -> None:
-        stream.write(f"\r\x1b[K[{k + 1}/{n}] {item.id}")  # the caller clears the line when done
-        stream.flush()
-
-    return show

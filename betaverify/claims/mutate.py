@@ -419,7 +419,8 @@ def run_mutants(
 ) -> list[MutantResult]:
     """Run each mutant against the claims that use its entry; classify it. ``baseline``:
     results already checked on ``papers_dir``, by claim id; a claim's unmutated result is
-    otherwise computed when a mutant first needs it."""
+    otherwise computed when a mutant first needs it. ``progress(k, n, mutant)`` is called
+    after each mutant is classified."""
     baseline_context = Context(papers_dir)
     baseline = dict(baseline or {})
 
@@ -432,8 +433,8 @@ def run_mutants(
         work = Path(tmp) / "papers"
         shutil.copytree(papers_dir, work)
         for k, mutant in enumerate(mutants):
-            if progress:
-                progress(k, len(mutants), mutant)
+            if progress and k:  # the previous one is done (the body below may continue)
+                progress(k - 1, len(mutants), mutants[k - 1])
             users = claims_using(mutant, claims)
             with mutant_applied(mutant, papers_dir, work):
                 context = Context(work)
@@ -484,6 +485,8 @@ def run_mutants(
                     results.append(MutantResult(mutant, "equivalent", proof, ids))
                 else:
                     results.append(MutantResult(mutant, "survived", "no verdict changed", ids))
+        if progress and mutants:
+            progress(len(mutants) - 1, len(mutants), mutants[-1])
     return results
 
 
@@ -550,21 +553,15 @@ def run_mutants_parallel(
 ) -> list[MutantResult]:
     """:func:`run_mutants` over ``jobs`` worker processes (each with its own copy of
     the transcriptions); results come back in the order of ``mutants``."""
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
+    from ..interrupt import worker_pool
 
     chunks = [list(mutants[k::jobs * 4]) for k in range(jobs * 4)]
-    with ProcessPoolExecutor(
-        max_workers=jobs,
-        mp_context=multiprocessing.get_context("spawn"),
-        initializer=_init_worker,
-        initargs=(str(root), str(papers_dir)),
-    ) as pool:
+    with worker_pool(jobs, _init_worker, (str(root), str(papers_dir))) as pool:
         done = {}
-        for k, results in enumerate(pool.map(_run_chunk, chunks)):
+        for results in pool.imap_unordered(_run_chunk, chunks):
             for r in results:
                 done[id(r.mutant)] = r
-            if progress:
-                progress(k, len(chunks), None)
+                if progress:
+                    progress(len(done) - 1, len(mutants), r.mutant)
         by_key = {(_order(r.mutant)): r for r in done.values()}
     return [by_key[_order(m)] for m in mutants]

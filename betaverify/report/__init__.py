@@ -6,7 +6,7 @@ import os
 import shutil
 import sys
 import tempfile
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 
 from ..claims.engine import Context, Result
@@ -22,6 +22,7 @@ __all__ = [
     "previous_figures",
     "render_coverage_page",
     "render_figures",
+    "settle_figures",
     "render_reports",
     "write_reports",
 ]
@@ -29,21 +30,34 @@ __all__ = [
 BEYOND_TITLE = "Beyond the papers: new results proved with the same exact machinery"
 
 
-def render_figures(figures: Sequence[Figure], previous: Mapping[str, bytes] | None = None) -> dict[str, bytes]:
+def render_figures(figures: Sequence[Figure], previous: Mapping[str, bytes] | None = None,
+                   progress: Callable[[Figure], None] | None = None) -> dict[str, bytes]:
     """The PNG of each figure, by name relative to the reports folder
-    (``figures/<name>.png``).
+    (``figures/<name>.png``); ``progress(figure)`` is called after each is drawn.
 
     ``previous`` holds PNGs written before (as :func:`previous_figures` reads them);
     a figure whose fresh rendering shows no
     :func:`~betaverify.report.figures.rendering_difference` from its previous PNG
     keeps those bytes, so regenerating on another machine changes nothing.
     """
+    fresh = {}
+    for fig in figures:
+        fresh[fig.name] = render_png(fig.draw())
+        if progress:
+            progress(fig)
+    return settle_figures(figures, fresh, previous)
+
+
+def settle_figures(figures: Sequence[Figure], fresh: Mapping[str, bytes],
+                   previous: Mapping[str, bytes] | None = None) -> dict[str, bytes]:
+    """:func:`render_figures`'s result from the fresh PNGs by figure name: each keeps its
+    previous PNG where the two show no rendering difference."""
     previous = previous or {}
     images = {}
     for fig in figures:
-        fresh = render_png(fig.draw())
         before = previous.get(fig.file)
-        images[fig.file] = before if before is not None and not rendering_difference(before, fresh) else fresh
+        new = fresh[fig.name]
+        images[fig.file] = before if before is not None and not rendering_difference(before, new) else new
     return images
 
 
