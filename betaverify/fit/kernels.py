@@ -181,8 +181,9 @@ def solve_chunk(problem: Problem, choice: SolverChoice, y0, data: Data, max_step
     cost before, cost after, scaled gradient, rms of the sample distances)``; the code indexes
     :data:`~betaverify.fit.options.SOLVER_RESULTS` (its length for any other result). The
     accepted steps leave out the first, which only evaluates the start."""
-    # Marquardt's scaling: steps in u = y / s with s_j = 1 / |J_j| at the chunk's start, so
-    # Levenberg-Marquardt damps lambda |D dy|^2 with D = diag |J_j| (MINPACK's) and dogleg's
+    # Marquardt's scaling: steps in u = y / s with s_j = c / |J_j| at the chunk's start (c = 1, or
+    # LM_COLUMN for Levenberg-Marquardt with t given), so
+    # Levenberg-Marquardt damps lambda |D dy|^2 with D = diag |J_j| / c (MINPACK's) and dogleg's
     # trust region is |D dy| <= radius, rather than |dy|, which crawls along unknowns of small
     # columns (a tension near 0 in softplus space, a foot point on a flat stretch); on the
     # glyph contours of experiments/bench_fit_glyphs.py it halves the median steps (90 to 40).
