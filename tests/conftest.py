@@ -4,6 +4,7 @@ benchmark's script as a module."""
 
 import importlib.util
 import os
+import re
 import shutil
 import sys
 import tempfile
@@ -14,6 +15,14 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 
 _JAX_CACHE = pytest.StashKey[str]()
+
+#: The plain progress lines of a stage off a terminal (betaverify.progress), which precede an error.
+PROGRESS_LINE = re.compile(r"betaverify: (claims|figures|mutants|claims and figures) \d+/\d+ \(\d+ s\)\n")
+
+
+def without_progress(err: str) -> str:
+    """``err`` without the progress lines."""
+    return PROGRESS_LINE.sub("", err)
 
 
 def pytest_configure(config):

@@ -15,7 +15,6 @@ import contextlib
 import errno
 import json
 import os
-import re
 import shutil
 import signal
 import subprocess
@@ -30,7 +29,7 @@ import pytest
 from betaverify import cli
 from betaverify.cli import main
 
-from .conftest import ROOT, replace_once
+from .conftest import ROOT, replace_once, without_progress
 
 FAST = ("check", "--only", "BB83:E7")
 VENV_BETAVERIFY = ROOT / ".venv" / "bin" / "betaverify"
@@ -41,14 +40,6 @@ def run(capsys, *argv) -> tuple[int, str, str]:
     code = main([str(a) for a in argv])
     out, err = capsys.readouterr()
     return code, out, err
-
-
-#: The plain progress lines of a stage off a terminal (betaverify.progress), which precede an error.
-PROGRESS_LINE = re.compile(r"betaverify: (claims|figures|mutants) \d+/\d+ \(\d+ s\)\n")
-
-
-def without_progress(err: str) -> str:
-    return PROGRESS_LINE.sub("", err)
 
 
 def assert_one_line_error(code: int, err: str, message: str, expected_code: int = 2) -> None:

@@ -85,13 +85,14 @@ def test_padding_leaves_cost_gradient_and_normal_band_unchanged(closed, known_t)
         np.testing.assert_allclose(b, a, rtol=1e-12, atol=1e-12 * np.max(np.abs(a)))
 
 
-@pytest.mark.parametrize("closed,known_t,mode", [(False, True, "continuous"), (True, False, "continuous"),
-                                                  (False, False, "uniform")],
-                         ids=["open, known t", "closed, unknown t", "uniform, unknown t"])
+@pytest.mark.parametrize("closed,known_t,mode", [(True, False, "continuous"), (False, False, "uniform")],
+                         ids=["closed, unknown t", "uniform, unknown t"])
 def test_a_padded_fit_equals_the_unpadded_one(closed, known_t, mode):
     """Noise-free samples (small noise for the uniform fit, whose one beta pair cannot reach
     the curve's per-joint shape anyway): both fits end at the same point, so their alphas,
     parameters (and, with noise, standard errors) agree to rounding, not just to the solver's tolerance.
+    (With t known the padding only adds samples of weight 0, which leave the cost, its gradient
+    and the normal band unchanged, as the test above shows; the unknown-t cases pad t as well.)
     The noisy uniform fit is the exception: its minimum is so flat along the alphas against the
     t_k (standard errors 0.22 and 0.40) that rounding-level differences of the two trajectories
     end them apart whatever the tolerances (1.8e-9 with 1e-15 tried; 6.6e-8 since the solver

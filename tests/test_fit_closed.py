@@ -69,11 +69,15 @@ def test_closed_fit_from_samples_alone_with_unknown_params_leaves_no_gap():
 
 
 def test_an_open_fit_of_closed_data_is_worse_than_the_closed_fit():
-    # The closed option is not cosmetic: the open curve cannot close its gap.
+    # The closed option is not cosmetic: the open curve cannot close its gap (with t at chord
+    # length from each start polygon, known: the test is of the curve, not of the t estimate).
     p = circle()
-    closed = fit_shape(10, p, options=FitOptions(closed=True))
-    opened = fit_shape(10, p)
-    assert opened.rms > 3 * closed.rms, (opened.rms, closed.rms)
+    fits = []
+    for closed in (True, False):
+        v, t = initial_polygon(p, 10, closed=closed)
+        fits.append(fit_shape(v, p, t, options=FitOptions(closed=closed)))
+    closed, opened = fits
+    assert closed.converged and opened.rms > 3 * closed.rms, (opened.rms, closed.rms)
 
 
 def test_initial_polygon_is_the_least_squares_b_spline():

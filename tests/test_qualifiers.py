@@ -16,7 +16,7 @@ from betaverify.claims.model import QUALIFIERS, Qualifier, single_change, token_
 from betaverify.claims.transcription import TranscriptionError
 from betaverify.cli import main
 
-from .conftest import ROOT
+from .conftest import ROOT, without_progress
 
 # --- the project's own table ---------------------------------------------------------
 
@@ -212,7 +212,7 @@ def test_check_names_an_erratum_without_a_table_and_report_refuses_to_lock_it(ca
     assert code == 1 and "qualifier: INVALID  erratum without a qualifier" in out
     before = (tiny / "reports" / "claims.json").read_bytes()
     code, _, err = run(capsys, "--root", tiny, "report", "--out", tiny / "reports")
-    assert code == 2 and err.count("\n") == 1 and "cannot lock 1 claim(s)" in err and "BB83:E35" in err
+    assert code == 2 and without_progress(err).count("\n") == 1 and "cannot lock 1 claim(s)" in err and "BB83:E35" in err
     assert (tiny / "reports" / "claims.json").read_bytes() == before
 
 
@@ -227,5 +227,5 @@ def test_check_names_a_table_for_a_claim_that_is_not_an_erratum(capsys, tiny):
 def test_an_invalid_qualifier_exits_2_with_one_line(capsys, tiny):
     (tiny / "papers" / "errata.toml").write_text(E35.replace("likely scan", "scanner"))
     code, _, err = run(capsys, "--root", tiny, "check")
-    assert code == 2 and err.count("\n") == 1
+    assert code == 2 and without_progress(err).count("\n") == 1
     assert "errata.toml: ['BB83:E35']: qualifier 'scanner' must be one of" in err

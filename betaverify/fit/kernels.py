@@ -24,10 +24,10 @@ __all__ = ["column_norms2", "finish", "foot_points", "scaled_gradient", "solve_c
 
 
 class StepCostTest(optx.AbstractLeastSquaresSolver):
-    """``solver`` that also stops after a step whose trial point changes the cost ``C`` by at
-    most ``ftol`` relative, ``|C(y + dy) - C(y)| <= ftol C(y)``, kept or rejected (the
-    ``ftol`` test of MINPACK and scipy, per step; near the minimum the actual reduction is
-    rounding, and the trust region may reject it).
+    """``solver`` that also stops after a kept step that lowered the cost ``C`` by at most
+    ``ftol`` relative, ``C(y) - C(y + dy) <= ftol C(y)`` (the ``ftol`` test of MINPACK and
+    scipy, per step; the cost at a rejected trial point is not kept by optimistix, and
+    evaluating it again changed no fit of the benchmark while it grew every solver program).
 
     optimistix's own Cauchy test compares every residual and every unknown with its own
     size (``|dr_i| < atol + rtol |r_i|``), so a sample lying close to the curve, or an
@@ -59,10 +59,9 @@ class StepCostTest(optx.AbstractLeastSquaresSolver):
     def step(self, fn, y, args, options, state, tags):
         inner, _ = state
         y_new, after, aux = self.solver.step(fn, y, args, options, inner, tags)
-        tried, _ = fn(inner.y_eval, args)  # the point this step tried, kept or not
-        current = jnp.sum(inner.f_info.residual**2)
-        change = jnp.abs(jnp.sum(tried**2) - current)
-        return y_new, (after, ~inner.first_step & (change <= self.ftol * current)), aux
+        kept = (after.num_accepted_steps > inner.num_accepted_steps) & ~inner.first_step
+        before, now = jnp.sum(inner.f_info.residual**2), jnp.sum(after.f_info.residual**2)
+        return y_new, (after, kept & (before - now <= self.ftol * before)), aux
 
     def terminate(self, fn, y, args, options, state, tags):
         inner, small = state
@@ -83,7 +82,7 @@ class Marquardt(optx.AbstractGaussNewton):
     exact, so on a curved problem (a tension running to its bound in softplus space) it
     stayed near its start and the steps short. On the glyph contours of
     ``experiments/bench_fit_glyphs.py`` with :class:`StepCostTest`, the median fit took 30
-    steps (5179 in all); 19 with these constants, 23 with :data:`LM_COLUMN`, 17 (2487) with both.
+    steps (5179 in all), and 18 (2660) with these constants and :data:`LM_COLUMN`.
     """
 
     rtol: float
