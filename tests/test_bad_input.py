@@ -746,7 +746,7 @@ def test_figure_crashing_midway_leaves_previous_reports(capsys, previous_reports
     assert snapshot(out) == before
 
 
-def test_report_in_two_workers_writes_the_same_files(capsys, previous_reports, tmp_path):
+def test_report_in_two_workers_writes_the_same_files(capsys, previous_reports, tmp_path, monkeypatch):
     """report --jobs 2 (betaverify.report.parallel: the claim and the figure, of different
     modules, are two groups) writes byte for byte what report writes; and a figure that
     crashes in a worker is the same one-line error, the previous reports kept."""
@@ -755,11 +755,8 @@ def test_report_in_two_workers_writes_the_same_files(capsys, previous_reports, t
     code, _, err = run(capsys, "--root", out.parent, "report", "--jobs", "2", "--out", again)
     assert code == 0, err
     assert snapshot(again) == before
-    os.environ["TINY_FIGURE_FAIL"] = "1"  # read by the spawned workers
-    try:
-        code, _, err = run(capsys, "--root", out.parent, "report", "--jobs", "2", "--out", out)
-    finally:
-        del os.environ["TINY_FIGURE_FAIL"]
+    monkeypatch.setenv("TINY_FIGURE_FAIL", "1")  # read by the spawned workers
+    code, _, err = run(capsys, "--root", out.parent, "report", "--jobs", "2", "--out", out)
     assert_one_line_error(code, err, "RuntimeError: figure drawing crashed", expected_code=1)
     assert snapshot(out) == before
 

@@ -22,8 +22,8 @@ __all__ = [
     "previous_figures",
     "render_coverage_page",
     "render_figures",
-    "settle_figures",
     "render_reports",
+    "settle_figures",
     "write_reports",
 ]
 
