@@ -45,6 +45,7 @@ from betaverify.render import (
     write,
 )
 from betaverify.render import command
+from betaverify.render.export import weld
 from betaverify.render.bezier import bezier_point
 
 u_sym, beta2_sym = sympy.symbols("u beta2")
@@ -469,20 +470,23 @@ def test_svg_is_well_formed_and_needs_two_dimensions():
 
 
 def test_obj_and_ply_describe_the_mesh():
+    # Both write the welded mesh (tests/test_render_mesh.py checks the welding itself).
     mesh = render_surface(goblet(5), 10.0, 0.1)
+    welded = weld(mesh)
     obj = mesh_obj(mesh).splitlines()
-    assert sum(l.startswith("v ") for l in obj) == len(mesh.vertices)
-    assert sum(l.startswith("vt ") for l in obj) == len(mesh.vertices)
-    faces = [[int(x.split("/")[0]) for x in l.split()[1:]] for l in obj if l.startswith("f ")]
-    assert np.array_equal(np.array(faces) - 1, mesh.triangles)
+    assert sum(l.startswith("v ") for l in obj) == len(welded.positions)
+    assert sum(l.startswith("vt ") for l in obj) == len(welded.texcoords)
+    faces = [[[int(i) for i in x.split("/")] for x in l.split()[1:]] for l in obj if l.startswith("f ")]
+    assert np.array_equal(np.array(faces)[..., 0] - 1, welded.faces)
+    assert np.array_equal(np.array(faces)[..., 1] - 1, welded.face_texcoords)
     ply = mesh_ply(mesh).splitlines()
     end = ply.index("end_header")
-    assert f"element vertex {len(mesh.vertices)}" in ply[:end]
-    assert f"element face {len(mesh.triangles)}" in ply[:end]
+    assert f"element vertex {len(welded.positions)}" in ply[:end]
+    assert f"element face {len(welded.faces)}" in ply[:end]
     body = ply[end + 1:]
-    xyz = np.array([[float(x) for x in l.split()[:3]] for l in body[: len(mesh.vertices)]])
-    assert np.array_equal(xyz, mesh.vertices)
-    assert all(l.startswith("3 ") for l in body[len(mesh.vertices):])
+    xyz = np.array([[float(x) for x in l.split()[:3]] for l in body[: len(welded.positions)]])
+    assert np.array_equal(xyz, welded.positions)
+    assert all(l.startswith("3 ") for l in body[len(welded.positions):])
 
 
 def test_write_picks_the_format_by_suffix(tmp_path):

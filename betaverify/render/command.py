@@ -59,7 +59,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..tables import decimal, read_table
-from .export import CURVE_FORMATS, SURFACE_FORMATS, curve_title, write
+from .export import CURVE_FORMATS, SURFACE_FORMATS, curve_title, weld, write
 from .samples import goblet, sample_curves
 from .subdivision import (CENTERS, CURVE_FLATNESS, check_beta1, check_beta2,
                           check_spline_vertices, check_surface_vertices, render_curve, render_spline, render_surface)
@@ -299,7 +299,8 @@ def run(args) -> int:
     control = None
     if args.surface:
         result = render_surface(vertices, beta2, args.eps, center=args.center, **_limits(args))
-        summary = f"{len(result.triangles)} triangles, {len(result.vertices)} vertices"
+        welded = weld(result)  # what the OBJ/PLY file holds
+        summary = f"{len(welded.faces)} triangles, {len(welded.positions)} vertices"
     else:
         # Vertices rendered as a Beta2-spline print what they always printed; else say what was drawn.
         plain = shape is None and (beta1 is None or beta1 == 1.0) and vertices.shape[1] > 1

@@ -64,7 +64,15 @@ the mesh is conforming (watertight): every interior edge belongs to exactly two
 triangles, across patch boundaries as well. (Each vertex is computed once, by the
 first piece in the sorted order that has it as a corner.) Seams of closed
 surfaces (the goblet's v = 0 and v = m - 3) coincide in space but are separate
-parameter boundaries and are not welded.
+parameter boundaries, each vertex keeping its own parameters: the mesh does not weld
+them (the OBJ/PLY export does, :func:`betaverify.render.export.weld`). It does make
+them conform: the last three columns of the control graph equal to the first three
+(within :data:`WELD_TOLERANCE` of the graph's size; likewise rows) give
+``S(u, 0) = S(u, m - 3)`` for every ``u`` (at ``v = 0`` the basis weights of columns
+``0, 1, 2`` are those of columns ``m - 3, m - 2, m - 1`` at ``v = m - 3``, by position
+continuity), so the corners of pieces along one side are inserted as T-vertices on the
+other, each computed on its own side from the piece's boundary curve (a surface point
+on the piece's edge, which the ``delta_E`` term of the certificate covers).
 
 Termination. Depth is capped (``max_depth`` per direction) and so is the number of
 pieces; hitting a cap raises :class:`SubdivisionLimitError` (a ``ValueError``),
@@ -148,6 +156,15 @@ __all__ = [
 
 #: Largest accepted coordinate magnitude: squared distances must not overflow.
 MAX_COORDINATE = 1e150
+#: Points (or control points) closer than this, relative to the model size (the diagonal of
+#: their bounding box), are one point: seams of closed surfaces are found with it and the
+#: OBJ/PLY export welds with it. Copies of one point computed by different routes differ by
+#: float64 rounding, a few units in the last place (<= 2e-15 of the size on the goblet's seam
+#: and pole and on tori whose wrap-around columns are recomputed); distinct vertices lie far
+#: apart (>= 6e-7 of the size on goblets down to eps = 3e-4, the closest next to the pole,
+#: where the radius grows like u^3; >= 1e-3 on tori). Closer distinct vertices, at a finer eps
+#: next to a pole, merge too; the export states how far that moved the mesh.
+WELD_TOLERANCE = 1e-9
 CURVE_FLATNESS = ("chord", "parametric")
 CENTERS = ("surface", "average")
 
@@ -804,11 +821,16 @@ def render_surface(vertices, beta2, eps, *, center: str = "surface", max_depth: 
         dv = np.concatenate([dv[along_u], dv[along_u], dv[cross] + 1, dv[cross] + 1])
 
     leaves = {k: np.concatenate(v) for k, v in done.items()}
-    return _build_mesh(leaves, scale, b, e, center)
+    size = float(np.linalg.norm(np.ptp(g.reshape(-1, 3), axis=0)))
+    closed = tuple(bool(np.max(np.abs(np.take(g, [-3, -2, -1], axis) - np.take(g, [0, 1, 2], axis)))
+                        <= WELD_TOLERANCE * size) for axis in (0, 1))
+    return _build_mesh(leaves, scale, b, e, center, closed)
 
 
-def _build_mesh(leaves: dict[str, np.ndarray], scale: int, beta2: float, eps: float, center: str) -> Mesh:
-    """Shared-vertex fan triangulation of the flat pieces (see "Cracks" in the module docstring)."""
+def _build_mesh(leaves: dict[str, np.ndarray], scale: int, beta2: float, eps: float, center: str,
+                closed: tuple[bool, bool] = (False, False)) -> Mesh:
+    """Shared-vertex fan triangulation of the flat pieces (see "Cracks" in the module docstring);
+    ``closed`` says which of ``u``, ``v`` closes up, its two parameter ends one seam."""
     a0 = leaves["a0"].tolist()
     b0 = leaves["b0"].tolist()
     a1 = (leaves["a0"] + (scale >> leaves["du"])).tolist()
@@ -831,6 +853,11 @@ def _build_mesh(leaves: dict[str, np.ndarray], scale: int, beta2: float, eps: fl
         register((a1[k], b0[k]), w[k, 3, 0])
         register((a1[k], b1[k]), w[k, 3, 3])
         register((a0[k], b1[k]), w[k, 0, 3])
+    # After all corners, so that a mesh whose seams already conform is unchanged.
+    top = (max(a1), max(b1))
+    for axis in (0, 1):
+        if closed[axis]:
+            _seam_vertices(axis, top[axis], (a0, a1, b0, b1), w, index, register)
     by_v: dict[int, list[int]] = defaultdict(list)
     by_u: dict[int, list[int]] = defaultdict(list)
     for ua, vb in keys:
@@ -868,3 +895,24 @@ def _build_mesh(leaves: dict[str, np.ndarray], scale: int, beta2: float, eps: fl
         eps=eps,
         center=center,
     )
+
+
+def _seam_vertices(axis, top, bounds, w, index, register) -> None:
+    """Register, on each side of the seam ``param[axis] in {0, top}``, the piece corners of
+    the other side that it lacks: the boundary curve (a cubic Bezier polygon) of the piece on
+    this side containing the point, evaluated there (de Casteljau at a dyadic fraction)."""
+    a0, a1, b0, b1 = bounds
+    lo, hi = (a0, a1) if axis == 1 else (b0, b1)  # the piece's extent along the seam
+    ends = (b0, b1) if axis == 1 else (a0, a1)
+    along = {end: {key[1 - axis] for key in index if key[axis] == end} for end in (0, top)}
+    for end, other, row in ((0, top, 0), (top, 0, 3)):
+        sides = sorted((lo[k], hi[k], k) for k in range(len(lo)) if ends[row // 3][k] == end)
+        starts = [s[0] for s in sides]
+        for t in sorted(along[other] - along[end]):
+            start, stop, k = sides[bisect_right(starts, t) - 1]
+            curve = w[k][:, row] if axis == 1 else w[k][row, :]
+            s = (t - start) / (stop - start)
+            pts = list(curve)
+            while len(pts) > 1:
+                pts = [(1 - s) * p + s * q for p, q in zip(pts[:-1], pts[1:])]
+            register((t, end) if axis == 1 else (end, t), pts[0])
