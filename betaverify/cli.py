@@ -193,10 +193,12 @@ def cmd_check(args) -> int:
 
 
 def cmd_report(args) -> int:
-    from .claims.registry import collect
+    from .claims.registry import INSTALLED_ROOT, collect
     from .report import collect_figures, previous_figures, render_figures, render_reports, settle_figures, write_reports
 
     root, context, reports = _project(args)
+    if not args.out and root == INSTALLED_ROOT:  # never into site-packages
+        raise UsageError(f"the project is the installed copy in {root}; give the reports a folder with --out DIR")
     out = Path(args.out).resolve() if args.out else reports
     # Before the checks, which take minutes: the folder is created, but under a folder.
     existing = next(p for p in (out, *out.parents) if p.exists())

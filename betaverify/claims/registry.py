@@ -18,7 +18,7 @@ from pathlib import Path
 
 from .model import Claim
 
-__all__ = ["CLAIM_FOLDERS", "RegistryError", "claim_module", "collect", "find_project_root", "natural_key"]
+__all__ = ["CLAIM_FOLDERS", "INSTALLED_ROOT", "RegistryError", "claim_module", "collect", "find_project_root", "natural_key"]
 
 CLAIM_FOLDERS = ("derivations", "proofs")
 
@@ -30,19 +30,27 @@ class RegistryError(ValueError):
 def find_project_root(start: Path | None = None) -> Path:
     """The betaverify project folder: the first of ``start`` (default: the working
     directory) and its parents holding ``papers/`` and ``derivations/``, else the
-    checkout the package was installed from.
+    checkout the package was installed from (an editable install), else the installed
+    copy's own folders (:data:`INSTALLED_ROOT`, in a wheel).
 
     Raises:
         RegistryError: if no such folder exists.
     """
     here = (start or Path.cwd()).resolve()
-    candidates = [here, *here.parents, Path(__file__).resolve().parents[2]]
+    candidates = [here, *here.parents, Path(__file__).resolve().parents[2], INSTALLED_ROOT]
     for folder in candidates:
         if (folder / "papers").is_dir() and (folder / "derivations").is_dir():
             return folder
     raise RegistryError(
         f"no betaverify project (a folder with papers/ and derivations/) at or above {here}; use --root"
     )
+
+
+#: The project folders a wheel ships inside the package (papers/, derivations/, proofs/,
+#: experiments/, reports/claims.json; pyproject.toml maps them there): the root of an
+#: installed copy used outside a checkout. It lies in site-packages, so nothing is written
+#: there (``report`` needs ``--out``). A checkout has no such folder.
+INSTALLED_ROOT = Path(__file__).resolve().parents[1] / "_project"
 
 
 def _module_name(path: Path, root: Path) -> str:
