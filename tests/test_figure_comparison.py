@@ -91,7 +91,7 @@ def test_render_figures_keeps_the_previous_png_only_when_it_shows_the_same_figur
         return [Figure("tiny", "BB83", "4", "", "Paper: none. Here: a curve.", lambda: _curve_figure(shift))]
 
     first = render_figures(figures(0.0))["figures/tiny.png"]
-    # Rendering noise keeps the previous bytes (and so index.html, which embeds them); a change replaces them.
+    # Rendering noise keeps the previous bytes (and so the committed PNG); a change replaces them.
     assert render_figures(figures(1e-6), {"figures/tiny.png": first})["figures/tiny.png"] is first
     assert first != _curve_png(shift=1e-6)
     moved = render_figures(figures(0.01), {"figures/tiny.png": first})["figures/tiny.png"]
