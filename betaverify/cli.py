@@ -110,6 +110,7 @@ def cmd_list(args) -> int:
 def cmd_show(args) -> int:
     from .claims.engine import qualifier_problem
     from .claims.lock import LockError, read_lock
+    from .claims.printing import rename_in_item
     from .claims.registry import collect
 
     root, context, reports = _project(args)
@@ -150,7 +151,7 @@ def cmd_show(args) -> int:
         if items:
             print(f"{title}:")
             for name, text in items:
-                print(f"  {name}: {text}")
+                print(f"  {name}: {rename_in_item(text)}")
     try:
         locked = read_lock(reports / "claims.json").get(c.id)
     except LockError:

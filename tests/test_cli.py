@@ -42,6 +42,14 @@ def test_show_prints_printed_derived_and_witness(capsys, papers_copy):
     assert "verdict:  erratum" in out and "witness:" in out and "C[1,0]" in out
 
 
+def test_show_prints_indexed_symbols_with_subscripts(capsys):
+    # BB83:E3-E5's differences are in the x coordinates Vx-1, Vx0, ...: printed as they are, they
+    # read as arithmetic ("- Vx-1 + 2 Vx-2/3").
+    code, out, err = run(capsys, "--root", str(ROOT), "show", "BB83:E3-E5")
+    assert code == 0, out + err
+    assert "V_{x,-1}" in out and "V_{x,0}" in out and "Vx-1" not in out
+
+
 @pytest.mark.parametrize(
     "argv, message",
     [

@@ -2,7 +2,8 @@
 
 Everything here is a pure function of the results and transcriptions (no
 timings, no dates), so regenerating the reports gives byte-identical files.
-Math is written as ``$...$`` / ``$$...$$`` so that GitHub renders it.
+Math is written as ``$...$`` here and made fit for GitHub's renderer at the end of
+each report, in one place (:func:`~betaverify.report.math_markdown.github_math`).
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from ..claims.model import QUALIFIERS, Verdict, index_shift_of, is_markdown, spl
 from ..claims.registry import natural_key
 from ..claims.transcription import Transcription
 from .figures import Figure
+from .math_markdown import github_math
 
 __all__ = ["PAPER_REPORTS", "anchor", "render_index", "render_paper", "section_key"]
 
@@ -225,7 +227,7 @@ def render_paper(
                 lines += _figure_block(fig)
         for fig in loose_figures.get(section, []):
             lines += _figure_block(fig)
-    return "\n".join(lines).rstrip() + "\n"
+    return github_math("\n".join(lines).rstrip()) + "\n"
 
 
 def _shared_index_shifts(errata: Sequence[Result]) -> list[str]:
@@ -328,4 +330,4 @@ def render_index(results: Sequence[Result], titles: Mapping[str, str], figures: 
             continue
         link = f"[{r.claim.id}]({PAPER_REPORTS[r.claim.paper]}#{anchor(r.claim.id)})"
         lines.append(f"| {link} | {_cell(r.claim.source)} | {verdict_text(r)} | {_cell(r.outcome.summary)} |")
-    return "\n".join(lines).rstrip() + "\n"
+    return github_math("\n".join(lines).rstrip()) + "\n"
