@@ -277,7 +277,7 @@ class Problem(eqx.Module):
 
         b1, b2 = betas(aloc, u)
         w = _basis.uniform_basis(b1, b2, u)
-        q = jnp.einsum("nr,nrd->nd", w, vw)
+        q = _weighted(w, vw)
         if not with_jacobian:
             return q
         la = aloc.shape[1]
@@ -298,12 +298,11 @@ class Problem(eqx.Module):
             tangent = [jnp.zeros_like(u)] * 3
             tangent[k] = jnp.ones_like(u)
             partial[name] = jax.jvp(lambda x1, x2, uu: _basis.uniform_basis(x1, x2, uu), (b1, b2, u), tuple(tangent))[1]
-        dw = partial["beta2"][None] * db2[..., None]
-        if "beta1" in partial:
-            dw = dw + partial["beta1"][None] * db1[..., None]
-        if "u" in partial:
-            dw = dw + partial["u"][None] * tu[..., None]
-        g = jnp.einsum("lnr,nrd->ndl", dw, vw)
+        # Then dq = sum_r dw_r V_r along each of those directions, and only these (N, d) columns
+        # are combined with the betas' derivatives: forming dw for every unknown first made XLA
+        # recompute the basis derivatives inside one fusion per (unknown, weight) pair.
+        chain = {"beta1": db1, "beta2": db2, "u": tu}
+        g = sum(_weighted(p, vw)[..., None] * chain[name].T[:, None, :] for name, p in partial.items())  # (N, d, L')
         idx = [shape_idx]
         blocks = [g[..., :la] * ascale[:, None, :]]  # d(natural)/dz, the chain rule's last factor
         if self.fit_vertices:
@@ -384,6 +383,15 @@ def cost(problem: Problem, y, data: Data):
     return 0.5 * jnp.sum(r * r)
 
 
+def _weighted(w, vw):
+    """``sum_r w[:, r] vw[:, r, :]``: the four weighted vertices of each sample's window.
+
+    An unrolled sum rather than ``einsum``: XLA on the CPU lowers these tiny batched
+    contractions to a dot with a batch dimension of one per sample, which was most of the
+    cost of a solver step (for the local Jacobian of 3840 samples, 1.3 ms against 0.1 ms)."""
+    return sum(w[:, r, None] * vw[:, r, :] for r in range(vw.shape[1]))
+
+
 @functools.partial(jax.custom_jvp, nondiff_argnums=(0,))
 def positions(problem: Problem, y, data: Data):
     """``Q_{s_k}(u_k)`` with a hand-assembled sparse JVP.
@@ -402,4 +410,5 @@ def _positions_jvp(problem, primals, tangents):
     y, data = primals
     dy = tangents[0]
     q, g, idx = problem.local(y, data, with_jacobian=True)
-    return q, jnp.einsum("ndl,nl->nd", g, dy[idx])
+    dy_local = dy[idx]
+    return q, sum(g[..., l] * dy_local[:, l, None] for l in range(g.shape[-1]))
