@@ -36,6 +36,9 @@ __all__ = ["Data", "Problem", "positions", "softplus_inverse", "cost", "DENSE_LI
 
 #: Uniform mode (not banded): above this many unknowns the normal equations are solved matrix-free.
 DENSE_LIMIT = 400
+#: Up to this many unknowns the sample rows' Jacobian is formed densely for the solver's
+#: products (:func:`positions`); beyond it, where most of a row is zeros, they stay sparse.
+DENSE_JACOBIAN_COLUMNS = 64
 
 
 class Data(NamedTuple):
@@ -410,5 +413,12 @@ def _positions_jvp(problem, primals, tangents):
     y, data = primals
     dy = tangents[0]
     q, g, idx = problem.local(y, data, with_jacobian=True)
+    if y.shape[0] <= DENSE_JACOBIAN_COLUMNS:
+        # The sample rows of J scattered into a dense (N, size, d) array once: every product
+        # the solver takes afterwards (the band's colour probes, the transposes) is a small dot
+        # instead of a gather, a multiply and a scatter-add each.
+        rows = jnp.arange(g.shape[0])[:, None]
+        dense = jnp.zeros((g.shape[0], y.shape[0], g.shape[1]), g.dtype).at[rows, idx].add(jnp.swapaxes(g, 1, 2))
+        return q, jnp.einsum("npd,p->nd", dense, dy)
     dy_local = dy[idx]
     return q, sum(g[..., l] * dy_local[:, l, None] for l in range(g.shape[-1]))
