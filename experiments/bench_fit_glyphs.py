@@ -28,6 +28,8 @@ Reported: contours, total time each, the ratio, and how far the two sides' rms d
 from __future__ import annotations
 
 import argparse
+import json
+import subprocess
 import sys
 import tempfile
 import time
@@ -71,16 +73,39 @@ def scipy_closed_alpha_fit(v: np.ndarray, p: np.ndarray, t: np.ndarray):
     return float(np.sqrt(np.mean(np.sum((curve(sol.x) - p) ** 2, axis=1))))
 
 
+def glyph_problems(samples: int, vertices: int):
+    """The contours with their start polygons and chord-length parameters, as both sides fit them."""
+    shapes = glyph_contours(PRINTABLE, samples)
+    starts = [initial_polygon(p, vertices, closed=True) for _, p in shapes]
+    return shapes, [(v, p, t) for (_, p), (v, t) in zip(shapes, starts)]
+
+
+def new_process_batch(samples: int, vertices: int, cache: str) -> tuple[float, int, np.ndarray]:
+    """In a new process: seconds of one ``fit_batch`` of every contour (and the fits converged,
+    and each rms), with the caches a
+    ``betaverify fit`` uses (JAX's compilation cache and the store of exported programs) in
+    ``cache``, as a later run on the same machine finds them."""
+    child = (f"import sys, time, json; sys.path.insert(0, {str(ROOT)!r}); import numpy as np; "
+             "from experiments.bench_fit_glyphs import glyph_problems; "
+             "from betaverify.fit import FitOptions, fit_batch; "
+             "from betaverify.fit.command import enable_compilation_cache; "
+             f"enable_compilation_cache({cache!r}); _, problems = glyph_problems({samples}, {vertices}); "
+             "stacked = [np.stack(x) for x in zip(*problems)]; start = time.perf_counter(); "
+             "r = fit_batch(*stacked, options=FitOptions(closed=True)); "
+             "print(json.dumps([time.perf_counter() - start, int(r.converged.sum()), r.rms.tolist()]))")
+    done = subprocess.run([sys.executable, "-c", child], capture_output=True, text=True, check=True)
+    seconds, converged, rms = json.loads(done.stdout.splitlines()[-1])
+    return seconds, converged, np.array(rms)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--samples", type=int, default=120)
     ap.add_argument("--vertices", type=int, default=10)
     ap.add_argument("--write", action="store_true", help="replace the Fit many curves section of reports/bench.md")
     args = ap.parse_args(argv)
-    shapes = glyph_contours(PRINTABLE, args.samples)
-    starts = [initial_polygon(p, args.vertices, closed=True) for _, p in shapes]
+    shapes, problems = glyph_problems(args.samples, args.vertices)
     options = FitOptions(closed=True)
-    problems = [(v, p, t) for (_, p), (v, t) in zip(shapes, starts)]
 
     timings, results = {}, None
     for run in ("first", "warm"):
@@ -92,6 +117,11 @@ def main(argv=None) -> int:
         start = time.perf_counter()
         batch = fit_batch(*stacked, options=options)
         timings[run] = time.perf_counter() - start
+    # New processes sharing a cache folder: the first compiles into it, the second finds every
+    # program there (a later `betaverify fit` on the machine).
+    with tempfile.TemporaryDirectory() as cache:
+        timings["process empty cache"], _, _ = new_process_batch(args.samples, args.vertices, cache)
+        timings["process warm cache"], process_converged, process_rms = new_process_batch(args.samples, args.vertices, cache)
     # Dask: two single-threaded worker processes on loopback, the contours split into two tasks of
     # their one bucket; "first" compiles in each worker (a fresh compilation cache), "warm" reuses them.
     with tempfile.TemporaryDirectory() as cache, LocalCluster(
@@ -127,6 +157,10 @@ def main(argv=None) -> int:
         f"{timings['scipy']:.1f} s | {timings['scipy'] / timings['batch first']:.1f} | "
         f"{timings['scipy'] / timings['batch warm']:.1f} | {np.median(batch_ratio):.3f}, {np.max(batch_ratio):.3f} | "
         f"{int(batch.converged.sum())} |",
+        f"| batched, in a new process with the caches on disk (empty, then warm) | {len(shapes)} | "
+        f"{timings['process empty cache']:.1f} s | {timings['process warm cache']:.1f} s | {timings['scipy']:.1f} s | "
+        f"{timings['scipy'] / timings['process empty cache']:.1f} | {timings['scipy'] / timings['process warm cache']:.1f} | "
+        f"{np.median(process_rms / np.array(theirs)):.3f}, {np.max(process_rms / np.array(theirs)):.3f} | {process_converged} |",
         f"| Dask, 2 local workers (fit_distributed, 2 tasks) | {len(shapes)} | {timings['dask first']:.1f} s | "
         f"{timings['dask warm']:.1f} s | {timings['scipy']:.1f} s | {timings['scipy'] / timings['dask first']:.1f} | "
         f"{timings['scipy'] / timings['dask warm']:.1f} | {np.nanmedian(spread_ratio):.3f}, {np.nanmax(spread_ratio):.3f} | "

@@ -76,8 +76,14 @@ NOT_IN_A_WARM_FIT = ("optimistix", "lineax", "sympy")
 
 _FIT_AND_LIST_IMPORTS = """
 import json, sys
+import numpy as np
 from betaverify.cli import main
 code = main(sys.argv[1:])
+# The same problem twice through fit_batch, on the store the command enabled (a library caller
+# of fit_batch after enable_compilation_cache): its vmapped programs come from the store too.
+from betaverify.fit import FitOptions, fit_batch
+v, p, t = (np.loadtxt(sys.argv[i], delimiter=",") for i in ({vertices}, {samples}, {params}))
+batch = fit_batch(np.stack([v, v]), np.stack([p, p]), np.stack([t, t]), options=FitOptions())
 print(json.dumps([name for name in {names!r} if name in sys.modules]))
 sys.exit(code)
 """
@@ -96,7 +102,7 @@ def test_a_warm_fit_process_imports_neither_the_solver_nor_sympy(tmp_path):
     np.savetxt(files["vertices"], v, delimiter=",")
     np.savetxt(files["params"], t)
     env = dict(os.environ, BETAVERIFY_JAX_CACHE=str(tmp_path / "cache"))
-    code = _FIT_AND_LIST_IMPORTS.format(names=NOT_IN_A_WARM_FIT)
+    code = _FIT_AND_LIST_IMPORTS.format(names=NOT_IN_A_WARM_FIT, samples=2, vertices=4, params=6)  # sys.argv positions below
     imported = []
     for run in range(2):
         out = tmp_path / f"fit{run}.json"

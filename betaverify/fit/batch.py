@@ -100,10 +100,14 @@ class _Programs:
                          if len(devices) > 1 else None)
 
     def __call__(self, name: str, y, data: Data, chunk: int = 0):
-        fn = _vmapped(name, self.problem, self.choice, chunk)
         if self.sharding is None:
+            # Built only when the store has not the program: building imports optimistix (0.17 s
+            # of a new process's fit whose programs all come from the store).
+            def fn(y, data):
+                return _vmapped(name, self.problem, self.choice, chunk)(y, data)
+
             return programs.call(f"batch-{name}", (self.problem, self.choice, chunk), fn, y, data)
-        return fn(*jax.device_put((y, data), self.sharding))
+        return _vmapped(name, self.problem, self.choice, chunk)(*jax.device_put((y, data), self.sharding))
 
 
 def fit_batch(vertices, samples, params, *, weights=None, options: FitOptions | None = None, devices=None,
