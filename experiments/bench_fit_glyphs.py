@@ -20,7 +20,12 @@ solve the same problem:
   in NumPy from BB83 (E17, E26; the vertices wrap), with bounds ``alpha1 > 0, alpha2 >= 0``,
   one contour after another in one process.
 
-Reported: contours, total time each, the ratio, and how far the two sides' rms differ.
+* ours, batched in new processes: ``fit_batch`` in one process that compiles into an empty cache
+  folder (the JAX compilation cache and the store of exported programs, as ``betaverify fit``
+  keeps them), then in a second that finds them there.
+
+Reported: contours, total time each (warm: the best of :data:`WARM_RUNS` calls, and so the
+scipy loop), the ratio, and how far the two sides' rms differ.
 
     python experiments/bench_fit_glyphs.py [--samples 120] [--vertices 10] [--write]
 """
@@ -73,6 +78,10 @@ def scipy_closed_alpha_fit(v: np.ndarray, p: np.ndarray, t: np.ndarray):
     return float(np.sqrt(np.mean(np.sum((curve(sol.x) - p) ** 2, axis=1))))
 
 
+#: Warm runs of each side, of which the fastest is reported.
+WARM_RUNS = 3
+
+
 def glyph_problems(samples: int, vertices: int):
     """The contours with their start polygons and chord-length parameters, as both sides fit them."""
     shapes = glyph_contours(PRINTABLE, samples)
@@ -107,16 +116,18 @@ def main(argv=None) -> int:
     shapes, problems = glyph_problems(args.samples, args.vertices)
     options = FitOptions(closed=True)
 
+    # "warm" is the best of WARM_RUNS calls after the first (this shared machine's load varies
+    # from one second to the next), and so is the scipy loop's time.
     timings, results = {}, None
-    for run in ("first", "warm"):
+    for run in ("first", *["warm"] * WARM_RUNS):
         start = time.perf_counter()
         results = [r for _, r in fit_many(problems, options=options, errors="keep")]
-        timings[run] = time.perf_counter() - start
+        timings[run] = min(timings.get(run, np.inf), time.perf_counter() - start)
     stacked = [np.stack(x) for x in zip(*problems)]
-    for run in ("batch first", "batch warm"):
+    for run in ("batch first", *["batch warm"] * WARM_RUNS):
         start = time.perf_counter()
         batch = fit_batch(*stacked, options=options)
-        timings[run] = time.perf_counter() - start
+        timings[run] = min(timings.get(run, np.inf), time.perf_counter() - start)
     # New processes sharing a cache folder: the first compiles into it, the second finds every
     # program there (a later `betaverify fit` on the machine).
     with tempfile.TemporaryDirectory() as cache:
@@ -133,9 +144,10 @@ def main(argv=None) -> int:
                                           batch_size=-(-len(problems) // 2), cache=cache))
             timings[run] = time.perf_counter() - start
     distributed_results = [spread[i] for i in range(len(problems))]
-    start = time.perf_counter()
-    theirs = [scipy_closed_alpha_fit(v, p, t) for v, p, t in problems]
-    timings["scipy"] = time.perf_counter() - start
+    for _ in range(WARM_RUNS):
+        start = time.perf_counter()
+        theirs = [scipy_closed_alpha_fit(v, p, t) for v, p, t in problems]
+        timings["scipy"] = min(timings.get("scipy", np.inf), time.perf_counter() - start)
     ours = [r.rms if not isinstance(r, Exception) else np.nan for r in results]
     failed = sum(isinstance(r, Exception) for r in results)
     ratio = np.array(ours) / np.array(theirs)
