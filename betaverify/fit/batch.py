@@ -84,10 +84,18 @@ def _vmapped(name: str, problem: Problem, choice: SolverChoice, chunk: int):
     from . import kernels  # imports optimistix
 
     if name == "solve":
-        return jax.jit(jax.vmap(lambda y, data: kernels.solve_chunk(problem, choice, y, data, chunk)))
-    if name == "bound_test":
-        return jax.jit(jax.vmap(lambda y, data: bound_test(problem, y, data)))
+        return jax.jit(jax.vmap(lambda y, data: _solve_and_test(problem, choice, y, data, chunk)))
     return jax.jit(jax.vmap(lambda y, data: kernels.finish(problem, y, data, False)))
+
+
+def _solve_and_test(problem: Problem, choice: SolverChoice, y, data: Data, chunk: int):
+    """A chunk of solver steps, then the bound test at its end: every slot that ran a chunk
+    takes the test next (the solve ended, or an early capture may come), so one program
+    serves both (one program fewer to compile, store and load, one call fewer per round)."""
+    from . import kernels  # imports optimistix
+
+    out = kernels.solve_chunk(problem, choice, y, data, chunk)
+    return (*out, *bound_test(problem, out[0], data))
 
 
 class _Programs:
@@ -180,6 +188,7 @@ def fit_batch(vertices, samples, params, *, weights=None, options: FitOptions | 
         best_value, best_y, best_at_bound = np.full(b, np.inf), y.copy(), data.at_bound.copy()
         best_termination = list(termination)
         slot = np.full(slots, -1)
+        tested: dict[int, tuple] = {}  # problem -> (a2, newton, step) of its last chunk's bound test
         waiting = iter(range(b))
 
         def on_slots(index):
@@ -198,11 +207,12 @@ def fit_batch(vertices, samples, params, *, weights=None, options: FitOptions | 
                 mine = np.array([i if i >= 0 and not testing[i] and min(CHUNK_STEPS, remaining[i]) == chunk else -1
                                  for i in slot])
                 out = call("solve", *on_slots(mine), chunk=chunk)
-                ys, codes, steps, accepted, before, now, gradient, rms = (np.asarray(x) for x in out)
+                ys, codes, steps, accepted, before, now, gradient, rms, a2s, newtons, bound_steps = (np.asarray(x) for x in out)
                 for s, i in enumerate(mine):
                     if i < 0:
                         continue
                     y[i] = ys[s]
+                    tested[i] = a2s[s], newtons[s], bound_steps[s]
                     iterations[i] += int(steps[s])
                     remaining[i] -= chunk
                     change[i] = (before[s] - now[s]) / before[s] if before[s] > 0 else 0.0
@@ -219,24 +229,21 @@ def fit_batch(vertices, samples, params, *, weights=None, options: FitOptions | 
                             best_termination[i] = termination[i]
                     else:
                         early[i] = remaining[i] > 0
-            mine = np.array([i if i >= 0 and (testing[i] or early[i]) else -1 for i in slot])
-            if not (mine >= 0).any():
-                continue
-            a2, newton, step = (np.asarray(x) for x in call("bound_test", *on_slots(mine)))
-            for s, i in enumerate(mine):
-                if i < 0:
+            for s, i in enumerate(slot):
+                if i < 0 or not (testing[i] or early[i]):
                     continue
                 at_bound = data.at_bound[i]
+                a2, newton, step = tested[i]  # the bound test at the end of this round's chunk
                 if early[i]:
-                    capture = early_captures(at_bound, released[i], a2[s], newton[s], step[s])
+                    capture = early_captures(at_bound, released[i], a2, newton, step)
                     if capture.any():
                         y[i], data.at_bound[i] = apply_bound_changes(y[i], z2_index, at_bound, np.zeros_like(capture),
-                                                                     capture, step[s])
+                                                                     capture, step)
                     continue
-                free_up, capture = bound_changes(at_bound, released[i], a2[s], newton[s], step[s])
+                free_up, capture = bound_changes(at_bound, released[i], a2, newton, step)
                 if (free_up.any() or capture.any()) and rounds_left[i] > 0:
                     released[i] += free_up
-                    y[i], data.at_bound[i] = apply_bound_changes(y[i], z2_index, at_bound, free_up, capture, step[s])
+                    y[i], data.at_bound[i] = apply_bound_changes(y[i], z2_index, at_bound, free_up, capture, step)
                     rounds_left[i] -= 1
                     remaining[i], change[i], testing[i] = steps_cap, np.inf, False
                     continue
