@@ -15,6 +15,7 @@ import pytest
 
 from betaverify.fit import BandedCholesky, FitError, FitOptions, fit_shape
 from betaverify.fit import core as fit_core
+from betaverify.fit import problem as fit_problem
 from betaverify.fit.bounds import BOUND_TOL, bound_test
 from betaverify.fit.problem import Problem, softplus_inverse
 from betaverify.fit.problem import Data
@@ -107,7 +108,10 @@ def test_fit_vertices_recovers_perturbed_vertices():
     np.testing.assert_allclose(r.vertices, v, atol=1e-6)
 
 
-def test_sparse_jacobian_matches_autodiff_through_the_numeric_curve():
+@pytest.mark.parametrize("dense_up_to", [fit_problem.DENSE_JACOBIAN_COLUMNS, 0], ids=["dense rows", "sparse rows"])
+def test_sparse_jacobian_matches_autodiff_through_the_numeric_curve(dense_up_to, monkeypatch):
+    # Every case has at most 64 unknowns: with the limit at 0 the gather form of the JVP is checked.
+    monkeypatch.setattr(fit_problem, "DENSE_JACOBIAN_COLUMNS", dense_up_to)
     rng = np.random.default_rng(7)
     n, count = 7, 30
     v = rng.normal(size=(n, 2))

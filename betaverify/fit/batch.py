@@ -109,7 +109,7 @@ class _Programs:
 
     def __call__(self, name: str, y, data: Data, chunk: int = 0):
         if self.sharding is None:
-            # Built only when the store has not the program: building imports optimistix (0.17 s
+            # Built only when the store lacks the program: building imports optimistix (0.17 s
             # of a new process's fit whose programs all come from the store).
             def fn(y, data):
                 return _vmapped(name, self.problem, self.choice, chunk)(y, data)

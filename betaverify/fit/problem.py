@@ -389,9 +389,9 @@ def cost(problem: Problem, y, data: Data):
 def _weighted(w, vw):
     """``sum_r w[:, r] vw[:, r, :]``: the four weighted vertices of each sample's window.
 
-    An unrolled sum rather than ``einsum``: XLA on the CPU lowers these tiny batched
-    contractions to a dot with a batch dimension of one per sample, which was most of the
-    cost of a solver step (for the local Jacobian of 3840 samples, 1.3 ms against 0.1 ms)."""
+    An unrolled sum rather than ``einsum``, which XLA on the CPU lowers to a dot with a batch
+    dimension of one per sample: on 3840 samples alone 1.3 ms against 0.1 ms, though inside
+    the local Jacobian, where XLA fuses differently, it saved about a tenth."""
     return sum(w[:, r, None] * vw[:, r, :] for r in range(vw.shape[1]))
 
 
@@ -403,7 +403,9 @@ def positions(problem: Problem, y, data: Data):
     basis code is traced once per residual evaluation (plus one vmapped ``jvp``
     over the ``L`` local directions), and every Jacobian-vector product that
     optimistix and lineax take afterwards (and its transpose) is a gather, a
-    multiply and a scatter-add. Only ``y`` is differentiated; the data get no tangent.
+    multiply and a scatter-add, or, up to :data:`DENSE_JACOBIAN_COLUMNS` unknowns,
+    a small dot with the rows scattered once into a dense array. Only ``y`` is
+    differentiated; the data get no tangent.
     """
     return problem.local(y, data, with_jacobian=False)
 
