@@ -157,7 +157,7 @@ def main(argv=None) -> int:
         f"Workload: every contour of the {len(PRINTABLE)} printable ASCII glyphs of DejaVu Sans ({len(shapes)} contours), "
         f"{args.samples} samples each, closed, {args.vertices} vertices from the least-squares closed B-spline, "
         "chord-length t; both sides fit the alphas on the same vertices and t. One process each, on a shared 2-core "
-        "machine (compare ratios).",
+        f"machine (compare ratios). Warm: the best of {WARM_RUNS} calls on each side.",
         "",
         "| ours | contours | first (with compiles) | warm | scipy loop (trf, 2-point) | scipy / ours first | scipy / ours warm | rms ours / scipy (median, max) | converged |",
         "|---|---:|---:|---:|---:|---:|---:|---|---|",
