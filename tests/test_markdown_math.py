@@ -22,7 +22,7 @@ import sympy
 from betaverify.claims import Context, collect, run_claims
 from betaverify.claims.engine import Result
 from betaverify.claims.model import Claim, erratum, holds, is_markdown, split_inline_math
-from betaverify.claims.printing import indexed_names_in_latex, latex, rename_in_latex, symbol_latex, symbol_text, text
+from betaverify.claims.printing import indexed_names_in_latex, rename_in_latex, symbol_latex
 from betaverify.report.html import render_html
 from betaverify.report.markdown import _claim_block, render_index, render_paper
 from betaverify.report.math_markdown import display_math, github_math, inline_math, markdown_eats, math_spans
@@ -134,31 +134,30 @@ def test_html_report_renders_the_backtick_form():
 
 # -- names of indexed symbols ----------------------------------------------------------------
 
-NAMES = {  # symbol name (as derivations make it): LaTeX, plain text
-    "Vx-1": ("V_{x,-1}", "Vx[-1]"),
-    "Vx0": ("V_{x,0}", "Vx[0]"),
-    "V[0]_x": ("V_{x,0}", "V[0]_x"),
-    "V[-1]": ("V_{-1}", "V[-1]"),
-    "alpha1[-1]": (r"\alpha_{1,-1}", "alpha1[-1]"),
-    "alpha[1,2]": (r"\alpha_{1,2}", "alpha[1,2]"),
-    "b[-1,1,0]": ("b_{-1,1,0}", "b[-1,1,0]"),
-    "VV[-1,2]": ("VV_{-1,2}", "VV[-1,2]"),
-    "beta[2,1]": (r"\beta_{2,1}", "beta[2,1]"),
-    "beta1": (r"\beta_{1}", "beta1"),  # not indexed: sympy's own
-    "u": ("u", "u"),
+NAMES = {  # symbol name (as derivations make it): its LaTeX
+    "Vx-1": "V_{x,-1}",
+    "Vx0": "V_{x,0}",
+    "V[0]_x": "V_{x,0}",
+    "V[-1]": "V_{-1}",
+    "alpha1[-1]": r"\alpha_{1,-1}",
+    "alpha[1,2]": r"\alpha_{1,2}",
+    "b[-1,1,0]": "b_{-1,1,0}",
+    "VV[-1,2]": "VV_{-1,2}",
+    "beta[2,1]": r"\beta_{2,1}",
+    "beta1": r"\beta_{1}",  # not indexed: sympy's own
+    "u": "u",
 }
 
 
 @pytest.mark.parametrize("name", NAMES)
-def test_every_indexed_symbol_has_a_subscript_and_a_plain_name(name):
-    shown, plain = NAMES[name]
-    assert (symbol_latex(name), symbol_text(name)) == (shown, plain)
+def test_every_indexed_symbol_has_a_subscript(name):
+    shown = NAMES[name]
+    assert symbol_latex(name) == shown
     assert not names_with_operators(shown) and not _BRACKET_NAME.findall(shown)
-    assert not re.search(r"[-+*/]", re.sub(r"\[[^\]]*\]", "", plain))
-    # Printed directly or renamed in sympy's LaTeX afterwards, the name is the same.
+    # Renamed in sympy's LaTeX afterwards, the name is what sympy prints with it as the name.
     expr = 2 * sympy.Symbol(name) ** 2 - sympy.Symbol("u")
-    assert latex(expr) == rename_in_latex(sympy.latex(expr))
-    assert text(expr) == str(expr).replace(name, plain)
+    named = sympy.latex(expr, symbol_names={s: symbol_latex(s.name) for s in expr.free_symbols})
+    assert rename_in_latex(sympy.latex(expr)) == named
 
 
 def test_renaming_leaves_hand_written_latex_alone():
@@ -222,7 +221,7 @@ def _names_in_outcomes(results) -> set[str]:
 
 
 def _check_reports(results) -> list[str]:
-    """The scan over the Markdown of ``results`` and the plain-text names of their symbols."""
+    """The scan over the Markdown of ``results``, and their indexed symbol names left in its prose."""
     problems = []
     pages = [render_paper(p, results, None, title=p) for p in sorted({r.claim.paper for r in results})]
     pages.append(render_index(results, {}))
@@ -230,11 +229,8 @@ def _check_reports(results) -> list[str]:
         problems += math_problems(page)
     prose = " ".join(_prose(p) for p in pages)
     for name in sorted(_names_in_outcomes(results)):
-        plain = symbol_text(name)
-        if re.search(r"[-+*/]", re.sub(r"\[[^\]]*\]", "", plain)):
-            problems.append(f"plain name {plain!r} of {name!r} has an operator outside its brackets")
-        if plain != name and re.search(rf"(?<![\w\[]){re.escape(name)}(?![\w\]])", prose):
-            problems.append(f"{name!r} in prose, not {plain!r}")
+        if re.search(rf"(?<![\w\[]){re.escape(name)}(?![\w\]])", prose):
+            problems.append(f"{name!r} in prose, outside math (where it prints as {symbol_latex(name)!r})")
     return problems
 
 

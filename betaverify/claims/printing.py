@@ -4,24 +4,23 @@ The derivations name an indexed quantity by its index: ``Vx-1`` (the x coordinat
 vertex ``V_{-1}``), ``alpha1[-1]`` (``alpha_1`` at joint ``-1``), ``b[-1,1,0]``, ``V[0]_x``.
 The checks match on these names, so they stay; but SymPy prints them as they are
 (``- Vx-1 + \frac{2 Vx-2}{3}``, ``alpha1[-1]^{2}``), which reads as arithmetic, or a name
-in brackets, not as a symbol with a subscript. Here each such name gets:
+in brackets, not as a symbol with a subscript. Here each such name gets
 
-* a LaTeX name with the index as a subscript, after the base's own subscript (sympy's
-  ``alpha1`` is ``\alpha_{1}``) and a coordinate (``Vx``, ``V[k]_x``):
-  ``Vx-1`` -> ``V_{x,-1}``, ``Vx0`` -> ``V_{x,0}``, ``V[0]_x`` -> ``V_{x,0}``,
-  ``alpha1[-1]`` -> ``\alpha_{1,-1}``, ``b[-1,1,0]`` -> ``b_{-1,1,0}``, ``VV[-1,2]`` ->
-  ``VV_{-1,2}``;
-* a plain-text name with the index in brackets: ``Vx[-1]``, ``Vx[0]``, ``alpha1[-1]``.
+a LaTeX name with the index as a subscript, after the base's own subscript (sympy's
+``alpha1`` is ``\alpha_{1}``) and a coordinate (``Vx``, ``V[k]_x``):
+``Vx-1`` -> ``V_{x,-1}``, ``Vx0`` -> ``V_{x,0}``, ``V[0]_x`` -> ``V_{x,0}``,
+``alpha1[-1]`` -> ``\alpha_{1,-1}``, ``b[-1,1,0]`` -> ``b_{-1,1,0}``, ``VV[-1,2]`` ->
+``VV_{-1,2}``.
 
 The index is printed as the name has it. A name does not say whether its index counts from
 a generic ``i`` (``Vx<k>`` is ``V_{i+k}`` in ``derivations/bb83_systems.py``) or from the
 first vertex (``Vx<k>`` is ``V_k`` in ``proofs/bb83_locality.py``), so adding an ``i`` would be
 wrong for some claims.
 
-Most outcomes hold LaTeX that a derivation printed with ``sympy.latex`` long before a
+The outcomes hold LaTeX that a derivation printed with ``sympy.latex`` long before a
 report is written, and their text is locked by digest (``reports/claims.json``), so the
-reports rename in that text (:func:`rename_in_latex`); :func:`latex` and :func:`text`
-print an expression with the names directly.
+reports and ``betaverify show`` rename in that text (:func:`rename_in_latex`,
+:func:`rename_in_item`).
 """
 
 from __future__ import annotations
@@ -30,11 +29,10 @@ import re
 from collections.abc import Iterator
 
 import sympy
-from sympy.printing.str import StrPrinter
 
 from .model import is_markdown, split_inline_math
 
-__all__ = ["indexed_names_in_latex", "latex", "rename_in_item", "rename_in_latex", "symbol_latex", "symbol_text", "text"]
+__all__ = ["indexed_names_in_latex", "rename_in_item", "rename_in_latex", "symbol_latex"]
 
 #: ``base[i,j,...]`` with an optional ``_suffix``: ``alpha1[-1]``, ``b[-1,1,0]``, ``V[0]_x``.
 _BRACKETED = re.compile(r"(?P<base>[A-Za-z][A-Za-z0-9]*)\[(?P<index>-?(?:\d+|[a-z])(?:,-?(?:\d+|[a-z]))*)\]"
@@ -72,29 +70,6 @@ def symbol_latex(name: str) -> str:
         m = _SUBSCRIPTED.fullmatch(shown)
         head, own = (m["head"], [m["sub"]]) if m and "^" not in shown else (shown, [])
     return f"{head}_{{{','.join(own + before + index)}}}"
-
-
-def symbol_text(name: str) -> str:
-    """The plain-text name of a symbol: an indexed name with its index in brackets
-    (``Vx-1`` -> ``Vx[-1]``; ``alpha1[-1]`` has them already), any other as it is."""
-    m = _NUMBERED.fullmatch(name)
-    return f"{m['base']}[{m['index']}]" if m and _parts(name) else name
-
-
-def latex(expr: sympy.Basic, **settings) -> str:
-    """``sympy.latex(expr)`` with the symbols' names by :func:`symbol_latex`."""
-    names = {s: symbol_latex(s.name) for s in expr.free_symbols if isinstance(s, sympy.Symbol)}
-    return sympy.latex(expr, symbol_names=names, **settings)
-
-
-class _TextPrinter(StrPrinter):
-    def _print_Symbol(self, expr):
-        return symbol_text(expr.name)
-
-
-def text(expr: sympy.Basic) -> str:
-    """``str(expr)`` with the symbols' names by :func:`symbol_text`."""
-    return _TextPrinter().doprint(expr)
 
 
 # -- names in LaTeX that sympy has already printed ------------------------------------------
