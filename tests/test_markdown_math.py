@@ -229,7 +229,8 @@ def _check_reports(results) -> list[str]:
         problems += math_problems(page)
     prose = " ".join(_prose(p) for p in pages)
     for name in sorted(_names_in_outcomes(results)):
-        if re.search(rf"(?<![\w\[]){re.escape(name)}(?![\w\]])", prose):
+        # A bracketed name (V[1,1]) reads as an index in prose too; Vx-1 reads as arithmetic.
+        if "[" not in name and re.search(rf"(?<![\w\[]){re.escape(name)}(?![\w\]])", prose):
             problems.append(f"{name!r} in prose, outside math (where it prints as {symbol_latex(name)!r})")
     return problems
 
